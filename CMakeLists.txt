@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(granwave VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRANWAVE_OPENMP "Build with OpenMP threading" ON)
+option(GRANWAVE_NATIVE "Optimise for the CPU of the build machine (-march=native)" ON)
+option(GRANWAVE_TESTS "Build the test suite" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+if(GRANWAVE_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+endif()
+
+# One library: every room of src/granwave/ (one concept a file).
+file(GLOB_RECURSE GRANWAVE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/granwave/*.cpp)
+add_library(granwave_lib STATIC ${GRANWAVE_SOURCES})
+target_include_directories(granwave_lib PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
+target_include_directories(granwave_lib SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(granwave_lib PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt
+                      PkgConfig::FFTW3 ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+target_compile_definitions(granwave_lib PUBLIC ${HDF5_DEFINITIONS})
+target_compile_options(granwave_lib PRIVATE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+if(GRANWAVE_NATIVE)
+  target_compile_options(granwave_lib PUBLIC -march=native)
+endif()
+if(GRANWAVE_OPENMP)
+  target_link_libraries(granwave_lib PUBLIC OpenMP::OpenMP_CXX)
+  target_compile_definitions(granwave_lib PUBLIC GRANWAVE_HAVE_OPENMP=1)
+endif()
+
+configure_file(${PROJECT_SOURCE_DIR}/src/granwave/core/version.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/granwave/core/version.hpp @ONLY)
+
+add_executable(granwave ${PROJECT_SOURCE_DIR}/apps/granwave/main.cpp)
+target_link_libraries(granwave PRIVATE granwave_lib CLI11::CLI11)
+target_compile_options(granwave PRIVATE -Wall -Wextra)
+
+if(GRANWAVE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

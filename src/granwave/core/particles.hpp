@@ -1,0 +1,48 @@
+#pragma once
+// The spheres, as structure-of-arrays: one array per quantity, indexed by particle.
+// No per-particle objects: the hot loop streams these arrays.
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include "granwave/core/vec3.hpp"
+
+namespace granwave {
+
+struct Particles {
+  std::vector<Vec3> position;          // [m]
+  std::vector<Vec3> velocity;          // [m/s]
+  std::vector<Vec3> angular_velocity;  // [rad/s]
+  std::vector<Vec3> force;             // [N], from the last force pass
+  std::vector<Vec3> torque;            // [N m]
+  std::vector<double> radius;          // [m]
+  std::vector<double> mass;            // [kg]
+  std::vector<double> inv_mass;        // [1/kg]; 0 for frozen particles
+  std::vector<double> inv_inertia;     // [1/(kg m^2)]; 0 for frozen particles
+  std::vector<std::int32_t> layer;     // lattice layer index along z (-1, nz: boundary layers)
+  std::vector<std::uint8_t> frozen;    // 1: held immobile (boundary layer)
+
+  std::size_t size() const { return position.size(); }
+
+  // Appends a solid sphere of the given radius and density at rest.
+  void add(const Vec3& p, double r, double density, std::int32_t layer_index, bool is_frozen) {
+    const double m = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const double inertia = 0.4 * m * r * r;
+    position.push_back(p);
+    velocity.push_back({});
+    angular_velocity.push_back({});
+    force.push_back({});
+    torque.push_back({});
+    radius.push_back(r);
+    mass.push_back(m);
+    inv_mass.push_back(is_frozen ? 0.0 : 1.0 / m);
+    inv_inertia.push_back(is_frozen ? 0.0 : 1.0 / inertia);
+    layer.push_back(layer_index);
+    frozen.push_back(is_frozen ? 1 : 0);
+  }
+
+  double inertia(std::size_t i) const { return 0.4 * mass[i] * radius[i] * radius[i]; }
+};
+
+}  // namespace granwave

@@ -1,0 +1,191 @@
+#include "granwave/engine/neighbour_list.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fmt/format.h>
+#include <numeric>
+
+#include "granwave/core/error.hpp"
+
+namespace granwave {
+
+namespace {
+
+// Distinct neighbour cell indices of cell c along one axis (deduplicated when few cells).
+int neighbour_cells(int c, int n, bool periodic, std::array<int, 3>& out) {
+  int count = 0;
+  for (int o = -1; o <= 1; ++o) {
+    int d = c + o;
+    if (periodic) {
+      d = (d % n + n) % n;
+    } else if (d < 0 || d >= n) {
+      continue;
+    }
+    bool seen = false;
+    for (int q = 0; q < count; ++q) seen = seen || out[q] == d;
+    if (!seen) out[count++] = d;
+  }
+  return count;
+}
+
+}  // namespace
+
+void NeighbourList::build(Particles& particles, const Box& box, ContactList& contacts) {
+  const std::size_t n = particles.size();
+  const double max_radius = n ? *std::max_element(particles.radius.begin(), particles.radius.end()) : 0.0;
+  cutoff_ = 2.0 * max_radius + skin_;
+
+  for (int axis = 0; axis < 3; ++axis) {
+    if (box.periodic[axis] && box.length(axis) <= 2.0 * cutoff_) {
+      throw Error(fmt::format(
+          "box: the periodic length along {} ({:.6g} m) must exceed twice the contact cut-off "
+          "({:.6g} m = 2 x largest diameter + skin) so that every pair has one nearest image; "
+          "use more particles across that axis or a smaller neighbour skin",
+          "xyz"[axis], box.length(axis), 2.0 * cutoff_));
+    }
+  }
+
+  // Wrap into the primary cell; the pair images below are relative to these positions.
+  for (auto& p : particles.position) p = box.wrap(p);
+
+  // Grid extent: the box along periodic axes, the particles' bounding box along bounded ones.
+  std::array<double, 3> lo{}, len{};
+  std::array<int, 3> ncell{};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (box.periodic[axis]) {
+      lo[axis] = box.lo[axis];
+      len[axis] = box.length(axis);
+    } else {
+      double mn = 0.0, mx = 0.0;
+      if (n) {
+        mn = mx = particles.position[0][axis];
+        for (const auto& p : particles.position) {
+          mn = std::min(mn, p[axis]);
+          mx = std::max(mx, p[axis]);
+        }
+      }
+      lo[axis] = mn;
+      len[axis] = std::max(mx - mn, cutoff_);
+    }
+    ncell[axis] = std::max(1, static_cast<int>(std::floor(len[axis] / cutoff_)));
+  }
+  const std::size_t total_cells = static_cast<std::size_t>(ncell[0]) * ncell[1] * ncell[2];
+
+  auto cell_coord = [&](const Vec3& p, int axis) {
+    int c = static_cast<int>(std::floor((p[axis] - lo[axis]) / len[axis] * ncell[axis]));
+    return std::clamp(c, 0, ncell[axis] - 1);
+  };
+  auto cell_index = [&](int cx, int cy, int cz) {
+    return (static_cast<std::size_t>(cz) * ncell[1] + cy) * ncell[0] + cx;
+  };
+
+  // Counting sort of particles into cells (stable: keeps index order inside a cell).
+  particle_cell_.resize(n);
+  cell_start_.assign(total_cells + 1, 0);
+  for (std::size_t p = 0; p < n; ++p) {
+    const auto& x = particles.position[p];
+    particle_cell_[p] = cell_index(cell_coord(x, 0), cell_coord(x, 1), cell_coord(x, 2));
+    ++cell_start_[particle_cell_[p] + 1];
+  }
+  std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
+  cell_particles_.resize(n);
+  {
+    std::vector<std::size_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = static_cast<std::size_t>(p);
+  }
+
+  // Old pairs, to carry the tangential history (lists are sorted by (i, j)).
+  ContactList old;
+  const bool carry_history = !contacts.history.empty();
+  if (carry_history) {
+    old.i.swap(contacts.i);
+    old.j.swap(contacts.j);
+    old.history.swap(contacts.history);
+  }
+  contacts.i.clear();
+  contacts.j.clear();
+  contacts.image.clear();
+
+  std::vector<std::pair<std::uint32_t, Vec3>> found;  // (j, image) of particle i
+  for (std::size_t a = 0; a < n; ++a) {
+    const Vec3 xa = particles.position[a];
+    const int cx = cell_coord(xa, 0), cy = cell_coord(xa, 1), cz = cell_coord(xa, 2);
+    std::array<int, 3> nx{}, ny{}, nz{};
+    const int kx = neighbour_cells(cx, ncell[0], box.periodic[0], nx);
+    const int ky = neighbour_cells(cy, ncell[1], box.periodic[1], ny);
+    const int kz = neighbour_cells(cz, ncell[2], box.periodic[2], nz);
+    found.clear();
+    for (int iz = 0; iz < kz; ++iz)
+      for (int iy = 0; iy < ky; ++iy)
+        for (int ix = 0; ix < kx; ++ix) {
+          const std::size_t c = cell_index(nx[ix], ny[iy], nz[iz]);
+          for (std::size_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
+            const std::size_t b = cell_particles_[s];
+            if (b <= a) continue;
+            const Vec3 xb = particles.position[b];
+            const Vec3 offset = box.image_offset(xa, xb);
+            const Vec3 d = xa - (xb + offset);
+            const double reach = particles.radius[a] + particles.radius[b] + skin_;
+            if (norm2(d) < reach * reach) {
+              found.emplace_back(static_cast<std::uint32_t>(b), offset);
+            }
+          }
+        }
+    std::sort(found.begin(), found.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+    for (const auto& [b, offset] : found) {
+      contacts.i.push_back(static_cast<std::uint32_t>(a));
+      contacts.j.push_back(b);
+      contacts.image.push_back(offset);
+    }
+  }
+
+  const std::size_t m = contacts.i.size();
+  contacts.overlap.assign(m, 0.0);
+  contacts.distance.assign(m, 0.0);
+  contacts.normal.assign(m, Vec3{});
+  contacts.force.assign(m, Vec3{});
+  if (carry_history) {
+    contacts.history.assign(m, Vec3{});
+    contacts.moment.assign(m, Vec3{});
+    // Merge: both lists sorted by (i, j).
+    std::size_t o = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      while (o < old.i.size() && (old.i[o] < contacts.i[k] || (old.i[o] == contacts.i[k] && old.j[o] < contacts.j[k]))) ++o;
+      if (o < old.i.size() && old.i[o] == contacts.i[k] && old.j[o] == contacts.j[k]) contacts.history[k] = old.history[o];
+    }
+  }
+
+  // Incident pairs per particle (CSR), in pair order.
+  contacts.incident_begin.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    ++contacts.incident_begin[contacts.i[k] + 1];
+    ++contacts.incident_begin[contacts.j[k] + 1];
+  }
+  std::partial_sum(contacts.incident_begin.begin(), contacts.incident_begin.end(), contacts.incident_begin.begin());
+  contacts.incident.resize(2 * m);
+  {
+    std::vector<std::uint32_t> fill(contacts.incident_begin.begin(), contacts.incident_begin.end() - 1);
+    for (std::size_t k = 0; k < m; ++k) {
+      contacts.incident[fill[contacts.i[k]]++] = static_cast<std::uint32_t>(2 * k);
+      contacts.incident[fill[contacts.j[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
+    }
+  }
+
+  reference_position_ = particles.position;
+  ++builds_;
+}
+
+bool NeighbourList::needs_rebuild(const Particles& particles) const {
+  if (reference_position_.size() != particles.size()) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  const std::size_t n = particles.size();
+  bool moved = false;
+#pragma omp parallel for reduction(|| : moved) schedule(static)
+  for (std::size_t p = 0; p < n; ++p) {
+    moved = moved || norm2(particles.position[p] - reference_position_[p]) > limit2;
+  }
+  return moved;
+}
+
+}  // namespace granwave

@@ -1,0 +1,37 @@
+#pragma once
+// Relaxation to static equilibrium at fixed box with FIRE (Bitzek et al., PRL 97, 170201, 2006):
+// molecular dynamics whose velocities are steered along the force while the power F.v stays
+// positive, and stopped, with a shorter step, when it turns negative.
+//
+// Stop criterion (both must hold, checked every `check_interval` steps):
+//   residual:  max_p |F_p| <= force_tolerance * <|f_c|>          (<|f_c|>: mean contact force)
+//   kinetic:   E_kin / N_mobile <= kinetic_tolerance * <|f_c|>^2 / (2 k)  (the elastic energy of a
+//              mean contact)
+#include <cstdint>
+#include <functional>
+
+#include "granwave/engine/system.hpp"
+
+namespace granwave {
+
+struct RelaxationSettings {
+  double force_tolerance = 1e-9;
+  double kinetic_tolerance = 1e-12;
+  std::int64_t max_steps = 2'000'000;
+  double time_step = 0.0;       // initial step [s]; the step grows up to 10x this
+  int check_interval = 10;
+};
+
+struct RelaxationReport {
+  bool converged = false;
+  std::int64_t steps = 0;
+  double residual_ratio = 0.0;  // max |F| / <|f_c|> at the end
+  double kinetic_ratio = 0.0;   // (E_kin / N) / (<|f_c|>^2 / 2k) at the end
+  double mean_contact_force = 0.0;
+};
+
+// progress(step, residual_ratio) is called at each check; it may be empty.
+RelaxationReport relax_fire(System& system, const RelaxationSettings& settings,
+                            const std::function<void(std::int64_t, double)>& progress = {});
+
+}  // namespace granwave

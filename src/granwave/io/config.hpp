@@ -1,0 +1,82 @@
+#pragma once
+// The case file (TOML): its schema, its validation, and the resolved configuration.
+//
+// Every key has a type, a unit, a default and an allowed range; an unknown key, a wrong type or
+// a value out of range is an Error that names the key, what is allowed, and (for unknown keys)
+// the nearest valid key. `config_reference()` prints the whole schema (README's reference).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace granwave {
+
+struct PackingConfig {
+  int nx = 4, ny = 4;               // spheres per layer along x and y
+  int layers = 200;                 // mobile layers along z
+  double radius = 1e-3;             // a0 [m]
+  double density = 2000.0;          // particle density [kg/m^3]
+  double overlap_ratio = 1e-3;      // delta / a0
+  double polydispersity = 0.0;      // da / delta
+  std::int64_t seed = 1;            // seed of the radius generator
+  std::string boundary_z = "frozen_layers";  // frozen_layers | periodic | free
+
+  double overlap() const { return overlap_ratio * radius; }           // delta [m]
+  double half_width() const { return polydispersity * overlap(); }    // da [m]
+};
+
+struct ContactConfig {
+  double stiffness = 1e5;             // k [N/m]
+  double damping = 0.0;               // gamma_n [kg/s]
+  double tangential_stiffness = 0.0;  // k_t [N/m]
+  double friction = 0.0;              // mu
+};
+
+struct RelaxationConfig {
+  double force_tolerance = 1e-9;      // max |F| / mean contact force
+  double kinetic_tolerance = 1e-12;   // (E_kin / N) / (elastic energy of a mean contact)
+  std::int64_t max_steps = 2'000'000;
+  double time_step = 0.0;             // [s]; 0: auto, 0.03 sqrt(m_min / k)
+};
+
+struct WaveConfig {
+  double velocity = 1e-3;             // v0 given to the excited layer [m/s]
+  double duration = 0.0;              // [s]; 0: auto, 1.15 x travel time at the theory speed
+  double time_step = 1e-7;            // [s]
+  double sample_interval = 1e-6;      // [s]
+  int excited_layer = 0;
+};
+
+struct NeighbourConfig {
+  double skin = 0.05;                 // neighbour-list skin in units of a0
+};
+
+struct Config {
+  std::string name = "case";
+  PackingConfig packing;
+  ContactConfig contact;
+  RelaxationConfig relaxation;
+  WaveConfig wave;
+  NeighbourConfig neighbours;
+};
+
+// Parses and validates TOML text; `origin` names the source in messages. Throws Error.
+Config parse_config(const std::string& text, const std::string& origin);
+// Reads and parses a case file. Throws Error (missing file, syntax, schema, ranges).
+Config load_config(const std::filesystem::path& path);
+// Cross-key checks (time step stability, sampling, sizes). Throws Error.
+void validate(const Config& config);
+
+// The resolved configuration as TOML text: every key, defaults filled in.
+std::string to_toml(const Config& config);
+// The schema as a Markdown table: section, key, type, unit, default, allowed values, meaning.
+std::string config_reference();
+
+// Derived quantities used by validation and the study.
+double smallest_mass(const Config& config);     // [kg]
+double contact_duration(const Config& config);  // pi sqrt(m_red / k) of the lightest pair [s]
+double stability_limit(const Config& config);   // largest stable velocity-Verlet step [s]
+double relaxation_time_step(const Config& config);
+double theory_speed_monodisperse(const Config& config);  // l sqrt(k/m) [m/s]
+double wave_duration(const Config& config);     // the configured or automatic duration [s]
+
+}  // namespace granwave

@@ -1,0 +1,84 @@
+#include "granwave/io/results_file.hpp"
+
+#include <fmt/format.h>
+
+#include "granwave/core/error.hpp"
+#include "granwave/core/version.hpp"
+#include "granwave/io/atomic_file.hpp"
+#include "granwave/io/hdf5_util.hpp"
+
+namespace granwave {
+
+void write_results(const std::filesystem::path& path, const Config& config, const WaveResult& r,
+                   const std::string& packing_file) {
+  H5::Exception::dontPrint();
+  AtomicOutput out(path);
+  try {
+    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC);
+    h5::attribute(file, "format", std::string("granwave-results"));
+    h5::attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
+    h5::attribute(file, "granwave_version", std::string(kVersion));
+    h5::attribute(file, "name", config.name);
+    h5::attribute(file, "config", to_toml(config));
+    h5::attribute(file, "packing_file", packing_file);
+    h5::attribute(file, "seed", config.packing.seed);
+    h5::attribute(file, "polydispersity", config.packing.polydispersity);
+    h5::attribute(file, "radius", config.packing.radius);
+    h5::attribute(file, "overlap", config.packing.overlap());
+    h5::attribute(file, "density", config.packing.density);
+    h5::attribute(file, "stiffness", config.contact.stiffness);
+    h5::attribute(file, "velocity", config.wave.velocity);
+    h5::attribute(file, "excited_layer", static_cast<std::int64_t>(config.wave.excited_layer));
+    h5::attribute(file, "time_step", r.time_step);
+    h5::attribute(file, "sample_interval", r.sample_interval);
+    h5::attribute(file, "steps", r.steps);
+    h5::attribute(file, "layers", static_cast<std::int64_t>(r.recording.layers));
+    h5::attribute(file, "layer_spacing", r.layer_spacing);
+    h5::attribute(file, "sigma_zz0", r.sigma_zz0);
+    h5::attribute(file, "coordination_number", r.coordination_number);
+    h5::attribute(file, "elastic_energy0", r.elastic_energy0);
+    h5::attribute(file, "injected_energy", r.injected_energy);
+    h5::attribute(file, "stepping_seconds", r.stepping_seconds);
+
+    const auto& rec = r.recording;
+    const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);
+    h5::write(file, "time", rec.time, {nt});
+    h5::write(file, "layer_z", r.layer_z, {nl});
+    std::vector<double> szz(nt * nl), scaled(nt * nl);
+    for (hsize_t t = 0; t < nt; ++t)
+      for (hsize_t l = 0; l < nl; ++l) {
+        szz[t * nl + l] = rec.sigma_zz(t, static_cast<int>(l));
+        scaled[t * nl + l] = szz[t * nl + l] / r.sigma_zz0;
+      }
+    h5::write(file, "sigma_zz", szz, {nt, nl});
+    h5::write(file, "sigma_zz_scaled", scaled, {nt, nl});
+    h5::write(file, "stress", rec.stress, {nt, nl, 3, 3});
+    h5::write(file, "layer_velocity", rec.layer_velocity, {nt, nl, 3});
+
+    H5::Group energy = file.createGroup("energy");
+    h5::write(energy, "kinetic", rec.kinetic, {nt});
+    h5::write(energy, "elastic", rec.elastic, {nt});
+
+    H5::Group eq = file.createGroup("equilibrium");
+    h5::write(eq, "stress", std::vector<double>(r.mean_equilibrium_stress.begin(), r.mean_equilibrium_stress.end()), {3, 3});
+    h5::write(eq, "layer_stress", r.equilibrium_stress, {nl, 3, 3});
+
+    H5::Group net = file.createGroup("contacts");
+    const hsize_t nc = r.network.branch.size();
+    std::vector<double> branch(3 * nc);
+    for (hsize_t c = 0; c < nc; ++c)
+      for (int a = 0; a < 3; ++a) branch[3 * c + a] = r.network.branch[c][a];
+    h5::write(net, "branch", branch, {nc, 3});
+    h5::write(net, "weight", r.network.weight, {nc});
+    h5::attribute(net, "stiffness", r.network.stiffness);
+    h5::attribute(net, "volume", r.network.volume);
+    h5::attribute(net, "mass", r.network.mass);
+    file.close();
+  } catch (const H5::Exception& e) {
+    throw Error(fmt::format("{}: writing the results failed ({}); is the folder writable and the disk not full?",
+                            path.string(), e.getDetailMsg()));
+  }
+  out.commit();
+}
+
+}  // namespace granwave

@@ -1,0 +1,42 @@
+#pragma once
+// FCC packings built from square x-y layers stacked along z.
+//
+// In a layer, spheres sit on a square grid of spacing l; each next layer is shifted by (l/2, l/2)
+// and lies d = l/sqrt(2) higher, so that every sphere touches 4 neighbours in its own layer and
+// 4 in each neighbouring layer (coordination 12) at centre distance l. With l = 2 a0 - delta
+// every contact of the monodisperse packing overlaps by exactly delta.
+//
+// Along z the packing is bounded by one frozen layer at each end (layers -1 and nz): they are
+// part of the lattice, hold the pre-compression, and are not counted among the nz layers. With
+// periodic_z (tests only; nz must be even) there are no boundary layers.
+#include <cstdint>
+
+#include "granwave/core/box.hpp"
+#include "granwave/core/particles.hpp"
+
+namespace granwave {
+
+struct LatticeSpec {
+  int nx = 4, ny = 4, nz = 200;  // spheres per layer along x, y; number of layers
+  double radius = 1e-3;          // a0 [m]
+  double overlap = 1e-6;         // delta [m]
+  double density = 2000.0;       // particle density [kg/m^3]
+  bool periodic_z = false;       // true: periodic along z, no boundary layers
+  bool frozen_ends = true;       // false: no boundary layers (free ends; the packing expands)
+
+  double spacing() const { return 2.0 * radius - overlap; }           // l
+  double layer_spacing() const { return spacing() / 1.4142135623730951; }  // d = l / sqrt(2)
+};
+
+struct Packing {
+  Particles particles;
+  Box box;
+  int layers = 0;            // mobile layers, indexed 0 .. layers-1
+  double layer_spacing = 0;  // d [m]
+  double density = 0;        // particle density [kg/m^3]
+};
+
+// The lattice at its ideal positions, every sphere of radius a0, all at rest.
+Packing build_fcc_square_layers(const LatticeSpec& spec);
+
+}  // namespace granwave

@@ -1,0 +1,32 @@
+#pragma once
+// The packing file (HDF5, format "granwave-packing"): a relaxed packing from which wave runs
+// start, so that one relaxation serves many wave runs.
+//   attributes: format, format_version, granwave_version, config (TOML), layers, layer_spacing,
+//               density, stiffness, relaxed, relaxation_steps, residual_ratio, kinetic_ratio,
+//               coordination_number
+//   datasets:   position [N][3] (m), radius [N] (m), layer [N] (int32; -1 and layers are the
+//               frozen boundary layers), frozen [N] (uint8), box/lo [3], box/hi [3],
+//               box/periodic [3] (uint8)
+#include <filesystem>
+#include <string>
+
+#include "granwave/packing/fcc_lattice.hpp"
+
+namespace granwave {
+
+struct PackingInfo {
+  std::string config_toml;
+  double stiffness = 0.0;
+  bool relaxed = false;
+  std::int64_t relaxation_steps = 0;
+  double residual_ratio = 0.0;
+  double kinetic_ratio = 0.0;
+  double coordination_number = 0.0;
+};
+
+void save_packing(const std::filesystem::path& path, const Packing& packing, const PackingInfo& info);
+// Throws Error if the file is missing, not HDF5, another program's, of another version, or
+// incomplete.
+Packing load_packing(const std::filesystem::path& path, PackingInfo* info = nullptr);
+
+}  // namespace granwave

@@ -1,0 +1,24 @@
+#pragma once
+// The contact network of a packing, as plain arrays for the continuum theory (analysis/):
+// one entry per contact with positive overlap that touches a mobile particle.
+//   weight = 1 when both particles are mobile, 1/2 for a contact with a frozen boundary
+//   particle (the formula sums over mobile particles p and their contacts c, so such a contact
+//   is counted from one side only).
+#include <vector>
+
+#include "granwave/core/vec3.hpp"
+#include "granwave/engine/system.hpp"
+
+namespace granwave {
+
+struct ContactNetwork {
+  std::vector<Vec3> branch;     // centre-to-centre vector [m]
+  std::vector<double> weight;   // 1 or 1/2 (see above)
+  double stiffness = 0.0;       // k [N/m]
+  double volume = 0.0;          // volume the mobile particles fill, Lx * Ly * layers * d [m^3]
+  double mass = 0.0;            // total mass of the mobile particles [kg]
+};
+
+ContactNetwork extract_contact_network(const System& system, double volume);
+
+}  // namespace granwave

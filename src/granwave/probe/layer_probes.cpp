@@ -1,0 +1,120 @@
+#include "granwave/probe/layer_probes.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace granwave {
+
+namespace {
+
+void add_contact(double* tensor, double arm, const Vec3& f, const Vec3& n) {
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) tensor[3 * a + b] += arm * f[a] * n[b];
+}
+
+bool sampled(const Particles& particles, std::uint32_t p, int layers) {
+  return !particles.frozen[p] && particles.layer[p] >= 0 && particles.layer[p] < layers;
+}
+
+}  // namespace
+
+void layer_stress(const Particles& particles, const ContactList& contacts, const LayerGeometry& geometry,
+                  std::span<double> out) {
+  std::fill(out.begin(), out.end(), 0.0);
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    if (contacts.overlap[k] <= 0.0) continue;
+    const std::uint32_t a = contacts.i[k], b = contacts.j[k];
+    if (sampled(particles, a, geometry.layers))
+      add_contact(&out[9 * particles.layer[a]], contacts.lever_arm(particles.radius[a], k), contacts.force[k],
+                  contacts.normal[k]);
+    if (sampled(particles, b, geometry.layers))
+      add_contact(&out[9 * particles.layer[b]], contacts.lever_arm(particles.radius[b], k), contacts.force[k],
+                  contacts.normal[k]);
+  }
+  const double inv_volume = 1.0 / geometry.volume;
+  for (double& s : out) s *= inv_volume;
+}
+
+Tensor3 mean_stress(const Particles& particles, const ContactList& contacts, const LayerGeometry& geometry) {
+  std::vector<double> per_layer(9 * static_cast<std::size_t>(geometry.layers));
+  layer_stress(particles, contacts, geometry, per_layer);
+  Tensor3 mean{};
+  for (int l = 0; l < geometry.layers; ++l)
+    for (int c = 0; c < 9; ++c) mean[c] += per_layer[9 * l + c];
+  for (double& s : mean) s /= geometry.layers;
+  return mean;
+}
+
+void layer_velocity(const Particles& particles, const LayerGeometry& geometry, std::span<double> out) {
+  std::fill(out.begin(), out.end(), 0.0);
+  std::vector<int> count(geometry.layers, 0);
+  for (std::uint32_t p = 0; p < particles.size(); ++p) {
+    if (!sampled(particles, p, geometry.layers)) continue;
+    const int l = particles.layer[p];
+    for (int a = 0; a < 3; ++a) out[3 * l + a] += particles.velocity[p][a];
+    ++count[l];
+  }
+  for (int l = 0; l < geometry.layers; ++l)
+    for (int a = 0; a < 3; ++a)
+      if (count[l]) out[3 * l + a] /= count[l];
+}
+
+Energies energies(const Particles& particles, const ContactList& contacts, const ContactLaw& law) {
+  Energies e;
+  for (std::size_t p = 0; p < particles.size(); ++p) {
+    if (particles.frozen[p]) continue;
+    e.kinetic += 0.5 * particles.mass[p] * norm2(particles.velocity[p]) +
+                 0.5 * particles.inertia(p) * norm2(particles.angular_velocity[p]);
+  }
+  const bool tangential = law.has_tangential() && contacts.history.size() == contacts.size();
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    if (contacts.overlap[k] <= 0.0) continue;
+    e.elastic += law.normal.energy(contacts.overlap[k]);
+    if (tangential) e.elastic += law.tangential.energy(contacts.history[k]);
+  }
+  return e;
+}
+
+std::vector<int> contacts_per_particle(const Particles& particles, const ContactList& contacts) {
+  std::vector<int> count(particles.size(), 0);
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    if (contacts.overlap[k] <= 0.0) continue;
+    ++count[contacts.i[k]];
+    ++count[contacts.j[k]];
+  }
+  return count;
+}
+
+double coordination_number(const Particles& particles, const ContactList& contacts) {
+  const auto count = contacts_per_particle(particles, contacts);
+  long total = 0, mobile = 0;
+  for (std::size_t p = 0; p < particles.size(); ++p) {
+    if (particles.frozen[p]) continue;
+    total += count[p];
+    ++mobile;
+  }
+  return mobile ? static_cast<double>(total) / mobile : 0.0;
+}
+
+double mean_contact_force(const Particles& particles, const ContactList& contacts) {
+  double sum = 0.0;
+  long n = 0;
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    if (contacts.overlap[k] <= 0.0) continue;
+    if (particles.frozen[contacts.i[k]] && particles.frozen[contacts.j[k]]) continue;
+    sum += std::abs(dot(contacts.force[k], contacts.normal[k]));
+    ++n;
+  }
+  return n ? sum / n : 0.0;
+}
+
+double max_residual_force(const Particles& particles) {
+  double m2 = 0.0;
+  for (std::size_t p = 0; p < particles.size(); ++p) {
+    if (particles.frozen[p]) continue;
+    m2 = std::max(m2, norm2(particles.force[p]));
+  }
+  return std::sqrt(m2);
+}
+
+}  // namespace granwave

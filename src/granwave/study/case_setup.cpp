@@ -1,0 +1,51 @@
+#include "granwave/study/case_setup.hpp"
+
+#include "granwave/packing/polydispersity.hpp"
+
+namespace granwave {
+
+LatticeSpec lattice_spec(const Config& c) {
+  LatticeSpec s;
+  s.nx = c.packing.nx;
+  s.ny = c.packing.ny;
+  s.nz = c.packing.layers;
+  s.radius = c.packing.radius;
+  s.overlap = c.packing.overlap();
+  s.density = c.packing.density;
+  s.periodic_z = c.packing.boundary_z == "periodic";
+  s.frozen_ends = c.packing.boundary_z == "frozen_layers";
+  return s;
+}
+
+ContactLaw contact_law(const Config& c) {
+  ContactLaw law;
+  law.normal.stiffness = c.contact.stiffness;
+  law.damping.coefficient = c.contact.damping;
+  law.tangential.stiffness = c.contact.tangential_stiffness;
+  law.tangential.friction = c.contact.friction;
+  return law;
+}
+
+Packing build_packing(const Config& c) {
+  Packing packing = build_fcc_square_layers(lattice_spec(c));
+  assign_uniform_radii(packing, c.packing.radius, c.packing.half_width(), static_cast<std::uint64_t>(c.packing.seed));
+  return packing;
+}
+
+System make_system(const Packing& packing, const Config& c) {
+  System system;
+  system.particles = packing.particles;
+  system.box = packing.box;
+  system.law = contact_law(c);
+  system.neighbours = NeighbourList(c.neighbours.skin * c.packing.radius);
+  return system;
+}
+
+LayerGeometry layer_geometry(const Packing& packing) {
+  LayerGeometry g;
+  g.layers = packing.layers;
+  g.volume = packing.box.length(0) * packing.box.length(1) * packing.layer_spacing;
+  return g;
+}
+
+}  // namespace granwave

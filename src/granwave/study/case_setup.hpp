@@ -1,0 +1,19 @@
+#pragma once
+// From a case's configuration to the objects of the engine: lattice, radii, system.
+#include "granwave/engine/system.hpp"
+#include "granwave/io/config.hpp"
+#include "granwave/packing/fcc_lattice.hpp"
+#include "granwave/probe/layer_probes.hpp"
+
+namespace granwave {
+
+LatticeSpec lattice_spec(const Config& config);
+ContactLaw contact_law(const Config& config);
+// The lattice with the configured polydispersity, not yet relaxed.
+Packing build_packing(const Config& config);
+// A system holding the packing's particles and box, with the configured law and skin.
+System make_system(const Packing& packing, const Config& config);
+// Mobile layers and the volume of one layer.
+LayerGeometry layer_geometry(const Packing& packing);
+
+}  // namespace granwave

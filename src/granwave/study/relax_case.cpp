@@ -1,0 +1,50 @@
+#include "granwave/study/relax_case.hpp"
+
+#include <fmt/format.h>
+
+#include "granwave/core/error.hpp"
+#include "granwave/study/case_setup.hpp"
+
+namespace granwave {
+
+RelaxedCase relax_case(const Config& config, Progress& progress) {
+  RelaxedCase result;
+  result.packing = build_packing(config);
+  System system = make_system(result.packing, config);
+
+  RelaxationSettings settings;
+  settings.force_tolerance = config.relaxation.force_tolerance;
+  settings.kinetic_tolerance = config.relaxation.kinetic_tolerance;
+  settings.max_steps = config.relaxation.max_steps;
+  settings.time_step = relaxation_time_step(config);
+
+  const bool already_static = config.packing.polydispersity == 0.0;
+  progress.begin(fmt::format("relax {}", config.name), settings.max_steps, "steps");
+  result.report = relax_fire(system, settings, [&](std::int64_t step, double) { progress.update(step); });
+  progress.end(fmt::format("{} after {} FIRE steps, residual {:.3g} x mean contact force, kinetic {:.3g}{}",
+                           result.report.converged ? "converged" : "NOT converged", result.report.steps,
+                           result.report.residual_ratio, result.report.kinetic_ratio,
+                           already_static ? " (monodisperse: at equilibrium by construction)" : ""));
+  if (!result.report.converged) {
+    throw Error(fmt::format("relaxation of '{}' did not reach its stop criterion in relaxation.max_steps = {} steps "
+                            "(residual {:.3g} > force_tolerance {:.3g} or kinetic {:.3g} > kinetic_tolerance {:.3g}); "
+                            "raise relaxation.max_steps or loosen the tolerances",
+                            config.name, settings.max_steps, result.report.residual_ratio, settings.force_tolerance,
+                            result.report.kinetic_ratio, settings.kinetic_tolerance));
+  }
+  result.packing.particles.position = system.particles.position;
+  for (auto& v : result.packing.particles.velocity) v = Vec3{};
+
+  const LayerGeometry geometry = layer_geometry(result.packing);
+  result.stress = mean_stress(system.particles, system.contacts, geometry);
+  result.info.config_toml = to_toml(config);
+  result.info.stiffness = config.contact.stiffness;
+  result.info.relaxed = true;
+  result.info.relaxation_steps = result.report.steps;
+  result.info.residual_ratio = result.report.residual_ratio;
+  result.info.kinetic_ratio = result.report.kinetic_ratio;
+  result.info.coordination_number = coordination_number(system.particles, system.contacts);
+  return result;
+}
+
+}  // namespace granwave

@@ -1,0 +1,107 @@
+#include "granwave/study/wave_experiment.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "granwave/core/error.hpp"
+#include "granwave/engine/integrator.hpp"
+#include "granwave/study/case_setup.hpp"
+
+namespace granwave {
+
+namespace {
+
+// Reports where a blow-up shows: the first particle with a non-finite or the fastest velocity.
+std::string locate_blow_up(const Particles& p) {
+  std::size_t worst = 0;
+  double worst_v2 = -1.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v2 = norm2(p.velocity[i]);
+    if (!std::isfinite(v2) || !std::isfinite(norm2(p.position[i]))) {
+      worst = i;
+      break;
+    }
+    if (v2 > worst_v2) worst_v2 = v2, worst = i;
+  }
+  return fmt::format("particle {} (layer {})", worst, p.layer[worst]);
+}
+
+}  // namespace
+
+WaveResult run_wave(const Packing& packing, const Config& config, Progress& progress) {
+  WaveResult result;
+  System system = make_system(packing, config);
+  const LayerGeometry geometry = layer_geometry(packing);
+  const double dt = config.wave.time_step;
+  result.time_step = dt;
+  result.layer_spacing = packing.layer_spacing;
+
+  prepare_forces(system, dt);
+
+  // Equilibrium state.
+  result.equilibrium_stress.assign(9 * static_cast<std::size_t>(geometry.layers), 0.0);
+  layer_stress(system.particles, system.contacts, geometry, result.equilibrium_stress);
+  result.mean_equilibrium_stress = mean_stress(system.particles, system.contacts, geometry);
+  result.sigma_zz0 = result.mean_equilibrium_stress[8];
+  result.elastic_energy0 = energies(system.particles, system.contacts, system.law).elastic;
+  result.coordination_number = coordination_number(system.particles, system.contacts);
+  result.network = extract_contact_network(system, geometry.volume * geometry.layers);
+  result.layer_z.assign(geometry.layers, 0.0);
+  {
+    std::vector<int> count(geometry.layers, 0);
+    for (std::size_t i = 0; i < system.particles.size(); ++i) {
+      const int l = system.particles.layer[i];
+      if (system.particles.frozen[i] || l < 0 || l >= geometry.layers) continue;
+      result.layer_z[l] += system.particles.position[i].z;
+      ++count[l];
+    }
+    for (int l = 0; l < geometry.layers; ++l) result.layer_z[l] /= std::max(count[l], 1);
+  }
+
+  // Excitation.
+  auto& p = system.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.frozen[i] && p.layer[i] == config.wave.excited_layer) {
+      p.velocity[i].z = config.wave.velocity;
+      result.injected_energy += 0.5 * p.mass[i] * config.wave.velocity * config.wave.velocity;
+    }
+  }
+
+  const double duration = wave_duration(config);
+  const std::int64_t steps = static_cast<std::int64_t>(std::llround(duration / dt));
+  const std::int64_t every = std::max<std::int64_t>(1, std::llround(config.wave.sample_interval / dt));
+  result.sample_interval = every * dt;
+  result.steps = steps;
+  Recorder recorder(geometry, static_cast<std::size_t>(steps / every + 1));
+  recorder.sample(system, 0.0);
+
+  const double runaway = result.elastic_energy0 + 1e3 * std::max(result.injected_energy, 1e-30) + 1e-30;
+  progress.begin(fmt::format("wave {}", config.name), steps, "steps");
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t step = 1; step <= steps; ++step) {
+    velocity_verlet_step(system, dt);
+    if (step % every == 0) {
+      recorder.sample(system, step * dt);
+      const auto& r = recorder.recording();
+      const double total = r.kinetic.back() + r.elastic.back();
+      if (!std::isfinite(total) || total > runaway) {
+        throw InstabilityError(fmt::format(
+            "the wave run of '{}' blew up at t = {:.6g} s (step {}): total energy {:.4g} J against {:.4g} J at rest plus "
+            "{:.4g} J injected; worst at {}. Likely cause: wave.time_step = {:.3g} s is too large for k = {:.3g} N/m "
+            "(try {:.3g} s), or the packing was not relaxed with this contact law",
+            config.name, step * dt, step, total, result.elastic_energy0, result.injected_energy, locate_blow_up(p), dt,
+            config.contact.stiffness, contact_duration(config) / 50.0));
+      }
+    }
+    if (step % 256 == 0) progress.update(step);
+  }
+  result.stepping_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.neighbour_builds = system.neighbours.builds();
+  result.recording = std::move(recorder.recording());
+  progress.end(fmt::format("{} steps, {} samples, {:.3g} ns per particle-step", steps, result.recording.samples(),
+                           1e9 * result.stepping_seconds / (static_cast<double>(steps) * p.size())));
+  return result;
+}
+
+}  // namespace granwave

@@ -1,0 +1,36 @@
+#pragma once
+// The wave experiment: from a relaxed packing, kick the excited layer (v_z = v0) and record the
+// stress of every layer, the layer velocities and the energies, with no damping unless the case
+// asks for it.
+#include <vector>
+
+#include "granwave/core/progress.hpp"
+#include "granwave/io/config.hpp"
+#include "granwave/packing/fcc_lattice.hpp"
+#include "granwave/probe/contact_network.hpp"
+#include "granwave/probe/recorder.hpp"
+
+namespace granwave {
+
+struct WaveResult {
+  Recording recording;
+  std::vector<double> layer_z;             // mean z of each layer at equilibrium [m]
+  std::vector<double> equilibrium_stress;  // [layers][9] at rest [Pa]
+  Tensor3 mean_equilibrium_stress{};       // of all mobile layers [Pa]
+  double sigma_zz0 = 0.0;                  // zz of the above [Pa]
+  double elastic_energy0 = 0.0;            // static elastic energy [J]
+  double injected_energy = 0.0;            // kinetic energy given by the kick [J]
+  double coordination_number = 0.0;
+  double layer_spacing = 0.0;
+  double time_step = 0.0;
+  double sample_interval = 0.0;            // actual: a whole number of steps
+  std::int64_t steps = 0;
+  std::size_t neighbour_builds = 0;
+  double stepping_seconds = 0.0;           // wall time of the stepping loop
+  ContactNetwork network;                  // of the relaxed packing
+};
+
+// Throws InstabilityError if the run blows up (NaN or runaway energy), Error on bad input.
+WaveResult run_wave(const Packing& packing, const Config& config, Progress& progress);
+
+}  // namespace granwave

@@ -1,0 +1,14 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per file tests/test_<room>.cpp; each test case is its own ctest entry.
+file(GLOB GRANWAVE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(source ${GRANWAVE_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE granwave_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    GRANWAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GRANWAVE_BINARY="$<TARGET_FILE:granwave>")
+  add_dependencies(${name} granwave)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
