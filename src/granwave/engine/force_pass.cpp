@@ -13,7 +13,7 @@ void pair_forces(const Particles& particles, const ContactLaw& law, ContactList&
   const Vec3* __restrict v = particles.velocity.data();
   const Vec3* __restrict w = particles.angular_velocity.data();
   const double* __restrict radius = particles.radius.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (m > 2048)
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t a = contacts.i[k], b = contacts.j[k];
     const Vec3 d = x[a] - (x[b] + contacts.image[k]);
@@ -56,7 +56,7 @@ void gather(Particles& particles, const ContactList& contacts) {
   const std::size_t n = particles.size();
   const std::uint32_t* begin = contacts.incident_begin.data();
   const std::uint32_t* incident = contacts.incident.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 1024)
   for (std::size_t p = 0; p < n; ++p) {
     Vec3 f{}, t{};
     for (std::uint32_t s = begin[p]; s < begin[p + 1]; ++s) {

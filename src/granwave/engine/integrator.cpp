@@ -9,13 +9,13 @@ void kick(Particles& particles, double h, bool rotations) {
   Vec3* __restrict v = particles.velocity.data();
   const Vec3* __restrict f = particles.force.data();
   const double* __restrict inv_m = particles.inv_mass.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 1024)
   for (std::size_t p = 0; p < n; ++p) v[p] += (h * inv_m[p]) * f[p];
   if (rotations) {
     Vec3* __restrict w = particles.angular_velocity.data();
     const Vec3* __restrict t = particles.torque.data();
     const double* __restrict inv_i = particles.inv_inertia.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 1024)
     for (std::size_t p = 0; p < n; ++p) w[p] += (h * inv_i[p]) * t[p];
   }
 }
@@ -24,7 +24,7 @@ void drift(Particles& particles, double dt) {
   const std::size_t n = particles.size();
   Vec3* __restrict x = particles.position.data();
   const Vec3* __restrict v = particles.velocity.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 1024)
   for (std::size_t p = 0; p < n; ++p) x[p] += dt * v[p];
 }
 

@@ -181,7 +181,7 @@ bool NeighbourList::needs_rebuild(const Particles& particles) const {
   const double limit2 = 0.25 * skin_ * skin_;
   const std::size_t n = particles.size();
   bool moved = false;
-#pragma omp parallel for reduction(|| : moved) schedule(static)
+#pragma omp parallel for reduction(|| : moved) schedule(static) if (n > 4096)
   for (std::size_t p = 0; p < n; ++p) {
     moved = moved || norm2(particles.position[p] - reference_position_[p]) > limit2;
   }

@@ -1,0 +1,128 @@
+// The FCC packing of square layers, its contacts across periodic faces, and its static equilibrium.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+#include <tuple>
+
+#include "granwave/core/error.hpp"
+#include "granwave/packing/fcc_lattice.hpp"
+#include "granwave/packing/polydispersity.hpp"
+#include "granwave/probe/layer_probes.hpp"
+#include "granwave/study/case_setup.hpp"
+#include "test_support.hpp"
+
+using namespace granwave;
+
+TEST(FccLattice, EveryContactOverlapsByDelta) {
+  const Config config = test::small_case(20);
+  const Packing packing = build_packing(config);
+  System s = make_system(packing, config);
+  prepare_forces(s, 1e-7);
+  const double delta = config.packing.overlap();
+  int touching = 0;
+  for (std::size_t k = 0; k < s.contacts.size(); ++k) {
+    if (s.contacts.overlap[k] <= 0) continue;
+    ++touching;
+    EXPECT_NEAR(s.contacts.overlap[k] / delta, 1.0, 1e-9);
+  }
+  // pairs: 2 in-layer per sphere, 4 to the layer above per sphere (boundary layers included)
+  const int spheres_per_layer = 16, all_layers = 22;
+  EXPECT_EQ(touching, spheres_per_layer * (2 * all_layers + 4 * (all_layers - 1)));
+}
+
+TEST(FccLattice, StaticMonodispersePackingStaysAtRestWithTwelveContactsEach) {
+  const Config config = test::small_case(200);
+  const Packing packing = build_packing(config);
+  System s = make_system(packing, config);
+  const double dt = config.wave.time_step;
+  prepare_forces(s, dt);
+
+  auto check_contacts = [&] {
+    const auto count = contacts_per_particle(s.particles, s.contacts);
+    for (std::size_t p = 0; p < s.particles.size(); ++p) {
+      // mobile spheres: 4 in the layer, 4 above, 4 below; boundary layers: 4 + 4
+      ASSERT_EQ(count[p], s.particles.frozen[p] ? 8 : 12) << "particle " << p << " layer " << s.particles.layer[p];
+    }
+  };
+  check_contacts();
+  // Contacts through the periodic faces: in each layer 4 pairs cross x and 4 cross y; of the
+  // 16 x 4 pairs between two layers, 1 of the 8 x-offsets and 1 of the 8 y-offsets wrap, so
+  // 64 - 7 * 7 = 15 cross a face. 202 layers (boundary layers included), 201 gaps.
+  std::size_t through_faces = 0;
+  for (std::size_t k = 0; k < s.contacts.size(); ++k)
+    if (s.contacts.overlap[k] > 0 && norm2(s.contacts.image[k]) > 0) ++through_faces;
+  EXPECT_EQ(through_faces, 8u * 202 + 15u * 201);
+
+  double max_speed = 0.0;
+  for (int step = 0; step < 10000; ++step) {
+    velocity_verlet_step(s, dt);
+    if (step % 100 == 99)
+      for (const auto& v : s.particles.velocity) max_speed = std::max(max_speed, norm(v));
+  }
+  EXPECT_LT(max_speed, 1e-9);
+  check_contacts();
+}
+
+TEST(FccLattice, ContactsThroughPeriodicFacesMatchABruteForceImageSearch) {
+  // Narrow box (3 spheres across) and polydisperse radii: compare the neighbour list with an
+  // all-pairs search over the 27 images.
+  Config config = test::small_case(10, 2.0);
+  config.packing.nx = 3;
+  config.packing.ny = 5;
+  Packing packing = build_packing(config);
+  System s = make_system(packing, config);
+  prepare_forces(s, 1e-7);
+  std::set<std::tuple<std::uint32_t, std::uint32_t>> listed;
+  for (std::size_t k = 0; k < s.contacts.size(); ++k)
+    if (s.contacts.overlap[k] > 0) {
+      const bool inserted = listed.insert({s.contacts.i[k], s.contacts.j[k]}).second;
+      EXPECT_TRUE(inserted) << "pair listed twice";
+    }
+  std::set<std::tuple<std::uint32_t, std::uint32_t>> brute;
+  const auto& p = s.particles;
+  for (std::uint32_t a = 0; a < p.size(); ++a)
+    for (std::uint32_t b = a + 1; b < p.size(); ++b) {
+      int images = 0;
+      for (int ix = -1; ix <= 1; ++ix)
+        for (int iy = -1; iy <= 1; ++iy) {
+          const Vec3 shift{ix * s.box.length(0), iy * s.box.length(1), 0.0};
+          if (norm(p.position[a] - p.position[b] - shift) < p.radius[a] + p.radius[b]) ++images;
+        }
+      ASSERT_LE(images, 1);
+      if (images) brute.insert({a, b});
+    }
+  EXPECT_EQ(listed, brute);
+}
+
+TEST(FccLattice, TooNarrowPeriodicBoxIsRefused) {
+  Packing packing = build_fcc_square_layers(LatticeSpec{.nx = 2, .ny = 4, .nz = 4});
+  System s;
+  s.particles = packing.particles;
+  s.box = packing.box;
+  s.law.normal.stiffness = 1e5;
+  s.neighbours = NeighbourList(5e-5);
+  EXPECT_THROW(prepare_forces(s, 1e-7), Error);
+}
+
+TEST(Polydispersity, RadiiAreUniformInTheBandAndSeeded) {
+  const double a0 = 1e-3, da = 2e-6;
+  Packing a = build_fcc_square_layers(LatticeSpec{.nz = 200});
+  Packing b = a, c = a;
+  assign_uniform_radii(a, a0, da, 7);
+  assign_uniform_radii(b, a0, da, 7);
+  assign_uniform_radii(c, a0, da, 8);
+  EXPECT_EQ(a.particles.radius, b.particles.radius);
+  EXPECT_NE(a.particles.radius, c.particles.radius);
+  double sum = 0, sum2 = 0;
+  for (double r : a.particles.radius) {
+    EXPECT_GE(r, a0 - da);
+    EXPECT_LE(r, a0 + da);
+    sum += r - a0;
+    sum2 += (r - a0) * (r - a0);
+  }
+  const double n = a.particles.size();
+  EXPECT_NEAR(sum / n / da, 0.0, 0.03);                     // mean a0
+  EXPECT_NEAR(sum2 / n / (da * da), 1.0 / 3.0, 0.02);       // variance da^2/3 of a uniform law
+  EXPECT_THROW(assign_uniform_radii(a, a0, a0, 1), Error);  // radii would reach zero
+}
