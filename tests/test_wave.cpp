@@ -1,0 +1,183 @@
+// The wave run: energy, the lattice dispersion relation, momentum, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "granwave/core/progress.hpp"
+#include "granwave/probe/layer_probes.hpp"
+#include "granwave/study/case_setup.hpp"
+#include "granwave/study/relax_case.hpp"
+#include "granwave/study/wave_experiment.hpp"
+#include "test_support.hpp"
+
+#ifdef GRANWAVE_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+using namespace granwave;
+
+TEST(WaveRun, UndampedWaveEnergyEqualsTheInjectedEnergy) {
+  // The reference packing, monodisperse, the whole default run.
+  Config config = test::small_case(200);
+  config.wave.duration = 1.5e-3;
+  Progress quiet(true);
+  const Packing packing = build_packing(config);
+  const WaveResult r = run_wave(packing, config, quiet);
+  const double m = packing.particles.mass[0];
+  const double injected = 16 * m * config.wave.velocity * config.wave.velocity / 2;
+  EXPECT_NEAR(r.injected_energy / injected, 1.0, 1e-12);
+  double worst = 0.0;
+  for (std::size_t t = 0; t < r.recording.samples(); ++t) {
+    const double wave = r.recording.kinetic[t] + r.recording.elastic[t] - r.elastic_energy0;
+    worst = std::max(worst, std::abs(wave / injected - 1.0));
+  }
+  EXPECT_LT(worst, 1e-3);
+  // and the wave did travel: the far half of the packing moved
+  double far_speed = 0.0;
+  const auto& v = r.recording.layer_velocity;
+  for (std::size_t t = 0; t < r.recording.samples(); ++t)
+    far_speed = std::max(far_speed, std::abs(v[(t * 200 + 150) * 3 + 2]));
+  EXPECT_GT(far_speed, 1e-2 * config.wave.velocity);
+}
+
+namespace {
+
+// Frequency of a standing wave cos(q z) in a z-periodic monodisperse lattice, from the zero
+// crossings of its modal amplitude.
+double standing_wave_frequency(int layers, int mode, double dt) {
+  Config config = test::small_case(layers);
+  config.packing.boundary_z = "periodic";
+  const Packing packing = build_packing(config);
+  System s = make_system(packing, config);
+  const double d = packing.layer_spacing;
+  const double q = 2.0 * std::numbers::pi * mode / (layers * d);
+  const double amplitude = 1e-3 * config.packing.overlap();
+  std::vector<double> z0(s.particles.size()), shape(s.particles.size());
+  for (std::size_t p = 0; p < s.particles.size(); ++p) {
+    z0[p] = s.particles.position[p].z;
+    shape[p] = std::cos(q * s.particles.layer[p] * d);  // +-1 on layers at the zone boundary
+    s.particles.position[p].z += amplitude * shape[p];
+  }
+  prepare_forces(s, dt);
+  auto modal = [&] {
+    double sum = 0.0;
+    for (std::size_t p = 0; p < s.particles.size(); ++p) sum += (s.particles.position[p].z - z0[p]) * shape[p];
+    return sum;
+  };
+  const double m = packing.particles.mass[0], k = config.contact.stiffness;
+  const double omega = 2.0 * std::sqrt(2.0 * k / m) * std::abs(std::sin(q * d / 2.0));
+  const int periods = 6;
+  const int steps = static_cast<int>(periods * 2.0 * std::numbers::pi / omega / dt) + 10;
+  std::vector<double> crossings;
+  double previous = modal();
+  for (int step = 1; step <= steps; ++step) {
+    velocity_verlet_step(s, dt);
+    const double now = modal();
+    if ((previous > 0) != (now > 0)) crossings.push_back((step - 1 + previous / (previous - now)) * dt);
+    previous = now;
+  }
+  if (crossings.size() < 3) return 0.0;
+  const double half_period = (crossings.back() - crossings.front()) / (crossings.size() - 1);
+  return std::numbers::pi / half_period;
+}
+
+}  // namespace
+
+TEST(WaveRun, StandingWavesFollowTheChainDispersionRelation) {
+  const int layers = 40;
+  Config config = test::small_case(layers);
+  const double m = test::sphere_mass(config.packing.radius, config.packing.density);
+  const double k = config.contact.stiffness;
+  const double d = (2 * config.packing.radius - config.packing.overlap()) / std::numbers::sqrt2;
+  for (int mode : {1, 3, 7, 12, 20}) {
+    const double q = 2.0 * std::numbers::pi * mode / (layers * d);
+    const double expected = 2.0 * std::sqrt(2.0 * k / m) * std::abs(std::sin(q * d / 2.0));
+    const double measured = standing_wave_frequency(layers, mode, 1e-7);
+    EXPECT_NEAR(measured / expected, 1.0, 5e-3) << "mode " << mode << " (q d = " << q * d << ")";
+  }
+}
+
+TEST(WaveRun, LinearMomentumIsConservedInAFullyPeriodicPackingWithFriction) {
+  Config config = test::small_case(12, 2.0);
+  config.packing.boundary_z = "periodic";
+  config.contact.tangential_stiffness = 5e4;
+  config.contact.friction = 0.3;
+  config.contact.damping = 0.01;
+  const Packing packing = build_packing(config);
+  System s = make_system(packing, config);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1e-3, 1e-3);
+  for (auto& v : s.particles.velocity) v = {u(rng), u(rng), u(rng)};
+  for (auto& w : s.particles.angular_velocity) w = {u(rng) * 1e3, u(rng) * 1e3, u(rng) * 1e3};
+  auto momentum = [&] {
+    Vec3 P{};
+    for (std::size_t p = 0; p < s.particles.size(); ++p) P += s.particles.mass[p] * s.particles.velocity[p];
+    return P;
+  };
+  const Vec3 before = momentum();
+  prepare_forces(s, 1e-7);
+  for (int step = 0; step < 3000; ++step) velocity_verlet_step(s, 1e-7);
+  const Vec3 after = momentum();
+  const double scale = s.particles.mass[0] * 1e-3 * std::sqrt(static_cast<double>(s.particles.size()));
+  EXPECT_LT(norm(after - before), 1e-12 * scale);
+  // and the contacts did work: velocities changed
+  double changed = 0;
+  for (const auto& v : s.particles.velocity) changed = std::max(changed, norm(v));
+  EXPECT_GT(changed, 0.0);
+}
+
+TEST(WaveRun, RecordingIsIdenticalWithOneAndTwoThreads) {
+#ifndef GRANWAVE_HAVE_OPENMP
+  GTEST_SKIP() << "built without OpenMP";
+#else
+  Config config = test::small_case(60, 1.0);
+  config.wave.duration = 2e-4;
+  Progress quiet(true);
+  const RelaxedCase relaxed = relax_case(config, quiet);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const WaveResult one = run_wave(relaxed.packing, config, quiet);
+  omp_set_num_threads(2);
+  const WaveResult two = run_wave(relaxed.packing, config, quiet);
+  omp_set_num_threads(saved);
+  EXPECT_EQ(one.recording.stress, two.recording.stress);
+  EXPECT_EQ(one.recording.kinetic, two.recording.kinetic);
+  EXPECT_EQ(one.recording.layer_velocity, two.recording.layer_velocity);
+#endif
+}
+
+TEST(Relaxation, PolydispersePackingEndsBelowItsStopCriterionAndIsSeeded) {
+  Config config = test::small_case(40, 2.0);
+  Progress quiet(true);
+  const RelaxedCase a = relax_case(config, quiet);
+  EXPECT_TRUE(a.report.converged);
+  EXPECT_LE(a.report.residual_ratio, config.relaxation.force_tolerance);
+  EXPECT_LE(a.report.kinetic_ratio, config.relaxation.kinetic_tolerance);
+  EXPECT_GT(a.report.steps, 0);
+  // It did have to move: the lattice positions were not in equilibrium.
+  const Packing start = build_packing(config);
+  double moved = 0.0;
+  for (std::size_t p = 0; p < start.particles.size(); ++p)
+    moved = std::max(moved, norm(a.packing.particles.position[p] - start.particles.position[p]));
+  EXPECT_GT(moved, 0.1 * config.packing.overlap());
+  // Recomputing the forces of the saved packing confirms the criterion independently.
+  System check = make_system(a.packing, config);
+  prepare_forces(check, 1e-7);
+  EXPECT_LE(max_residual_force(check.particles) / mean_contact_force(check.particles, check.contacts),
+            config.relaxation.force_tolerance * 1.0001);
+  // Contacts opened, the lattice survived: coordination below 12, well above isostatic 6.
+  EXPECT_LT(a.info.coordination_number, 12.0);
+  EXPECT_GT(a.info.coordination_number, 8.0);
+  // Same seed, same packing, bit for bit; another seed, another packing.
+  const RelaxedCase b = relax_case(config, quiet);
+  for (std::size_t p = 0; p < a.packing.particles.size(); ++p) {
+    ASSERT_EQ(a.packing.particles.position[p].x, b.packing.particles.position[p].x);
+    ASSERT_EQ(a.packing.particles.position[p].y, b.packing.particles.position[p].y);
+    ASSERT_EQ(a.packing.particles.position[p].z, b.packing.particles.position[p].z);
+  }
+  config.packing.seed = 2;
+  const RelaxedCase c = relax_case(config, quiet);
+  EXPECT_NE(a.packing.particles.radius, c.packing.particles.radius);
+}
