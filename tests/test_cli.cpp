@@ -1,0 +1,121 @@
+// The command line end to end: run, relax + run --packing, refusals; results readable by h5py.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "granwave/io/hdf5_util.hpp"
+
+namespace fs = std::filesystem;
+using namespace granwave;
+
+namespace {
+
+struct Outcome {
+  int code;
+  std::string output;
+};
+
+Outcome run_granwave(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("granwave-cli-" + std::to_string(::getpid()) + ".log");
+  const std::string command = std::string(GRANWAVE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+fs::path workdir() {
+  const fs::path dir = fs::temp_directory_path() / ("granwave-cli-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+fs::path small_case(const std::string& extra = "") {
+  const fs::path file = workdir() / "small.toml";
+  std::ofstream(file) << "name = \"small\"\n[packing]\nlayers = 30\npolydispersity = 1.0\n[wave]\nduration = 1e-4\n" << extra;
+  return file;
+}
+
+std::vector<double> sigma_zz(const fs::path& results) {
+  H5::H5File f = h5::open_checked(results.string(), "granwave-results");
+  return h5::read_doubles(f, "sigma_zz", results.string()).data;
+}
+
+}  // namespace
+
+TEST(Cli, HelpListsTheCommands) {
+  const Outcome o = run_granwave("--help");
+  EXPECT_EQ(o.code, 0);
+  for (const char* cmd : {"run", "relax", "config"}) EXPECT_NE(o.output.find(cmd), std::string::npos) << o.output;
+  EXPECT_EQ(run_granwave("run --help").code, 0);
+}
+
+TEST(Cli, RunWritesResultsAndRelaxPlusRunFromThePackingGivesTheSameNumbers) {
+  const fs::path dir = workdir();
+  const fs::path config = small_case();
+  const Outcome run = run_granwave("run " + config.string() + " --out " + (dir / "direct").string() + " --force --quiet");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(dir / "direct" / "results.h5"));
+  EXPECT_TRUE(fs::exists(dir / "direct" / "packing.h5"));
+
+  const Outcome relax = run_granwave("relax " + config.string() + " --out " + (dir / "relaxed").string() + " --force --quiet");
+  ASSERT_EQ(relax.code, 0) << relax.output;
+  EXPECT_NE(relax.output.find("coordination number"), std::string::npos);
+  const Outcome again = run_granwave("run " + config.string() + " --packing " + (dir / "relaxed" / "packing.h5").string() +
+                                 " --out " + (dir / "from-packing").string() + " --force --quiet");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_EQ(sigma_zz(dir / "direct" / "results.h5"), sigma_zz(dir / "from-packing" / "results.h5"));
+}
+
+TEST(Cli, ExistingResultsAreNotOverwrittenWithoutForce) {
+  const fs::path dir = workdir() / "kept";
+  const fs::path config = small_case();
+  ASSERT_EQ(run_granwave("run " + config.string() + " --out " + dir.string() + " --force --quiet").code, 0);
+  const auto before = fs::last_write_time(dir / "results.h5");
+  const Outcome o = run_granwave("run " + config.string() + " --out " + dir.string() + " --quiet");
+  EXPECT_NE(o.code, 0);
+  EXPECT_NE(o.output.find("--force"), std::string::npos) << o.output;
+  EXPECT_EQ(fs::last_write_time(dir / "results.h5"), before);
+}
+
+TEST(Cli, BadConfigExitsNonZeroNamingTheKey) {
+  const fs::path bad = workdir() / "bad.toml";
+  std::ofstream(bad) << "[wave]\nvelocty = 1e-3\n";
+  const Outcome o = run_granwave("run " + bad.string() + " --out " + (workdir() / "bad").string());
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.output.find("wave.velocity"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(workdir() / "bad" / "results.h5"));
+}
+
+TEST(Cli, PackingOfAnotherCaseIsRefused) {
+  const fs::path dir = workdir();
+  ASSERT_EQ(run_granwave("relax " + small_case().string() + " --out " + (dir / "p").string() + " --force --quiet").code, 0);
+  const Outcome o = run_granwave("run " + small_case("[contact]\nstiffness = 2e5\n").string() + " --packing " +
+                             (dir / "p" / "packing.h5").string() + " --out " + (dir / "q").string() + " --force --quiet");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.output.find("stiffness"), std::string::npos) << o.output;
+}
+
+TEST(Cli, ResultsAreReadableWithH5py) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3-h5py";
+  const fs::path dir = workdir() / "h5py";
+  ASSERT_EQ(run_granwave("run " + small_case().string() + " --out " + dir.string() + " --force --quiet").code, 0);
+  const std::string script =
+      "import h5py, sys\n"
+      "f = h5py.File(sys.argv[1], 'r')\n"
+      "nt, nl = f['sigma_zz'].shape\n"
+      "assert f.attrs['format'] == 'granwave-results', f.attrs['format']\n"
+      "assert nl == 30 and f['time'].shape == (nt,) and f['stress'].shape == (nt, nl, 3, 3)\n"
+      "assert f['layer_z'].shape == (nl,) and f.attrs['sigma_zz0'] > 0\n"
+      "assert 'polydispersity = 1.0' in f.attrs['config']\n"
+      "s = f['sigma_zz'][:] / f.attrs['sigma_zz0']\n"
+      "assert abs(s[0] - f['sigma_zz_scaled'][0]).max() < 1e-12\n";
+  const fs::path py = dir / "check.py";
+  std::ofstream(py) << script;
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + py.string() + " " + (dir / "results.h5").string()).c_str()), 0);
+}
