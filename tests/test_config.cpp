@@ -139,3 +139,13 @@ TEST(Config, ReferenceListsEveryKey) {
                           "wave.sample_interval", "neighbours.skin"})
     EXPECT_NE(ref.find(key), std::string::npos) << key;
 }
+
+#include "granwave/study/reference_study.hpp"
+
+TEST(Config, ReferenceConfigFilesAreTheBuiltInReferenceCases) {
+  const std::filesystem::path dir = std::filesystem::path(GRANWAVE_SOURCE_DIR) / "configs";
+  for (const Config& c : reference_cases()) {
+    const Config file = load_config(dir / (c.name + ".toml"));
+    EXPECT_EQ(to_toml(file), to_toml(c)) << c.name;
+  }
+}
