@@ -12,6 +12,7 @@
 #include "granwave/core/version.hpp"
 #include "granwave/io/atomic_file.hpp"
 #include "granwave/io/config.hpp"
+#include "granwave/io/file_info.hpp"
 #include "granwave/io/results_file.hpp"
 #include "granwave/packing/packing_file.hpp"
 #include "granwave/study/output_folder.hpp"
@@ -133,6 +134,10 @@ int main(int argc, char** argv) {
   CLI::App* config = app.add_subcommand("config", "print every config key (unit, default, range), or a case file resolved");
   config->add_option("case", config_case, "case file to resolve (optional)");
 
+  std::string info_file;
+  CLI::App* info = app.add_subcommand("info", "print what a granwave file (results, packing, analysis) holds");
+  info->add_option("file", info_file, "an HDF5 file written by granwave")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -143,6 +148,10 @@ int main(int argc, char** argv) {
     if (*relax) return cmd_relax(relax_opts);
     if (*run) return cmd_run(run_opts, packing_file);
     if (*config) return cmd_config(config_case);
+    if (*info) {
+      fmt::print("{}", describe_file(info_file));
+      return 0;
+    }
   } catch (const InstabilityError& e) {
     fmt::print(stderr, "granwave: run stopped: {}\n", e.what());
     return 3;

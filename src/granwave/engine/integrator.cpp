@@ -32,7 +32,7 @@ void velocity_verlet_step(System& system, double dt) {
   const bool rotations = system.law.has_tangential();
   kick(system.particles, 0.5 * dt, rotations);
   drift(system.particles, dt);
-  if (system.neighbours.needs_rebuild(system.particles)) {
+  if (system.neighbours.needs_rebuild(system.particles, system.box)) {
     system.neighbours.build(system.particles, system.box, system.contacts);
   }
   compute_forces(system.particles, system.law, system.contacts, dt);

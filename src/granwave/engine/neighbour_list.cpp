@@ -176,14 +176,18 @@ void NeighbourList::build(Particles& particles, const Box& box, ContactList& con
   ++builds_;
 }
 
-bool NeighbourList::needs_rebuild(const Particles& particles) const {
+bool NeighbourList::needs_rebuild(const Particles& particles, const Box& box) const {
   if (reference_position_.size() != particles.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
   const std::size_t n = particles.size();
   bool moved = false;
 #pragma omp parallel for reduction(|| : moved) schedule(static) if (n > 4096)
   for (std::size_t p = 0; p < n; ++p) {
-    moved = moved || norm2(particles.position[p] - reference_position_[p]) > limit2;
+    const Vec3& x = particles.position[p];
+    bool outside = false;
+    for (int axis = 0; axis < 3; ++axis)
+      outside = outside || (box.periodic[axis] && (x[axis] < box.lo[axis] || x[axis] >= box.hi[axis]));
+    moved = moved || outside || norm2(x - reference_position_[p]) > limit2;
   }
   return moved;
 }

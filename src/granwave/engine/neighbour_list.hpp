@@ -16,13 +16,16 @@ class NeighbourList {
   // skin: the margin beyond contact (2 * largest radius) within which pairs are listed [m].
   explicit NeighbourList(double skin) : skin_(skin) {}
 
-  // Wraps positions into the box along periodic axes, rebuilds the pair list and carries the
+  // Wraps positions that left the box back into it along periodic axes, rebuilds the pair list and carries the
   // tangential history of pairs that persist. Throws Error if the box is too narrow for a
   // unique minimum image.
   void build(Particles& particles, const Box& box, ContactList& contacts);
 
-  // True when some particle moved more than skin/2 since the last build.
-  bool needs_rebuild(const Particles& particles) const;
+  // True when some particle moved more than skin/2 since the last build, or left the box along
+  // a periodic axis (it is wrapped back at the rebuild). Positions inside the box are never
+  // changed by a build, so when the list is rebuilt (e.g. after a restart) does not change the
+  // trajectory: forces depend only on the pairs in contact, summed in a canonical order.
+  bool needs_rebuild(const Particles& particles, const Box& box) const;
 
   double skin() const { return skin_; }
   double cutoff() const { return cutoff_; }
