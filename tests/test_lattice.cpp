@@ -39,6 +39,7 @@ TEST(FccLattice, StaticMonodispersePackingStaysAtRestWithTwelveContactsEach) {
   prepare_forces(s, dt);
 
   auto check_contacts = [&] {
+    collect_contacts(s);
     const auto count = contacts_per_particle(s.particles, s.contacts);
     for (std::size_t p = 0; p < s.particles.size(); ++p) {
       // mobile spheres: 4 in the layer, 4 above, 4 below; boundary layers: 4 + 4

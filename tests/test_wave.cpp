@@ -118,10 +118,22 @@ TEST(WaveRun, LinearMomentumIsConservedInAFullyPeriodicPackingWithFriction) {
   };
   const Vec3 before = momentum();
   prepare_forces(s, 1e-7);
-  for (int step = 0; step < 3000; ++step) velocity_verlet_step(s, 1e-7);
+  // Gross momentum the contacts exchange: sum over steps of sum over pairs |f| dt.
+  double exchanged = 0.0;
+  const int steps = 3000;
+  for (int step = 0; step < steps; ++step) {
+    velocity_verlet_step(s, 1e-7);
+    if (step % 100 == 0) {
+      collect_contacts(s);
+      double per_step = 0.0;
+      for (const auto& f : s.contacts.force) per_step += norm(f) * 1e-7;
+      exchanged += 100 * per_step;
+    }
+  }
   const Vec3 after = momentum();
-  const double scale = s.particles.mass[0] * 1e-3 * std::sqrt(static_cast<double>(s.particles.size()));
-  EXPECT_LT(norm(after - before), 1e-12 * scale);
+  // Pair forces are exactly antisymmetric; what remains is the rounding of the sums.
+  EXPECT_GT(exchanged, 0.0);
+  EXPECT_LT(norm(after - before), 1e-12 * exchanged);
   // and the contacts did work: velocities changed
   double changed = 0;
   for (const auto& v : s.particles.velocity) changed = std::max(changed, norm(v));

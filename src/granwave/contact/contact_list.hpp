@@ -1,15 +1,10 @@
 #pragma once
-// The Verlet neighbour list and what the force pass learns about each pair.
-//
-// Pairs (i, j), i < j, within the cut-off plus a skin, each with the periodic image offset that
-// is added to x_j. Per pair, the force pass stores the overlap, the unit normal (from j to i),
-// the centre distance, the force on i (j gets its opposite) and, with a tangential spring, the
-// spring history and the moment n x f_t. Stress, fabric, coordination and the stiffness tensor are
-// sums over this list: nothing recomputes contacts. A pair is a contact while overlap > 0.
-//
-// Per particle, `incident` lists the pairs it belongs to (CSR: incident_begin[p] ..
-// incident_begin[p+1]); an entry is 2*pair + (1 if the particle is j). Forces are gathered
-// from it in a fixed order, so the sum is the same whatever the number of threads.
+// A snapshot of the pairs and what the contact law makes of them, for probes and analysis
+// (stress at rest, coordination, the contact network, fabric): pairs (i, j), i < j, within the
+// neighbour-list reach, each with the periodic image offset added to x_j, the overlap, centre
+// distance, unit normal (from j to i), the force on i (j gets its opposite) and, with a
+// tangential law, the spring history and the moment n x f_t. A pair is a contact while
+// overlap > 0. It is made by collect_contacts (engine/force_pass.hpp), not during time stepping.
 #include <cstdint>
 #include <vector>
 
@@ -18,19 +13,13 @@
 namespace granwave {
 
 struct ContactList {
-  // pairs
   std::vector<std::uint32_t> i, j;
-  std::vector<Vec3> image;  // periodic offset added to x_j
-  // per pair, written by the force pass
+  std::vector<Vec3> image;        // periodic offset added to x_j
   std::vector<double> overlap;    // [m], <= 0: not touching
   std::vector<double> distance;   // centre-to-centre |x_i - x_j| [m]
   std::vector<Vec3> normal;       // unit vector from j to i
   std::vector<Vec3> force;        // force on i [N]
-  std::vector<Vec3> history;      // tangential spring history [m] (tangential law only)
-  std::vector<Vec3> moment;       // n x f_t [N] (tangential law only)
-  // per particle
-  std::vector<std::uint32_t> incident_begin;
-  std::vector<std::uint32_t> incident;
+  std::vector<Vec3> history;      // tangential spring history of i against j [m] (tangential law only)
 
   std::size_t size() const { return i.size(); }
 

@@ -1,14 +1,27 @@
 #pragma once
-// The force pass: per pair, the contact force from the contact law (written into the contact
-// list); then per particle, the sum over its incident pairs in a fixed order (deterministic,
-// no atomics, parallel over pairs and over particles alike).
-#include "granwave/contact/contact_law.hpp"
-#include "granwave/contact/contact_list.hpp"
-#include "granwave/core/particles.hpp"
+// The force pass: every particle sums the forces of its neighbours (full list, canonical
+// order) and, when asked, applies the closing half kick of velocity Verlet at once (fused).
+// At sampling steps it also sums, per layer, the Love-Weber stress (compression positive) and
+// the elastic energy, from the same pair evaluations: recording costs no extra pass over pairs.
+#include <vector>
+
+#include "granwave/core/layers.hpp"
+#include "granwave/engine/system.hpp"
 
 namespace granwave {
 
-// dt is the step over which the tangential history advances (unused without a tangential law).
-void compute_forces(Particles& particles, const ContactLaw& law, ContactList& contacts, double dt);
+struct ForceSample {
+  LayerGeometry geometry;            // which layers, and the volume of one
+  std::vector<double> layer_stress;  // [layers][9] row-major [Pa], written by the pass
+  double elastic_energy = 0.0;       // normal + tangential springs [J], written by the pass
+  std::vector<double> block_values;  // scratch: per block 9 stress sums + energy
+};
+
+// dt: the step over which the tangential history advances. half_kick: if > 0, v += half_kick
+// F/m (and omega) right after each particle's force is known. sample: if given, also fill it.
+void compute_forces(System& system, double dt, double half_kick = 0.0, ForceSample* sample = nullptr);
+
+// Fills system.contacts from the present positions and neighbour list (serial; for probes).
+void collect_contacts(System& system);
 
 }  // namespace granwave

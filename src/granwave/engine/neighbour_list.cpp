@@ -31,7 +31,7 @@ int neighbour_cells(int c, int n, bool periodic, std::array<int, 3>& out) {
 
 }  // namespace
 
-void NeighbourList::build(Particles& particles, const Box& box, ContactList& contacts) {
+void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3>* history) {
   const std::size_t n = particles.size();
   const double max_radius = n ? *std::max_element(particles.radius.begin(), particles.radius.end()) : 0.0;
   cutoff_ = 2.0 * max_radius + skin_;
@@ -46,8 +46,7 @@ void NeighbourList::build(Particles& particles, const Box& box, ContactList& con
     }
   }
 
-  // Wrap into the primary cell; the pair images below are relative to these positions.
-  for (auto& p : particles.position) p = box.wrap(p);
+  for (auto& p : particles.position) p = box.wrap(p);  // exact no-op for positions inside
 
   // Grid extent: the box along periodic axes, the particles' bounding box along bounded ones.
   std::array<double, 3> lo{}, len{};
@@ -71,16 +70,15 @@ void NeighbourList::build(Particles& particles, const Box& box, ContactList& con
     ncell[axis] = std::max(1, static_cast<int>(std::floor(len[axis] / cutoff_)));
   }
   const std::size_t total_cells = static_cast<std::size_t>(ncell[0]) * ncell[1] * ncell[2];
-
   auto cell_coord = [&](const Vec3& p, int axis) {
-    int c = static_cast<int>(std::floor((p[axis] - lo[axis]) / len[axis] * ncell[axis]));
+    const int c = static_cast<int>(std::floor((p[axis] - lo[axis]) / len[axis] * ncell[axis]));
     return std::clamp(c, 0, ncell[axis] - 1);
   };
   auto cell_index = [&](int cx, int cy, int cz) {
     return (static_cast<std::size_t>(cz) * ncell[1] + cy) * ncell[0] + cx;
   };
 
-  // Counting sort of particles into cells (stable: keeps index order inside a cell).
+  // Counting sort of particles into cells.
   particle_cell_.resize(n);
   cell_start_.assign(total_cells + 1, 0);
   for (std::size_t p = 0; p < n; ++p) {
@@ -92,22 +90,20 @@ void NeighbourList::build(Particles& particles, const Box& box, ContactList& con
   cell_particles_.resize(n);
   {
     std::vector<std::size_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = static_cast<std::size_t>(p);
+    for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = p;
   }
 
-  // Old pairs, to carry the tangential history (lists are sorted by (i, j)).
-  ContactList old;
-  const bool carry_history = !contacts.history.empty();
-  if (carry_history) {
-    old.i.swap(contacts.i);
-    old.j.swap(contacts.j);
-    old.history.swap(contacts.history);
+  std::vector<std::uint32_t> old_offsets, old_indices;
+  std::vector<Vec3> old_history;
+  if (history) {
+    old_offsets.swap(offsets_);
+    old_indices.swap(indices_);
+    old_history.swap(*history);
   }
-  contacts.i.clear();
-  contacts.j.clear();
-  contacts.image.clear();
+  offsets_.assign(n + 1, 0);
+  indices_.clear();
+  indices_.reserve(n * 14);
 
-  std::vector<std::pair<std::uint32_t, Vec3>> found;  // (j, image) of particle i
   for (std::size_t a = 0; a < n; ++a) {
     const Vec3 xa = particles.position[a];
     const int cx = cell_coord(xa, 0), cy = cell_coord(xa, 1), cz = cell_coord(xa, 2);
@@ -115,60 +111,34 @@ void NeighbourList::build(Particles& particles, const Box& box, ContactList& con
     const int kx = neighbour_cells(cx, ncell[0], box.periodic[0], nx);
     const int ky = neighbour_cells(cy, ncell[1], box.periodic[1], ny);
     const int kz = neighbour_cells(cz, ncell[2], box.periodic[2], nz);
-    found.clear();
+    const std::size_t first = indices_.size();
     for (int iz = 0; iz < kz; ++iz)
       for (int iy = 0; iy < ky; ++iy)
         for (int ix = 0; ix < kx; ++ix) {
           const std::size_t c = cell_index(nx[ix], ny[iy], nz[iz]);
           for (std::size_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
             const std::size_t b = cell_particles_[s];
-            if (b <= a) continue;
+            if (b == a) continue;
             const Vec3 xb = particles.position[b];
-            const Vec3 offset = box.image_offset(xa, xb);
-            const Vec3 d = xa - (xb + offset);
+            const Vec3 d = xa - (xb + box.image_offset(xa, xb));
             const double reach = particles.radius[a] + particles.radius[b] + skin_;
-            if (norm2(d) < reach * reach) {
-              found.emplace_back(static_cast<std::uint32_t>(b), offset);
-            }
+            if (norm2(d) < reach * reach) indices_.push_back(static_cast<std::uint32_t>(b));
           }
         }
-    std::sort(found.begin(), found.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
-    for (const auto& [b, offset] : found) {
-      contacts.i.push_back(static_cast<std::uint32_t>(a));
-      contacts.j.push_back(b);
-      contacts.image.push_back(offset);
-    }
+    std::sort(indices_.begin() + first, indices_.end());
+    offsets_[a + 1] = static_cast<std::uint32_t>(indices_.size());
   }
 
-  const std::size_t m = contacts.i.size();
-  contacts.overlap.assign(m, 0.0);
-  contacts.distance.assign(m, 0.0);
-  contacts.normal.assign(m, Vec3{});
-  contacts.force.assign(m, Vec3{});
-  if (carry_history) {
-    contacts.history.assign(m, Vec3{});
-    contacts.moment.assign(m, Vec3{});
-    // Merge: both lists sorted by (i, j).
-    std::size_t o = 0;
-    for (std::size_t k = 0; k < m; ++k) {
-      while (o < old.i.size() && (old.i[o] < contacts.i[k] || (old.i[o] == contacts.i[k] && old.j[o] < contacts.j[k]))) ++o;
-      if (o < old.i.size() && old.i[o] == contacts.i[k] && old.j[o] == contacts.j[k]) contacts.history[k] = old.history[o];
-    }
-  }
-
-  // Incident pairs per particle (CSR), in pair order.
-  contacts.incident_begin.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k) {
-    ++contacts.incident_begin[contacts.i[k] + 1];
-    ++contacts.incident_begin[contacts.j[k] + 1];
-  }
-  std::partial_sum(contacts.incident_begin.begin(), contacts.incident_begin.end(), contacts.incident_begin.begin());
-  contacts.incident.resize(2 * m);
-  {
-    std::vector<std::uint32_t> fill(contacts.incident_begin.begin(), contacts.incident_begin.end() - 1);
-    for (std::size_t k = 0; k < m; ++k) {
-      contacts.incident[fill[contacts.i[k]]++] = static_cast<std::uint32_t>(2 * k);
-      contacts.incident[fill[contacts.j[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
+  if (history) {
+    history->assign(indices_.size(), Vec3{});
+    if (old_offsets.size() == n + 1) {
+      for (std::size_t a = 0; a < n; ++a) {
+        std::uint32_t o = old_offsets[a];
+        for (std::uint32_t k = offsets_[a]; k < offsets_[a + 1]; ++k) {
+          while (o < old_offsets[a + 1] && old_indices[o] < indices_[k]) ++o;
+          if (o < old_offsets[a + 1] && old_indices[o] == indices_[k]) (*history)[k] = old_history[o];
+        }
+      }
     }
   }
 

@@ -1,11 +1,18 @@
 #pragma once
-// Contact detection: a cell grid finds every pair closer than the cut-off plus a skin, once,
-// through the minimum image along periodic axes; the list is reused until some particle has
-// moved more than half the skin since it was built.
+// Contact detection: a cell grid finds every pair closer than the contact distance plus a skin,
+// through the minimum image along periodic axes, and stores it as a full neighbour list (CSR:
+// each pair appears from both sides; the neighbours of a particle are sorted by index). The
+// list is reused until some particle has moved more than half the skin since the build, or has
+// left the box along a periodic axis.
+//
+// A full list costs two evaluations per pair but lets every particle sum its own forces in a
+// canonical order (by neighbour index): the same numbers whatever the number of threads or
+// which pairs beyond contact happen to be listed, and Newton's third law holds bit for bit
+// (the two sides compute exactly negated forces).
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
-#include "granwave/contact/contact_list.hpp"
 #include "granwave/core/box.hpp"
 #include "granwave/core/particles.hpp"
 
@@ -13,28 +20,32 @@ namespace granwave {
 
 class NeighbourList {
  public:
-  // skin: the margin beyond contact (2 * largest radius) within which pairs are listed [m].
+  // skin: the margin beyond contact (sum of radii) within which pairs are listed [m].
   explicit NeighbourList(double skin) : skin_(skin) {}
 
-  // Wraps positions that left the box back into it along periodic axes, rebuilds the pair list and carries the
-  // tangential history of pairs that persist. Throws Error if the box is too narrow for a
-  // unique minimum image.
-  void build(Particles& particles, const Box& box, ContactList& contacts);
+  // Wraps positions that left the box back into it along periodic axes (positions inside are
+  // left untouched) and rebuilds the list. With `history` (one entry per list entry, e.g. the
+  // tangential springs), entries of pairs that persist are carried over, others start at zero.
+  // Throws Error if the box is too narrow for a unique minimum image.
+  void build(Particles& particles, const Box& box, std::vector<Vec3>* history = nullptr);
 
-  // True when some particle moved more than skin/2 since the last build, or left the box along
-  // a periodic axis (it is wrapped back at the rebuild). Positions inside the box are never
-  // changed by a build, so when the list is rebuilt (e.g. after a restart) does not change the
-  // trajectory: forces depend only on the pairs in contact, summed in a canonical order.
+  // Measures the displacement since the build; true when the list must be rebuilt.
   bool needs_rebuild(const Particles& particles, const Box& box) const;
 
   double skin() const { return skin_; }
   double cutoff() const { return cutoff_; }
   std::size_t builds() const { return builds_; }
 
+  // CSR: the neighbours of p are entries offsets()[p] .. offsets()[p+1] of indices().
+  const std::vector<std::uint32_t>& offsets() const { return offsets_; }
+  const std::vector<std::uint32_t>& indices() const { return indices_; }
+  std::size_t entries() const { return indices_.size(); }
+
  private:
   double skin_;
   double cutoff_ = 0.0;
   std::size_t builds_ = 0;
+  std::vector<std::uint32_t> offsets_, indices_;
   std::vector<Vec3> reference_position_;
   // scratch, kept to avoid allocation at each build
   std::vector<std::size_t> cell_start_, cell_particles_, particle_cell_;

@@ -14,7 +14,8 @@ struct Measure {
   double residual_ratio, kinetic_ratio, mean_force;
 };
 
-Measure measure(const System& system) {
+Measure measure(System& system) {
+  collect_contacts(system);
   const auto& p = system.particles;
   const double mean_force = mean_contact_force(p, system.contacts);
   double kinetic = 0.0;

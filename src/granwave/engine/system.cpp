@@ -4,9 +4,11 @@
 
 namespace granwave {
 
-void prepare_forces(System& system, double dt) {
-  system.neighbours.build(system.particles, system.box, system.contacts);
-  compute_forces(system.particles, system.law, system.contacts, dt);
+void prepare_forces(System& system, double dt, ForceSample* sample) {
+  system.neighbours.build(system.particles, system.box,
+                          system.law.has_tangential() ? &system.tangential_history : nullptr);
+  compute_forces(system, dt, 0.0, sample);
+  collect_contacts(system);
 }
 
 }  // namespace granwave

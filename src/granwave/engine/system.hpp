@@ -1,7 +1,11 @@
 #pragma once
-// The state that evolves together during a run: the spheres, the box, the contact law and the
-// contact list with the neighbour search that maintains it. A plain aggregate: the functions
-// that act on it (integrator, relaxation, probes) live in their own files.
+// The state that evolves together during a run: the spheres, the box, the contact law, the
+// neighbour list with the per-entry tangential history, and the layer blocks over which the
+// force pass runs in parallel. A plain aggregate: the functions that act on it (force pass,
+// integrator, relaxation, probes) live in their own files.
+#include <cstdint>
+#include <vector>
+
 #include "granwave/contact/contact_law.hpp"
 #include "granwave/contact/contact_list.hpp"
 #include "granwave/core/box.hpp"
@@ -14,11 +18,19 @@ struct System {
   Particles particles;
   Box box;
   ContactLaw law;
-  ContactList contacts;
   NeighbourList neighbours{0.0};
+  std::vector<Vec3> tangential_history;  // per neighbour-list entry (tangential law only)
+  // Work blocks: [block_start[b], block_start[b+1]) hold particles of one layer (at most a
+  // fixed number each). Set up by the force pass; particles must be ordered by layer.
+  std::vector<std::uint32_t> block_start;
+  // Snapshot of the pairs, made by prepare_forces and collect_contacts (not while stepping).
+  ContactList contacts;
 };
 
-// Builds the neighbour list and computes the forces of the present configuration.
-void prepare_forces(System& system, double dt);
+struct ForceSample;
+
+// Builds the neighbour list, computes the forces of the present configuration (with `sample`:
+// also its layer stress and elastic energy) and takes the contact snapshot.
+void prepare_forces(System& system, double dt, ForceSample* sample = nullptr);
 
 }  // namespace granwave

@@ -1,5 +1,7 @@
 #include "granwave/probe/layer_probes.hpp"
 
+#include "granwave/engine/force_pass.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,42 +9,29 @@ namespace granwave {
 
 namespace {
 
-void add_contact(double* tensor, double arm, const Vec3& f, const Vec3& n) {
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) tensor[3 * a + b] += arm * f[a] * n[b];
-}
-
 bool sampled(const Particles& particles, std::uint32_t p, int layers) {
   return !particles.frozen[p] && particles.layer[p] >= 0 && particles.layer[p] < layers;
 }
 
 }  // namespace
 
-void layer_stress(const Particles& particles, const ContactList& contacts, const LayerGeometry& geometry,
-                  std::span<double> out) {
-  std::fill(out.begin(), out.end(), 0.0);
-  for (std::size_t k = 0; k < contacts.size(); ++k) {
-    if (contacts.overlap[k] <= 0.0) continue;
-    const std::uint32_t a = contacts.i[k], b = contacts.j[k];
-    if (sampled(particles, a, geometry.layers))
-      add_contact(&out[9 * particles.layer[a]], contacts.lever_arm(particles.radius[a], k), contacts.force[k],
-                  contacts.normal[k]);
-    if (sampled(particles, b, geometry.layers))
-      add_contact(&out[9 * particles.layer[b]], contacts.lever_arm(particles.radius[b], k), contacts.force[k],
-                  contacts.normal[k]);
-  }
-  const double inv_volume = 1.0 / geometry.volume;
-  for (double& s : out) s *= inv_volume;
+Tensor3 mean_layer_stress(const ForceSample& sample) {
+  Tensor3 mean{};
+  const int layers = sample.geometry.layers;
+  for (int l = 0; l < layers; ++l)
+    for (int c = 0; c < 9; ++c) mean[c] += sample.layer_stress[9 * l + c];
+  for (double& s : mean) s /= layers;
+  return mean;
 }
 
-Tensor3 mean_stress(const Particles& particles, const ContactList& contacts, const LayerGeometry& geometry) {
-  std::vector<double> per_layer(9 * static_cast<std::size_t>(geometry.layers));
-  layer_stress(particles, contacts, geometry, per_layer);
-  Tensor3 mean{};
-  for (int l = 0; l < geometry.layers; ++l)
-    for (int c = 0; c < 9; ++c) mean[c] += per_layer[9 * l + c];
-  for (double& s : mean) s /= geometry.layers;
-  return mean;
+double kinetic_energy(const Particles& particles) {
+  double kinetic = 0.0;
+  for (std::size_t p = 0; p < particles.size(); ++p) {
+    if (particles.frozen[p]) continue;
+    kinetic += 0.5 * particles.mass[p] * norm2(particles.velocity[p]) +
+               0.5 * particles.inertia(p) * norm2(particles.angular_velocity[p]);
+  }
+  return kinetic;
 }
 
 void layer_velocity(const Particles& particles, const LayerGeometry& geometry, std::span<double> out) {
@@ -61,11 +50,7 @@ void layer_velocity(const Particles& particles, const LayerGeometry& geometry, s
 
 Energies energies(const Particles& particles, const ContactList& contacts, const ContactLaw& law) {
   Energies e;
-  for (std::size_t p = 0; p < particles.size(); ++p) {
-    if (particles.frozen[p]) continue;
-    e.kinetic += 0.5 * particles.mass[p] * norm2(particles.velocity[p]) +
-                 0.5 * particles.inertia(p) * norm2(particles.angular_velocity[p]);
-  }
+  e.kinetic = kinetic_energy(particles);
   const bool tangential = law.has_tangential() && contacts.history.size() == contacts.size();
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     if (contacts.overlap[k] <= 0.0) continue;

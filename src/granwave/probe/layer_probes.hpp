@@ -1,46 +1,43 @@
 #pragma once
-// Probes: read the state, write samples; they change nothing.
+// Probes: read the state, write numbers; they change nothing.
 //
-// Layer stress (Love-Weber, compression positive): each particle p of layer L adds, for each of
-// its contacts c, arm_pc * f_a n_b, where f is the contact force on the pair's first particle,
-// n the pair normal and arm_pc the lever arm from p's centre to the contact point; the sum over
-// the layer is divided by the layer's volume Lx * Ly * d. Summed over both particles of a
-// contact this is -f_c (x) l_c, the usual sum f (x) branch. Only mobile layers are sampled.
+// The layer stress itself is summed by the force pass (engine/force_pass.hpp, ForceSample) from
+// the same pair evaluations that move the particles: sigma_ab = (1/V_layer) sum_{p in layer}
+// sum_c arm_pc f_a n_b, compression positive, with arm_pc the lever arm from p's centre to the
+// contact point, f the force on p, n the normal pointing to p, V_layer = Lx * Ly * d. Summed
+// over both particles of a contact this is -f_c (x) l_c, the usual Love-Weber sum.
 #include <array>
 #include <span>
 #include <vector>
 
 #include "granwave/contact/contact_law.hpp"
 #include "granwave/contact/contact_list.hpp"
+#include "granwave/core/layers.hpp"
 #include "granwave/core/particles.hpp"
 
 namespace granwave {
 
+struct ForceSample;
 using Tensor3 = std::array<double, 9>;  // row-major 3x3
 
-struct LayerGeometry {
-  int layers = 0;         // mobile layers 0 .. layers-1
-  double volume = 0.0;    // volume of one layer, Lx * Ly * d [m^3]
-};
+// Mean of the layer stresses of a force-pass sample [Pa].
+Tensor3 mean_layer_stress(const ForceSample& sample);
 
-// out: layers x 9 (row-major tensor per layer) [Pa].
-void layer_stress(const Particles& particles, const ContactList& contacts, const LayerGeometry& geometry,
-                  std::span<double> out);
-
-// Stress of all mobile layers together (their sum divided by layers * volume) [Pa].
-Tensor3 mean_stress(const Particles& particles, const ContactList& contacts, const LayerGeometry& geometry);
-
-// out: layers x 3, mean velocity of each layer's particles [m/s].
+// out: layers x 3, mean velocity of each layer's mobile particles [m/s].
 void layer_velocity(const Particles& particles, const LayerGeometry& geometry, std::span<double> out);
+
+// Translational + rotational kinetic energy of the mobile particles [J] (fixed order).
+double kinetic_energy(const Particles& particles);
 
 struct Energies {
   double kinetic = 0.0;  // translational + rotational, mobile particles [J]
   double elastic = 0.0;  // normal + tangential springs of all pairs in contact [J]
   double total() const { return kinetic + elastic; }
 };
+// From a contact snapshot (collect_contacts).
 Energies energies(const Particles& particles, const ContactList& contacts, const ContactLaw& law);
 
-// Contacts (overlap > 0) of each particle, boundary neighbours included.
+// Contacts (overlap > 0) of each particle in a snapshot, boundary neighbours included.
 std::vector<int> contacts_per_particle(const Particles& particles, const ContactList& contacts);
 
 // Mean number of contacts per mobile particle, over all mobile particles (rattlers included).

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/system.hpp"
 #include "granwave/probe/layer_probes.hpp"
 
@@ -23,8 +24,10 @@ struct Recording {
 class Recorder {
  public:
   Recorder(const LayerGeometry& geometry, std::size_t capacity);
-  // Appends one sample of the present state (no allocation while within capacity).
-  void sample(const System& system, double time);
+  // Appends one sample: the layer stress and elastic energy that the force pass of this state
+  // summed into `forces`, and the velocities and kinetic energy of `system` (no allocation
+  // while within capacity).
+  void sample(const System& system, const ForceSample& forces, double time);
   const Recording& recording() const { return recording_; }
   Recording& recording() { return recording_; }
 

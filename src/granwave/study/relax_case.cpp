@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "granwave/core/error.hpp"
+#include "granwave/engine/force_pass.hpp"
 #include "granwave/study/case_setup.hpp"
 
 namespace granwave {
@@ -35,8 +36,10 @@ RelaxedCase relax_case(const Config& config, Progress& progress) {
   result.packing.particles.position = system.particles.position;
   for (auto& v : result.packing.particles.velocity) v = Vec3{};
 
-  const LayerGeometry geometry = layer_geometry(result.packing);
-  result.stress = mean_stress(system.particles, system.contacts, geometry);
+  ForceSample sample;
+  sample.geometry = layer_geometry(result.packing);
+  prepare_forces(system, settings.time_step, &sample);
+  result.stress = mean_layer_stress(sample);
   result.info.config_toml = to_toml(config);
   result.info.stiffness = config.contact.stiffness;
   result.info.relaxed = true;

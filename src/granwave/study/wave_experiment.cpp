@@ -37,14 +37,15 @@ WaveResult run_wave(const Packing& packing, const Config& config, Progress& prog
   result.time_step = dt;
   result.layer_spacing = packing.layer_spacing;
 
-  prepare_forces(system, dt);
+  ForceSample sample;
+  sample.geometry = geometry;
+  prepare_forces(system, dt, &sample);
 
   // Equilibrium state.
-  result.equilibrium_stress.assign(9 * static_cast<std::size_t>(geometry.layers), 0.0);
-  layer_stress(system.particles, system.contacts, geometry, result.equilibrium_stress);
-  result.mean_equilibrium_stress = mean_stress(system.particles, system.contacts, geometry);
+  result.equilibrium_stress = sample.layer_stress;
+  result.mean_equilibrium_stress = mean_layer_stress(sample);
   result.sigma_zz0 = result.mean_equilibrium_stress[8];
-  result.elastic_energy0 = energies(system.particles, system.contacts, system.law).elastic;
+  result.elastic_energy0 = sample.elastic_energy;
   result.coordination_number = coordination_number(system.particles, system.contacts);
   result.network = extract_contact_network(system, geometry.volume * geometry.layers);
   result.layer_z.assign(geometry.layers, 0.0);
@@ -74,15 +75,16 @@ WaveResult run_wave(const Packing& packing, const Config& config, Progress& prog
   result.sample_interval = every * dt;
   result.steps = steps;
   Recorder recorder(geometry, static_cast<std::size_t>(steps / every + 1));
-  recorder.sample(system, 0.0);
+  recorder.sample(system, sample, 0.0);  // the kick changes velocities only
 
   const double runaway = result.elastic_energy0 + 1e3 * std::max(result.injected_energy, 1e-30) + 1e-30;
   progress.begin(fmt::format("wave {}", config.name), steps, "steps");
   const auto start = std::chrono::steady_clock::now();
   for (std::int64_t step = 1; step <= steps; ++step) {
-    velocity_verlet_step(system, dt);
-    if (step % every == 0) {
-      recorder.sample(system, step * dt);
+    const bool sampling = step % every == 0;
+    velocity_verlet_step(system, dt, sampling ? &sample : nullptr);
+    if (sampling) {
+      recorder.sample(system, sample, step * dt);
       const auto& r = recorder.recording();
       const double total = r.kinetic.back() + r.elastic.back();
       if (!std::isfinite(total) || total > runaway) {
