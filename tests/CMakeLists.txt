@@ -10,5 +10,8 @@ foreach(source ${GRANWAVE_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     GRANWAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GRANWAVE_BINARY="$<TARGET_FILE:granwave>")
   add_dependencies(${name} granwave)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # ctest runs tests side by side on all cores: one OpenMP thread each (tests of threading set
+  # their own counts), and no spinning threads that would steal a core from another test.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endforeach()

@@ -1,0 +1,207 @@
+#include "granwave/study/analyse_case.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+#include <span>
+
+#include "granwave/core/error.hpp"
+#include "granwave/io/hdf5_util.hpp"
+
+namespace granwave {
+
+CaseData read_case_data(const std::filesystem::path& results_h5) {
+  const std::string name = results_h5.string();
+  H5::H5File file = h5::open_checked(name, "granwave-results");
+  CaseData d;
+  d.source = name;
+  try {
+    d.name = h5::read_string_attribute(file, "name", name);
+    d.excited_layer = static_cast<int>(h5::read_int_attribute(file, "excited_layer", name));
+    d.layer_spacing = h5::read_double_attribute(file, "layer_spacing", name);
+    d.radius = h5::read_double_attribute(file, "radius", name);
+    d.overlap = h5::read_double_attribute(file, "overlap", name);
+    d.density = h5::read_double_attribute(file, "density", name);
+    d.stiffness = h5::read_double_attribute(file, "stiffness", name);
+    d.polydispersity = h5::read_double_attribute(file, "polydispersity", name);
+    d.velocity = h5::read_double_attribute(file, "velocity", name);
+    d.sigma_zz0 = h5::read_double_attribute(file, "sigma_zz0", name);
+
+    auto time = h5::read_doubles(file, "time", name);
+    auto z = h5::read_doubles(file, "layer_z", name);
+    auto szz = h5::read_doubles(file, "sigma_zz", name);
+    H5::Group eq = file.openGroup("equilibrium");
+    auto rest = h5::read_doubles(eq, "layer_stress", name);
+    const std::size_t nt = time.data.size(), nl = z.data.size();
+    if (szz.dims.size() != 2 || szz.dims[0] != nt || szz.dims[1] != nl) {
+      throw Error(fmt::format("{}: sigma_zz is not [{}][{}] (time x layer_z); the file is inconsistent", name, nt, nl));
+    }
+    if (rest.data.size() != 9 * nl) {
+      throw Error(fmt::format("{}: equilibrium/layer_stress holds {} values, not [{}][3][3]; the file is inconsistent", name,
+                              rest.data.size(), nl));
+    }
+    d.samples = nt;
+    d.layers = nl;
+    d.time = std::move(time.data);
+    d.layer_z = std::move(z.data);
+    d.rest_sigma_zz.resize(nl);
+    for (std::size_t l = 0; l < nl; ++l) d.rest_sigma_zz[l] = rest.data[9 * l + 8];
+    d.signal = std::move(szz.data);
+    for (std::size_t n = 0; n < nt; ++n)
+      for (std::size_t l = 0; l < nl; ++l) d.signal[n * nl + l] -= d.rest_sigma_zz[l];
+
+    H5::Group net = file.openGroup("contacts");
+    auto branch = h5::read_doubles(net, "branch", name);
+    auto weight = h5::read_doubles(net, "weight", name);
+    const std::size_t nc = weight.data.size();
+    if (branch.data.size() != 3 * nc) {
+      throw Error(fmt::format("{}: contacts/branch holds {} values for {} weights; the file is inconsistent", name,
+                              branch.data.size(), nc));
+    }
+    d.network.branch.resize(nc);
+    for (std::size_t c = 0; c < nc; ++c) d.network.branch[c] = {branch.data[3 * c], branch.data[3 * c + 1], branch.data[3 * c + 2]};
+    d.network.weight = std::move(weight.data);
+    d.network.stiffness = h5::read_double_attribute(net, "stiffness", name);
+    d.network.volume = h5::read_double_attribute(net, "volume", name);
+    d.network.mass = h5::read_double_attribute(net, "mass", name);
+  } catch (const H5::Exception& e) {
+    throw Error(fmt::format("{}: reading the results failed ({}); the file is truncated or corrupted", name, e.getDetailMsg()));
+  }
+  if (d.samples >= 2) {
+    d.sample_interval = (d.time.back() - d.time.front()) / static_cast<double>(d.samples - 1);
+    for (std::size_t n = 0; n < d.samples; ++n) {
+      const double expected = d.time.front() + static_cast<double>(n) * d.sample_interval;
+      if (std::abs(d.time[n] - expected) > 1e-6 * d.sample_interval) {
+        throw Error(fmt::format("{}: the time axis is not uniform (sample {} at {:.9g} s, expected {:.9g} s); "
+                                "the Fourier analyses need uniform sampling", name, n, d.time[n], expected));
+      }
+    }
+  }
+  return d;
+}
+
+AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
+  const std::size_t nt = data.samples, nl = data.layers;
+  if (nt < 3 || nl < 3 || data.time.size() != nt || data.layer_z.size() != nl || data.signal.size() != nt * nl) {
+    throw Error(fmt::format("{}: {} samples x {} layers with {} times, {} layer positions and {} values; need at least 3 x 3 "
+                            "and consistent sizes", data.source, nt, nl, data.time.size(), data.layer_z.size(), data.signal.size()));
+  }
+  if (data.excited_layer < 0 || static_cast<std::size_t>(data.excited_layer) >= nl) {
+    throw Error(fmt::format("{}: excited_layer = {} is not one of the {} mobile layers", data.source, data.excited_layer, nl));
+  }
+  if (!(settings.reflection_margin >= 1.0)) {
+    throw Error(fmt::format("analysis: reflection_margin = {} must be >= 1 (it scales the fastest speed up)", settings.reflection_margin));
+  }
+  if (!(data.layer_spacing > 0.0) || !(data.radius > 0.0) || !(data.density > 0.0) || !(data.stiffness > 0.0) ||
+      !(data.sample_interval > 0.0)) {
+    throw Error(fmt::format("{}: layer_spacing, radius, density, stiffness and the sample interval must be > 0", data.source));
+  }
+
+  AnalysisResult r;
+  r.data = data;
+  r.settings = settings;
+
+  // Theory.
+  TheoryResult& th = r.theory;
+  th.tensor = analysis::stiffness_tensor(data.network);
+  th.voigt = analysis::voigt_matrix(th.tensor.c);
+  th.p_speed_z = analysis::p_wave_speed_z(th.tensor);
+  th.christoffel = analysis::christoffel_speeds_xyz(th.tensor);
+  th.major_asymmetry = analysis::major_asymmetry(th.tensor.c);
+  th.minor_asymmetry = analysis::minor_asymmetry(th.tensor.c);
+  th.lattice_spacing = 2.0 * data.radius - data.overlap;
+  th.particle_mass = data.density * 4.0 / 3.0 * std::numbers::pi * std::pow(data.radius, 3);
+  th.lattice_speed = th.lattice_spacing * std::sqrt(data.stiffness / th.particle_mass);
+  th.reflection_speed = settings.reflection_margin * std::max(th.lattice_speed, th.p_speed_z);
+
+  // Geometry and reflection cut-off.
+  const std::size_t e = static_cast<std::size_t>(data.excited_layer);
+  const double d = data.layer_spacing;
+  const double ze = data.layer_z[e];
+  const double ztop = data.layer_z[nl - 1] + d, zbot = data.layer_z[0] - d;
+  r.distance.resize(nl);
+  r.t_reflect.resize(nl);
+  for (std::size_t l = 0; l < nl; ++l) {
+    const double z = data.layer_z[l];
+    r.distance[l] = std::abs(z - ze);
+    const double path = z >= ze ? 2.0 * ztop - ze - z : ze + z - 2.0 * zbot;
+    r.t_reflect[l] = path / th.reflection_speed;
+  }
+
+  // Pre-arrival noise and the picks.
+  if (!(settings.noise_multiple >= 0.0)) {
+    throw Error(fmt::format("analysis: noise_multiple = {} must be >= 0", settings.noise_multiple));
+  }
+  for (std::size_t l = 0; l < nl; ++l) {
+    if (r.distance[l] < (settings.noise_min_layers - 0.5) * d) continue;
+    const double quiet_until = 0.5 * r.distance[l] / th.reflection_speed;
+    for (std::size_t n = 0; n < nt && data.time[n] - data.time[0] <= quiet_until; ++n)
+      r.noise_level = std::max(r.noise_level, std::abs(data.signal[n * nl + l]));
+  }
+  analysis::PickSettings picks = settings.picks;
+  picks.noise_floor = std::max(settings.picks.noise_floor, settings.noise_multiple * r.noise_level);
+  r.noise_floor = picks.noise_floor;
+  r.picks.resize(nl);
+  std::vector<double> column(nt);
+  for (std::size_t l = 0; l < nl; ++l) {
+    for (std::size_t n = 0; n < nt; ++n) column[n] = data.signal[n * nl + l];
+    r.picks[l] = analysis::pick_arrival(data.time, column, r.t_reflect[l], picks);
+  }
+
+  // Speed fits on the far side of the source.
+  const bool upward = (nl - 1 - e) >= e;
+  if (upward)
+    for (std::size_t l = e; l < nl; ++l) r.fit_layers.push_back(l);
+  else
+    for (std::size_t l = e + 1; l-- > 0;) r.fit_layers.push_back(l);
+  const std::size_t ne = r.fit_layers.size();
+  std::vector<double> pos(ne), tp(ne), tt(ne), tq(ne);
+  for (std::size_t i = 0; i < ne; ++i) {
+    const auto& p = r.picks[r.fit_layers[i]];
+    pos[i] = r.distance[r.fit_layers[i]];
+    tp[i] = p.peak_time;
+    tt[i] = p.threshold_time;
+    tq[i] = p.precursor_time;
+  }
+  r.peak_fit = analysis::fit_speed(pos, tp, settings.fit);
+  r.threshold_fit = analysis::fit_speed(pos, tt, settings.fit);
+  r.precursor_fit = analysis::fit_speed(pos, tq, settings.fit);
+
+  // Spectra and dispersion.
+  r.spectra = analysis::layer_spectra(data.signal, nt, nl, data.sample_interval);
+  std::size_t nd = nt;
+  if (settings.dispersion_before_reflection) {
+    const double t_first = *std::min_element(r.t_reflect.begin(), r.t_reflect.end());
+    nd = static_cast<std::size_t>(std::lower_bound(data.time.begin(), data.time.end(), t_first) - data.time.begin());
+    if (nd < 3) {
+      throw Error(fmt::format("{}: only {} samples before the first reflection (t < {:.4g} s); too few for the dispersion "
+                              "map. Sample more often, or analyse the whole record (dispersion_before_reflection = false)",
+                              data.source, nd, t_first));
+    }
+  }
+  r.dispersion_samples = nd;
+  r.dispersion_end_time = data.time[nd - 1];
+  r.dispersion = analysis::dispersion_map(std::span<const double>(data.signal).first(nd * nl), nd, nl, data.sample_interval,
+                                          d, settings.dispersion);
+  const analysis::LatticeDispersion lattice{data.stiffness, th.particle_mass, d};
+  r.analytic_frequency.resize(r.dispersion.wavenumbers);
+  for (std::size_t m = 0; m < r.dispersion.wavenumbers; ++m) r.analytic_frequency[m] = lattice.frequency(r.dispersion.wavenumber[m]);
+  r.ridge = analysis::extract_ridge(r.dispersion, [&](double q) { return lattice.frequency(q); });
+  double qmin = settings.ridge_q_min, qmax = settings.ridge_q_max;
+  if (!(qmin > 0.0)) {
+    qmin = 0.0;
+    for (double q : r.dispersion.wavenumber)
+      if (q > 0.0) { qmin = q; break; }
+  }
+  if (!(qmax > 0.0)) qmax = std::numbers::pi / (2.0 * d);
+  r.ridge_summary = analysis::summarize_ridge(r.ridge, qmin, qmax * (1.0 + 1e-12));
+  r.ridge_summary.q_max = qmax;
+  return r;
+}
+
+AnalysisResult analyse_results(const std::filesystem::path& results_h5, const AnalysisSettings& settings) {
+  return analyse(read_case_data(results_h5), settings);
+}
+
+}  // namespace granwave
