@@ -31,6 +31,9 @@ target_include_directories(granwave_lib SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(granwave_lib PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt
                       PkgConfig::FFTW3 ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 target_compile_definitions(granwave_lib PUBLIC ${HDF5_DEFINITIONS})
+# Where `granwave paper` finds python/figures.py (overridable with --figures-script).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/granwave/study/paper.cpp PROPERTIES
+  COMPILE_DEFINITIONS GRANWAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(granwave_lib PRIVATE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 if(GRANWAVE_NATIVE)
   target_compile_options(granwave_lib PUBLIC -march=native)

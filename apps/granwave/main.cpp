@@ -15,7 +15,10 @@
 #include "granwave/io/file_info.hpp"
 #include "granwave/io/results_file.hpp"
 #include "granwave/packing/packing_file.hpp"
+#include "granwave/io/analysis_file.hpp"
+#include "granwave/study/analyse_case.hpp"
 #include "granwave/study/output_folder.hpp"
+#include "granwave/study/paper.hpp"
 #include "granwave/study/relax_case.hpp"
 #include "granwave/study/wave_experiment.hpp"
 
@@ -104,6 +107,34 @@ int cmd_run(const Common& c, const std::string& packing_file) {
   return 0;
 }
 
+int cmd_analyse(const std::string& folder, bool force) {
+  const fs::path results = fs::path(folder) / "results.h5";
+  const fs::path out = fs::path(folder) / "analysis.h5";
+  if (!fs::exists(results)) throw Error(fmt::format("{}: no results.h5 there; run `granwave run CASE --out {}` first", folder, folder));
+  if (fs::exists(out) && !force) throw Error(fmt::format("{}: already exists; refusing to overwrite it without --force", out.string()));
+  const AnalysisResult a = analyse_results(results);
+  write_analysis(out, a);
+  auto speed = [](const analysis::SpeedFit& f) { return f.ok ? fmt::format("{:.2f} +- {:.2f} m/s", f.speed, f.speed_error) : std::string("n/a"); };
+  fmt::print("case {}: v_theory = sqrt(C_zzzz/rho) = {:.2f} m/s; first peak {}{}; 10 % pick {}; front {}\n", a.data.name,
+             a.theory.p_speed_z, speed(a.peak_fit), a.peak_fit.step_detected ? " (the picks jump lobes)" : "",
+             speed(a.threshold_fit), speed(a.precursor_fit));
+  fmt::print("analysis -> {}\n", out.string());
+  return 0;
+}
+
+int cmd_paper(const PaperSettings& settings, bool quiet, int threads) {
+  set_threads(threads);
+  Progress progress(quiet);
+  const auto rows = run_paper(settings, progress);
+  fmt::print("\n{}", paper_table_markdown(rows));
+  double seconds = 0.0;
+  for (const auto& r : rows) seconds += r.seconds;
+  fmt::print("\ntable -> {} and {}; figures -> {}; {:.1f} s of simulation and analysis\n",
+             (settings.out / "table.md").string(), (settings.out / "table.csv").string(),
+             (settings.out / "figures").string(), seconds);
+  return 0;
+}
+
 int cmd_config(const std::string& case_file) {
   if (case_file.empty()) {
     fmt::print("{}", config_reference());
@@ -134,6 +165,26 @@ int main(int argc, char** argv) {
   CLI::App* config = app.add_subcommand("config", "print every config key (unit, default, range), or a case file resolved");
   config->add_option("case", config_case, "case file to resolve (optional)");
 
+  std::string analyse_folder;
+  bool analyse_force = false;
+  CLI::App* analyse = app.add_subcommand("analyse", "arrival picks, speeds, theory, spectra, dispersion: DIR/results.h5 -> DIR/analysis.h5");
+  analyse->add_option("folder", analyse_folder, "output folder of `granwave run`")->required();
+  analyse->add_flag("--force", analyse_force, "replace an existing analysis.h5");
+
+  PaperSettings paper_settings;
+  bool paper_quiet = false, no_figures = false;
+  int paper_threads = 0;
+  std::string paper_out = "out/paper";
+  CLI::App* paper = app.add_subcommand("paper", "the reference study: four packings relaxed, excited, recorded, analysed; table + figures");
+  paper->add_option("--out,-o", paper_out, "output folder")->capture_default_str();
+  paper->add_option("--seeds", paper_settings.seeds, "realisations of each polydisperse packing (mean and std in the table)")->check(CLI::PositiveNumber)->capture_default_str();
+  paper->add_flag("--force", paper_settings.force, "replace an earlier study in the output folder");
+  paper->add_flag("--no-figures", no_figures, "skip the figures (python)");
+  paper->add_option("--python", paper_settings.python, "python interpreter with numpy, h5py, matplotlib")->capture_default_str();
+  paper->add_option("--figures-script", paper_settings.figures_script, "figure script (default: python/figures.py of the source tree)");
+  paper->add_flag("--quiet,-q", paper_quiet, "one line per phase, no progress bar");
+  paper->add_option("--threads", paper_threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+
   std::string info_file;
   CLI::App* info = app.add_subcommand("info", "print what a granwave file (results, packing, analysis) holds");
   info->add_option("file", info_file, "an HDF5 file written by granwave")->required();
@@ -148,6 +199,12 @@ int main(int argc, char** argv) {
     if (*relax) return cmd_relax(relax_opts);
     if (*run) return cmd_run(run_opts, packing_file);
     if (*config) return cmd_config(config_case);
+    if (*analyse) return cmd_analyse(analyse_folder, analyse_force);
+    if (*paper) {
+      paper_settings.out = paper_out;
+      paper_settings.figures = !no_figures;
+      return cmd_paper(paper_settings, paper_quiet, paper_threads);
+    }
     if (*info) {
       fmt::print("{}", describe_file(info_file));
       return 0;

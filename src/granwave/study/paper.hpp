@@ -1,0 +1,45 @@
+#pragma once
+// `granwave paper`: the reference study as one command. For each reference packing (and, with
+// seeds > 1, each realisation of the polydisperse ones): relax, excite, record, analyse; then
+// the table (table.md, table.csv) and the figures (python/figures.py).
+//
+// Folder layout under `out`: <case>/seed-<s>/{packing.h5, results.h5, analysis.h5},
+// table.md, table.csv, figures/*.png. The monodisperse packing has no randomness and is run once.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "granwave/core/progress.hpp"
+
+namespace granwave {
+
+struct PaperSettings {
+  std::filesystem::path out = "out/paper";
+  int seeds = 1;                 // realisations of each polydisperse packing
+  bool force = false;            // replace an earlier study in `out`
+  bool figures = true;
+  std::string python = "/usr/bin/python3";
+  std::filesystem::path figures_script;  // python/figures.py of the source tree by default
+};
+
+struct Statistic {
+  double mean = 0.0, std = 0.0;  // sample standard deviation (0 for one realisation)
+  int count = 0;
+};
+
+struct PaperRow {
+  std::string name;
+  double polydispersity = 0.0;   // da / delta
+  Statistic coordination, v_theory, v_first_peak, v_threshold, v_front;
+  Statistic discrepancy_first_peak, discrepancy_threshold;  // (v_sim - v_theory) / v_theory [%]
+  int lobe_jumps = 0;            // realisations whose first-peak picks jump lobes
+  double seconds = 0.0;          // wall time of the case (all realisations)
+};
+
+std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progress);
+
+// The table as Markdown and CSV.
+std::string paper_table_markdown(const std::vector<PaperRow>& rows);
+std::string paper_table_csv(const std::vector<PaperRow>& rows);
+
+}  // namespace granwave
