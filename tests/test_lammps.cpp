@@ -1,0 +1,84 @@
+// granwave against LAMMPS (Debian's /usr/bin/lmp, GRANULAR package) on the same wave experiment:
+// bench/cases/paper.toml, 4 x 4 x 200 spheres, 20,000 steps, run by bench/compare_lammps.py.
+// The per-layer sigma_zz(t) and the kinetic energy must agree within 1e-4 of the signal's maximum
+// (they agree to about 1e-6: round-off). Skipped where LAMMPS or python3-h5py is missing
+// (scripts/install-deps.sh --bench installs LAMMPS).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kLammps = "/usr/bin/lmp";
+constexpr const char* kPython = "/usr/bin/python3";
+constexpr double kTolerance = 1e-4;
+
+int shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A number from the flat JSON that compare_lammps.py writes; NaN when the key is missing.
+double json_number(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\":\\s*([-+0-9.eE]+)");
+  std::smatch m;
+  return std::regex_search(json, m, re) ? std::stod(m[1].str()) : std::nan("");
+}
+
+}  // namespace
+
+TEST(Lammps, PaperCaseAgreesWithLammpsWithin1e4OfTheSignal) {
+  if (::access(kLammps, X_OK) != 0)
+    GTEST_SKIP() << kLammps << " not found: install LAMMPS with scripts/install-deps.sh --bench (Debian's lammps)";
+  if (shell(std::string(kPython) + " -c 'import numpy, h5py' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << kPython << " lacks numpy/h5py (python3-numpy, python3-h5py)";
+  if (shell(std::string(kLammps) + " -h 2>/dev/null | grep -q 'gran/hooke'") != 0)
+    GTEST_SKIP() << kLammps << " has no pair style gran/hooke (LAMMPS built without the GRANULAR package)";
+
+  const fs::path work = fs::temp_directory_path() / ("granwave-lammps-" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path json = work / "comparison.json";
+  const fs::path log = work / "compare.log";
+  const std::string source = GRANWAVE_SOURCE_DIR;
+  const std::string command = std::string(kPython) + " " + source + "/bench/compare_lammps.py --case " + source +
+                              "/bench/cases/paper.toml --granwave " + GRANWAVE_BINARY + " --lmp " + kLammps +
+                              " --threads 1 --work " + work.string() + " --json " + json.string() + " > " +
+                              log.string() + " 2>&1";
+  const int code = shell(command);
+  const std::string output = slurp(log);
+  ASSERT_TRUE(code == 0 || code == 1) << "compare_lammps.py failed (status " << code << "):\n" << output;
+  ASSERT_TRUE(fs::exists(json)) << output;
+
+  const std::string numbers = slurp(json);
+  const double stress = json_number(numbers, "stress_rel_diff");
+  const double kinetic = json_number(numbers, "kinetic_rel_diff");
+  const double equilibrium = json_number(numbers, "equilibrium_rel_diff");
+  EXPECT_EQ(json_number(numbers, "steps"), 20000.0) << numbers;
+  EXPECT_EQ(json_number(numbers, "samples"), 2001.0) << numbers;
+  EXPECT_LE(equilibrium, kTolerance) << "equilibrium layer stress differs\n" << output;
+  EXPECT_LE(stress, kTolerance) << "per-layer sigma_zz(t): max |LAMMPS - granwave| / max |sigma_zz - sigma_zz0|\n"
+                                << output;
+  EXPECT_LE(kinetic, kTolerance) << "kinetic energy: max |LAMMPS - granwave| / max KE\n" << output;
+  EXPECT_EQ(code, 0) << output;
+  std::cout << output;
+  if (!HasFailure()) fs::remove_all(work);
+}
