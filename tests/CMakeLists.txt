@@ -15,3 +15,15 @@ foreach(source ${GRANWAVE_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endforeach()
+
+# The figure pipeline end to end: granwave run + granwave analyse on two tiny cases, then
+# python/figures.py (Debian's python3 with numpy, h5py and matplotlib; scripts/install-deps.sh).
+find_program(GRANWAVE_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(GRANWAVE_PYTHON)
+  add_test(NAME python.figures
+    COMMAND ${GRANWAVE_PYTHON} ${PROJECT_SOURCE_DIR}/python/test_figures.py $<TARGET_FILE_DIR:granwave>)
+  set_tests_properties(python.figures PROPERTIES TIMEOUT 300
+    ENVIRONMENT "OMP_NUM_THREADS=1;MPLBACKEND=Agg")
+else()
+  message(STATUS "tests: no /usr/bin/python3, python.figures not registered")
+endif()

@@ -1,0 +1,198 @@
+#!/usr/bin/python3
+"""End-to-end test of the figure pipeline: granwave run -> granwave analyse -> figures.py.
+
+    /usr/bin/python3 python/test_figures.py GRANWAVE
+
+GRANWAVE is the folder holding the granwave executable (what ctest passes:
+$<TARGET_FILE_DIR:granwave>) or the path of the executable itself.
+
+For two tiny cases (4 x 4 x 30 layers, duration 2e-4 s, da/delta = 0 and 1) it runs
+`granwave run CASE --out DIR --quiet` and `granwave analyse DIR`, then figures.py on both folders,
+and checks that every expected PNG exists, is a valid PNG (signature, IHDR width and height
+>= 300 px) and is not trivially small.  It also checks that figures.py fails, with a message
+naming analysis.h5, on a folder without analysis.h5, and that it refuses an analysis.h5 of an
+unknown format_version.  The work happens in a temporary folder, removed on success and kept
+(its path printed) on failure.
+
+Needs Debian's Python (/usr/bin/python3 with numpy, h5py, matplotlib).  Exit status 0 when every
+check passes, 1 otherwise (2 for a usage error); the last line printed is always
+`N passed, M failed`.
+"""
+
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FIGURES = os.path.join(HERE, "figures.py")
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+MIN_BYTES = 10_000
+MIN_PIXELS = 300
+
+CASES = {"tiny-mono": 0.0, "tiny-poly": 1.0}   # name -> polydispersity da/delta
+CASE_TOML = """name = "{name}"
+
+[packing]
+nx = 4
+ny = 4
+layers = 30
+polydispersity = {poly}
+
+[wave]
+duration = 2e-4
+"""
+
+passed = 0
+failed = 0
+
+
+def check(condition, message, detail=""):
+    """Count one check; print it, with `detail` (command output) when it fails."""
+    global passed, failed
+    if condition:
+        passed += 1
+        print(f"ok   {message}")
+    else:
+        failed += 1
+        print(f"FAIL {message}")
+        if detail:
+            print("     " + detail.strip().replace("\n", "\n     "))
+    return bool(condition)
+
+
+def run(cmd, timeout=240):
+    print("$ " + " ".join(cmd), flush=True)
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        return subprocess.CompletedProcess(cmd, 124, e.stdout or "", f"timed out after {timeout} s")
+
+
+def png_size(path):
+    """(width, height) from the IHDR chunk, or None when the file does not start like a PNG."""
+    with open(path, "rb") as fh:
+        head = fh.read(33)
+    if len(head) < 33 or head[:8] != PNG_SIGNATURE or head[12:16] != b"IHDR":
+        return None
+    return struct.unpack(">II", head[16:24])
+
+
+def find_binary(arg):
+    return os.path.join(arg, "granwave") if os.path.isdir(arg) else arg
+
+
+def make_case(binary, tmp, name, poly):
+    """granwave run + granwave analyse; the case folder, or None when a step failed."""
+    toml = os.path.join(tmp, f"{name}.toml")
+    with open(toml, "w") as fh:
+        fh.write(CASE_TOML.format(name=name, poly=poly))
+    out = os.path.join(tmp, name)
+    r = run([binary, "run", toml, "--out", out, "--quiet"])
+    if not check(r.returncode == 0, f"granwave run {name} exits 0 (got {r.returncode})", r.stdout + r.stderr):
+        return None
+    if not check(os.path.isfile(os.path.join(out, "results.h5")), f"{name}: results.h5 written"):
+        return None
+    r = run([binary, "analyse", out])
+    if not check(r.returncode == 0, f"granwave analyse {name} exits 0 (got {r.returncode})", r.stdout + r.stderr):
+        return None
+    if not check(os.path.isfile(os.path.join(out, "analysis.h5")), f"{name}: analysis.h5 written"):
+        return None
+    return out
+
+
+def check_reader(folder, name):
+    sys.path.insert(0, HERE)
+    import granwave_h5
+    try:
+        res = granwave_h5.read_results(folder)
+        ana = granwave_h5.read_analysis(folder)
+        granwave_h5.check_pair(res, ana)
+    except Exception as e:  # noqa: BLE001 - any failure of the reader is a failed check
+        check(False, f"{name}: granwave_h5 reads results.h5 and analysis.h5", repr(e))
+        return
+    check(ana.picks["peak"].shape == (res.nl,) and ana.spectra_power.shape[1] == res.nl
+          and ana.dispersion_amplitude.shape == (ana.dispersion_frequency.size, ana.dispersion_wavenumber.size),
+          f"{name}: granwave_h5 reads results.h5 and analysis.h5 with consistent shapes")
+
+
+def check_pngs(figdir, names):
+    expected = ["signals.png", "arrivals.png"]
+    for name in names:
+        expected += [f"freq_space_{name}.png", f"dispersion_{name}.png"]
+    for png in expected:
+        path = os.path.join(figdir, png)
+        if not check(os.path.isfile(path), f"{png} exists"):
+            continue
+        wh = png_size(path)
+        check(wh is not None, f"{png} is a PNG (signature, IHDR)")
+        if wh is not None:
+            check(min(wh) >= MIN_PIXELS, f"{png} is {wh[0]} x {wh[1]} px (>= {MIN_PIXELS})")
+        size = os.path.getsize(path)
+        check(size >= MIN_BYTES, f"{png} is {size} bytes (>= {MIN_BYTES})")
+
+
+def check_refusals(tmp, folder):
+    """figures.py fails clearly on a folder without analysis.h5 and on an unknown format_version."""
+    bare = os.path.join(tmp, "no-analysis")
+    os.makedirs(bare)
+    shutil.copy(os.path.join(folder, "results.h5"), bare)
+    r = run([sys.executable, FIGURES, "--cases", bare, "--out", os.path.join(tmp, "figs-bare")])
+    msg = r.stdout + r.stderr
+    check(r.returncode != 0, f"figures.py without analysis.h5 exits non-zero (got {r.returncode})", msg)
+    check("analysis.h5" in msg and "granwave analyse" in msg,
+          "figures.py without analysis.h5 names analysis.h5 and `granwave analyse`", msg)
+
+    import h5py
+    import numpy as np
+    future = os.path.join(tmp, "future-version")
+    os.makedirs(future)
+    for f in ("results.h5", "analysis.h5"):
+        shutil.copy(os.path.join(folder, f), future)
+    with h5py.File(os.path.join(future, "analysis.h5"), "r+") as f:
+        f.attrs["format_version"] = np.int64(99)
+    r = run([sys.executable, FIGURES, "--cases", future, "--out", os.path.join(tmp, "figs-future")])
+    msg = r.stdout + r.stderr
+    check(r.returncode != 0 and "format_version" in msg,
+          f"figures.py refuses analysis.h5 format_version 99 (exit {r.returncode})", msg)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__)
+        check(False, "usage: test_figures.py GRANWAVE (folder of the granwave executable, or its path)")
+        return 2
+    binary = find_binary(sys.argv[1])
+    if not check(os.path.isfile(binary) and os.access(binary, os.X_OK), f"granwave executable at {binary}"):
+        return 1
+    tmp = tempfile.mkdtemp(prefix="granwave-test-figures-")
+    try:
+        folders = []
+        for name, poly in CASES.items():
+            folder = make_case(binary, tmp, name, poly)
+            if folder:
+                check_reader(folder, name)
+                folders.append(folder)
+        if len(folders) == len(CASES):
+            figdir = os.path.join(tmp, "figs")
+            # as `granwave paper` calls it, --require-analysis included
+            r = run([sys.executable, FIGURES, "--require-analysis", "--out", figdir, "--cases", *folders])
+            if check(r.returncode == 0, f"figures.py on {len(folders)} cases exits 0 (got {r.returncode})",
+                     r.stdout + r.stderr):
+                check_pngs(figdir, list(CASES))
+            check_refusals(tmp, folders[0])
+    finally:
+        if failed:
+            print(f"kept {tmp} for inspection")
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    status = main()
+    print(f"{passed} passed, {failed} failed")
+    sys.exit(status)
