@@ -11,6 +11,7 @@ endif()
 option(GRANWAVE_OPENMP "Build with OpenMP threading" ON)
 option(GRANWAVE_NATIVE "Optimise for the CPU of the build machine (-march=native)" ON)
 option(GRANWAVE_TESTS "Build the test suite" ON)
+option(GRANWAVE_BENCH "Build the micro-benchmarks (Google Benchmark)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS CXX)
@@ -35,6 +36,8 @@ target_compile_definitions(granwave_lib PUBLIC ${HDF5_DEFINITIONS})
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/granwave/study/paper.cpp PROPERTIES
   COMPILE_DEFINITIONS GRANWAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(granwave_lib PRIVATE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# sqrt need not set errno (we never read it): lets the force loops vectorise.
+target_compile_options(granwave_lib PRIVATE -fno-math-errno)
 if(GRANWAVE_NATIVE)
   target_compile_options(granwave_lib PUBLIC -march=native)
 endif()
@@ -49,6 +52,12 @@ configure_file(${PROJECT_SOURCE_DIR}/src/granwave/core/version.hpp.in
 add_executable(granwave ${PROJECT_SOURCE_DIR}/apps/granwave/main.cpp)
 target_link_libraries(granwave PRIVATE granwave_lib CLI11::CLI11)
 target_compile_options(granwave PRIVATE -Wall -Wextra)
+
+if(GRANWAVE_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(granwave_bench ${PROJECT_SOURCE_DIR}/bench/micro/engine_bench.cpp)
+  target_link_libraries(granwave_bench PRIVATE granwave_lib benchmark::benchmark)
+endif()
 
 if(GRANWAVE_TESTS)
   enable_testing()

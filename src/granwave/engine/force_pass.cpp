@@ -4,13 +4,18 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define GRANWAVE_AVX512 1
+#endif
+
 #include "granwave/core/error.hpp"
 
 namespace granwave {
 
 namespace {
 
-constexpr std::uint32_t kMaxBlock = 512;
+constexpr std::uint32_t kMaxBlock = 256;
 
 // Runs of particles of equal layer, cut into blocks of at most kMaxBlock.
 void ensure_blocks(System& s) {
@@ -59,8 +64,9 @@ void force_kernel(System& s, double dt, double half_kick, ForceSample* sample) {
   Vec3* __restrict omega = p.angular_velocity.data();
   const double* __restrict inv_m = p.inv_mass.data();
   const double* __restrict inv_i = p.inv_inertia.data();
-  const std::uint32_t* __restrict offsets = s.neighbours.offsets().data();
+  const std::uint32_t* __restrict counts = s.neighbours.counts().data();
   const std::uint32_t* __restrict nbr = s.neighbours.indices().data();
+  const std::size_t stride = s.neighbours.stride();
   Vec3* __restrict history = Tangential ? s.tangential_history.data() : nullptr;
   const double k = s.law.normal.stiffness;
   const ContactLaw law = s.law;
@@ -77,7 +83,8 @@ void force_kernel(System& s, double dt, double half_kick, ForceSample* sample) {
       const Vec3 xa = x[a];
       const double ra = radius[a];
       Vec3 f{}, t{};
-      for (std::uint32_t e = offsets[a]; e < offsets[a + 1]; ++e) {
+      for (std::uint32_t slot = 0; slot < counts[a]; ++slot) {
+        const std::size_t e = slot * stride + a;
         const std::uint32_t j = nbr[e];
         Vec3 d = xa - x[j];
         period.apply(d);
@@ -131,9 +138,190 @@ void force_kernel(System& s, double dt, double half_kick, ForceSample* sample) {
   }
 }
 
+// Rounds to the nearest integer, ties to even, for |v| < 2^51 (as nearbyint in the default
+// rounding mode, but in two additions that vectorise). Symmetric: round(-v) = -round(v).
+inline double round_to_integer(double v) {
+  constexpr double kMagic = 6755399441055744.0;  // 1.5 * 2^52
+  return (v + kMagic) - kMagic;
+}
+
+#ifdef GRANWAVE_AVX512
+// The slot loop of normal_spring_kernel (forces only) in AVX-512, eight particles a lane each.
+// 1/r comes from rsqrt14 and two Newton steps (relative error ~1e-16, a few ulp) instead of a
+// square root and a division, the two slowest instructions of the pair formula. Deterministic
+// on a given CPU; the last bits may differ from the portable loop and between CPU vendors.
+inline void avx512_slots(const double* __restrict X, const double* __restrict radius, const std::uint32_t* __restrict nbr,
+                         std::size_t stride, std::uint32_t slots, const std::uint32_t* __restrict cnt, std::uint32_t m,
+                         const double* xi, const double* yi, const double* zi, const double* ri, double* fx, double* fy,
+                         double* fz, double k, double lx, double ilx, double ly, double ily, double lz, double ilz) {
+  const __m512d vk = _mm512_set1_pd(k), half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+  const __m512d vlx = _mm512_set1_pd(lx), vilx = _mm512_set1_pd(ilx), vly = _mm512_set1_pd(ly),
+                vily = _mm512_set1_pd(ily), vlz = _mm512_set1_pd(lz), vilz = _mm512_set1_pd(ilz);
+  const __m256i three = _mm256_set1_epi32(3);
+  constexpr int kRound = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+  for (std::uint32_t t = 0; t < m; t += 8) {
+    const __mmask8 lanes = m - t >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << (m - t)) - 1u);
+    const __m256i count = _mm256_maskz_loadu_epi32(lanes, cnt + t);
+    const __m512d xa = _mm512_maskz_loadu_pd(lanes, xi + t), ya = _mm512_maskz_loadu_pd(lanes, yi + t),
+                  za = _mm512_maskz_loadu_pd(lanes, zi + t), ra = _mm512_maskz_loadu_pd(lanes, ri + t);
+    __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
+    for (std::uint32_t slot = 0; slot < slots; ++slot) {
+      const __mmask8 valid = _mm256_mask_cmpgt_epu32_mask(lanes, count, _mm256_set1_epi32(static_cast<int>(slot)));
+      if (!valid) continue;
+      const __m256i j = _mm256_maskz_loadu_epi32(valid, nbr + slot * stride + t);
+      const __m256i j3 = _mm256_mullo_epi32(j, three);
+      const __m512d zero = _mm512_setzero_pd();
+      const __m512d xj = _mm512_mask_i32gather_pd(zero, valid, j3, X, 8);
+      const __m512d yj = _mm512_mask_i32gather_pd(zero, valid, j3, X + 1, 8);
+      const __m512d zj = _mm512_mask_i32gather_pd(zero, valid, j3, X + 2, 8);
+      const __m512d rj = _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
+      __m512d dx = _mm512_sub_pd(xa, xj), dy = _mm512_sub_pd(ya, yj), dz = _mm512_sub_pd(za, zj);
+      dx = _mm512_sub_pd(dx, _mm512_mul_pd(vlx, _mm512_roundscale_pd(_mm512_mul_pd(dx, vilx), kRound)));
+      dy = _mm512_sub_pd(dy, _mm512_mul_pd(vly, _mm512_roundscale_pd(_mm512_mul_pd(dy, vily), kRound)));
+      dz = _mm512_sub_pd(dz, _mm512_mul_pd(vlz, _mm512_roundscale_pd(_mm512_mul_pd(dz, vilz), kRound)));
+      const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+      __m512d y = _mm512_rsqrt14_pd(r2);
+      const __m512d h = _mm512_mul_pd(half, r2);
+      y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, three_halves));
+      y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, three_halves));
+      const __m512d overlap = _mm512_sub_pd(_mm512_add_pd(ra, rj), _mm512_mul_pd(r2, y));
+      const __mmask8 touching = _mm512_mask_cmp_pd_mask(valid, overlap, zero, _CMP_GT_OQ);
+      const __m512d c = _mm512_maskz_mul_pd(touching, _mm512_mul_pd(vk, overlap), y);
+      ax = _mm512_mask3_fmadd_pd(c, dx, ax, touching);
+      ay = _mm512_mask3_fmadd_pd(c, dy, ay, touching);
+      az = _mm512_mask3_fmadd_pd(c, dz, az, touching);
+    }
+    _mm512_mask_storeu_pd(fx + t, lanes, ax);
+    _mm512_mask_storeu_pd(fy + t, lanes, ay);
+    _mm512_mask_storeu_pd(fz + t, lanes, az);
+  }
+}
+#endif
+
+// The reference law (linear normal spring, no damping, no tangential force): the same pair
+// formula as force_kernel, vectorised across the particles of a block. For each neighbour slot
+// a branch-free loop over the block's particles reads their slot entry (consecutive, thanks to
+// the slot-major list), gathers the neighbour's position and radius, and adds the pair force
+// to block-local accumulators; padding entries and open pairs contribute exactly zero. The
+// periodic image is a multiply-add (length 0 along bounded axes). Each particle's force is the
+// sum over its neighbours in slot order: the same numbers for any number of threads.
+template <bool Sampling>
+void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
+  auto& p = s.particles;
+  const double* __restrict X = &p.position.data()->x;  // x, y, z interleaved (stride 3)
+  const double* __restrict radius = p.radius.data();
+  double* __restrict F = &p.force.data()->x;
+  double* __restrict V = &p.velocity.data()->x;
+  const double* __restrict inv_m = p.inv_mass.data();
+  const std::uint32_t* __restrict counts = s.neighbours.counts().data();
+  const std::uint32_t* __restrict nbr = s.neighbours.indices().data();
+  const std::size_t stride = s.neighbours.stride();
+  const std::uint32_t slots = static_cast<std::uint32_t>(s.neighbours.slots());
+  const double k = s.law.normal.stiffness;
+  const double lx = s.box.periodic[0] ? s.box.length(0) : 0.0, ilx = s.box.periodic[0] ? 1.0 / lx : 0.0;
+  const double ly = s.box.periodic[1] ? s.box.length(1) : 0.0, ily = s.box.periodic[1] ? 1.0 / ly : 0.0;
+  const double lz = s.box.periodic[2] ? s.box.length(2) : 0.0, ilz = s.box.periodic[2] ? 1.0 / lz : 0.0;
+  const std::size_t blocks = s.block_start.size() - 1;
+  const std::uint32_t* block_start = s.block_start.data();
+  double* block_values = Sampling ? sample->block_values.data() : nullptr;
+  const int recorded_layers = Sampling ? sample->geometry.layers : 0;
+
+#pragma omp parallel for schedule(static) if (blocks > 1 && p.size() > 1024)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::uint32_t a0 = block_start[b];
+    const std::uint32_t m = block_start[b + 1] - a0;
+    alignas(64) double xi[kMaxBlock], yi[kMaxBlock], zi[kMaxBlock], ri[kMaxBlock];
+    alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock];
+    alignas(64) double sxx[Sampling ? kMaxBlock : 1], syy[Sampling ? kMaxBlock : 1], szz[Sampling ? kMaxBlock : 1];
+    alignas(64) double syz[Sampling ? kMaxBlock : 1], sxz[Sampling ? kMaxBlock : 1], sxy[Sampling ? kMaxBlock : 1];
+    alignas(64) double el[Sampling ? kMaxBlock : 1];
+    for (std::uint32_t t = 0; t < m; ++t) {
+      xi[t] = X[3 * (a0 + t)];
+      yi[t] = X[3 * (a0 + t) + 1];
+      zi[t] = X[3 * (a0 + t) + 2];
+      ri[t] = radius[a0 + t];
+      fx[t] = fy[t] = fz[t] = 0.0;
+      if constexpr (Sampling) sxx[t] = syy[t] = szz[t] = syz[t] = sxz[t] = sxy[t] = el[t] = 0.0;
+    }
+    const std::uint32_t* __restrict cnt = counts + a0;
+#ifdef GRANWAVE_AVX512
+    if constexpr (!Sampling) {
+      avx512_slots(X, radius, nbr + a0, stride, slots, cnt, m, xi, yi, zi, ri, fx, fy, fz, k, lx, ilx, ly, ily, lz, ilz);
+    } else
+#endif
+    for (std::uint32_t slot = 0; slot < slots; ++slot) {
+      const std::uint32_t* __restrict js = nbr + slot * stride + a0;
+#pragma omp simd
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const std::uint32_t j = js[t];
+        double dx = xi[t] - X[3 * j], dy = yi[t] - X[3 * j + 1], dz = zi[t] - X[3 * j + 2];
+        dx -= lx * round_to_integer(dx * ilx);
+        dy -= ly * round_to_integer(dy * ily);
+        dz -= lz * round_to_integer(dz * ilz);
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double r = std::sqrt(r2);
+        const double overlap = ri[t] + radius[j] - r;
+        const bool touching = slot < cnt[t] && overlap > 0.0;
+        const double c = touching ? k * overlap / r : 0.0;  // force on the particle = c * d
+        fx[t] += c * dx;
+        fy[t] += c * dy;
+        fz[t] += c * dz;
+        if constexpr (Sampling) {
+          // arm * f_a * n_b with f = c d, n = d / r, arm = r_i - overlap / 2
+          const double w = touching ? (ri[t] - 0.5 * overlap) * c / r : 0.0;
+          sxx[t] += w * dx * dx;
+          syy[t] += w * dy * dy;
+          szz[t] += w * dz * dz;
+          syz[t] += w * dy * dz;
+          sxz[t] += w * dx * dz;
+          sxy[t] += w * dx * dy;
+          el[t] += touching ? 0.25 * k * overlap * overlap : 0.0;  // each pair is seen from both sides
+        }
+      }
+    }
+    for (std::uint32_t t = 0; t < m; ++t) {
+      const std::uint32_t a = a0 + t;
+      F[3 * a] = fx[t];
+      F[3 * a + 1] = fy[t];
+      F[3 * a + 2] = fz[t];
+      if (half_kick > 0.0) {
+        const double h = half_kick * inv_m[a];
+        V[3 * a] += h * fx[t];
+        V[3 * a + 1] += h * fy[t];
+        V[3 * a + 2] += h * fz[t];
+      }
+    }
+    if constexpr (Sampling) {
+      double block_stress[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz yz xz xy
+      double block_elastic = 0.0;
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const std::uint32_t a = a0 + t;
+        block_elastic += el[t];
+        const int l = p.layer[a];
+        if (p.frozen[a] || l < 0 || l >= recorded_layers) continue;
+        block_stress[0] += sxx[t];
+        block_stress[1] += syy[t];
+        block_stress[2] += szz[t];
+        block_stress[3] += syz[t];
+        block_stress[4] += sxz[t];
+        block_stress[5] += sxy[t];
+      }
+      double* out = block_values + 10 * b;
+      out[0] = block_stress[0], out[1] = block_stress[5], out[2] = block_stress[4];
+      out[3] = block_stress[5], out[4] = block_stress[1], out[5] = block_stress[3];
+      out[6] = block_stress[4], out[7] = block_stress[3], out[8] = block_stress[2];
+      out[9] = block_elastic;
+    }
+  }
+}
+
 template <bool Sampling>
 void dispatch(System& s, double dt, double half_kick, ForceSample* sample) {
   const bool damped = s.law.damped(), tangential = s.law.has_tangential();
+  if (!damped && !tangential) {
+    normal_spring_kernel<Sampling>(s, half_kick, sample);
+    return;
+  }
   if (damped) {
     if (tangential) force_kernel<true, true, Sampling>(s, dt, half_kick, sample);
     else force_kernel<true, false, Sampling>(s, dt, half_kick, sample);
@@ -191,12 +379,13 @@ void collect_contacts(System& s) {
   auto& c = s.contacts;
   const auto& p = s.particles;
   c = ContactList{};
-  const auto& offsets = s.neighbours.offsets();
   const auto& nbr = s.neighbours.indices();
+  const std::size_t stride = s.neighbours.stride();
   const bool tangential = s.law.has_tangential() && s.tangential_history.size() == nbr.size();
   const ContactLaw& law = s.law;
-  for (std::uint32_t a = 0; a + 1 < offsets.size(); ++a) {
-    for (std::uint32_t e = offsets[a]; e < offsets[a + 1]; ++e) {
+  for (std::uint32_t a = 0; a < s.neighbours.counts().size(); ++a) {
+    for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
+      const std::size_t e = slot * stride + a;
       const std::uint32_t b = nbr[e];
       if (b < a) continue;
       const Vec3 image = s.box.image_offset(p.position[a], p.position[b]);

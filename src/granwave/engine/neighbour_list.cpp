@@ -93,17 +93,9 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
     for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = p;
   }
 
-  std::vector<std::uint32_t> old_offsets, old_indices;
-  std::vector<Vec3> old_history;
-  if (history) {
-    old_offsets.swap(offsets_);
-    old_indices.swap(indices_);
-    old_history.swap(*history);
-  }
-  offsets_.assign(n + 1, 0);
-  indices_.clear();
-  indices_.reserve(n * 14);
-
+  // Pass 1: every particle's neighbours, sorted, in a temporary CSR.
+  std::vector<std::uint32_t> csr_offsets(n + 1, 0), csr;
+  csr.reserve(n * 14);
   for (std::size_t a = 0; a < n; ++a) {
     const Vec3 xa = particles.position[a];
     const int cx = cell_coord(xa, 0), cy = cell_coord(xa, 1), cz = cell_coord(xa, 2);
@@ -111,7 +103,7 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
     const int kx = neighbour_cells(cx, ncell[0], box.periodic[0], nx);
     const int ky = neighbour_cells(cy, ncell[1], box.periodic[1], ny);
     const int kz = neighbour_cells(cz, ncell[2], box.periodic[2], nz);
-    const std::size_t first = indices_.size();
+    const std::size_t first = csr.size();
     for (int iz = 0; iz < kz; ++iz)
       for (int iy = 0; iy < ky; ++iy)
         for (int ix = 0; ix < kx; ++ix) {
@@ -122,21 +114,43 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
             const Vec3 xb = particles.position[b];
             const Vec3 d = xa - (xb + box.image_offset(xa, xb));
             const double reach = particles.radius[a] + particles.radius[b] + skin_;
-            if (norm2(d) < reach * reach) indices_.push_back(static_cast<std::uint32_t>(b));
+            if (norm2(d) < reach * reach) csr.push_back(static_cast<std::uint32_t>(b));
           }
         }
-    std::sort(indices_.begin() + first, indices_.end());
-    offsets_[a + 1] = static_cast<std::uint32_t>(indices_.size());
+    std::sort(csr.begin() + first, csr.end());
+    csr_offsets[a + 1] = static_cast<std::uint32_t>(csr.size());
+  }
+
+  // Pass 2: slot-major layout, padded with the particle itself.
+  std::size_t slots = 0;
+  for (std::size_t a = 0; a < n; ++a) slots = std::max<std::size_t>(slots, csr_offsets[a + 1] - csr_offsets[a]);
+  std::vector<std::uint32_t> old_counts, old_indices;
+  std::vector<Vec3> old_history;
+  const std::size_t old_stride = stride_;
+  if (history) {
+    old_counts.swap(counts_);
+    old_indices.swap(indices_);
+    old_history.swap(*history);
+  }
+  slots_ = slots;
+  stride_ = n;
+  counts_.assign(n, 0);
+  indices_.assign(slots * n, 0);
+  for (std::size_t a = 0; a < n; ++a) {
+    counts_[a] = csr_offsets[a + 1] - csr_offsets[a];
+    for (std::size_t s = 0; s < slots; ++s)
+      indices_[s * n + a] = s < counts_[a] ? csr[csr_offsets[a] + s] : static_cast<std::uint32_t>(a);
   }
 
   if (history) {
     history->assign(indices_.size(), Vec3{});
-    if (old_offsets.size() == n + 1) {
+    if (old_counts.size() == n) {
       for (std::size_t a = 0; a < n; ++a) {
-        std::uint32_t o = old_offsets[a];
-        for (std::uint32_t k = offsets_[a]; k < offsets_[a + 1]; ++k) {
-          while (o < old_offsets[a + 1] && old_indices[o] < indices_[k]) ++o;
-          if (o < old_offsets[a + 1] && old_indices[o] == indices_[k]) (*history)[k] = old_history[o];
+        std::uint32_t o = 0;
+        for (std::uint32_t s = 0; s < counts_[a]; ++s) {
+          const std::uint32_t b = indices_[s * n + a];
+          while (o < old_counts[a] && old_indices[o * old_stride + a] < b) ++o;
+          if (o < old_counts[a] && old_indices[o * old_stride + a] == b) (*history)[s * n + a] = old_history[o * old_stride + a];
         }
       }
     }

@@ -1,7 +1,9 @@
 #pragma once
 // Contact detection: a cell grid finds every pair closer than the contact distance plus a skin,
-// through the minimum image along periodic axes, and stores it as a full neighbour list (CSR:
-// each pair appears from both sides; the neighbours of a particle are sorted by index). The
+// through the minimum image along periodic axes, and stores it as a full neighbour list: each
+// pair appears from both sides, the neighbours of a particle are sorted by index, and the list
+// is slot-major (ELL): neighbour s of particle p is entry s * size + p, so that a pass over
+// consecutive particles reads consecutive entries (vectorises across particles). The
 // list is reused until some particle has moved more than half the skin since the build, or has
 // left the box along a periodic axis.
 //
@@ -36,16 +38,21 @@ class NeighbourList {
   double cutoff() const { return cutoff_; }
   std::size_t builds() const { return builds_; }
 
-  // CSR: the neighbours of p are entries offsets()[p] .. offsets()[p+1] of indices().
-  const std::vector<std::uint32_t>& offsets() const { return offsets_; }
+  // Slot-major layout: particle p has count(p) neighbours, neighbour s < count(p) is
+  // indices()[s * stride() + p]; entries past a particle's count hold p itself (padding).
+  std::size_t slots() const { return slots_; }
+  std::size_t stride() const { return stride_; }
+  std::uint32_t count(std::size_t p) const { return counts_[p]; }
+  const std::vector<std::uint32_t>& counts() const { return counts_; }
   const std::vector<std::uint32_t>& indices() const { return indices_; }
-  std::size_t entries() const { return indices_.size(); }
+  std::size_t entries() const { return indices_.size(); }  // slots * stride
 
  private:
   double skin_;
   double cutoff_ = 0.0;
   std::size_t builds_ = 0;
-  std::vector<std::uint32_t> offsets_, indices_;
+  std::size_t slots_ = 0, stride_ = 0;
+  std::vector<std::uint32_t> counts_, indices_;
   std::vector<Vec3> reference_position_;
   // scratch, kept to avoid allocation at each build
   std::vector<std::size_t> cell_start_, cell_particles_, particle_cell_;

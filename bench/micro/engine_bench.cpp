@@ -1,0 +1,82 @@
+// Google Benchmark micro-benchmarks of the hot loop: force pass, neighbour-list build, and one
+// whole velocity-Verlet step, on the monodisperse FCC packing (4 x 4 x 200 and 40 x 40 x 200).
+// Reported per particle (items/s = particle-steps/s). Run: build/granwave_bench
+#include <benchmark/benchmark.h>
+
+#include "granwave/engine/force_pass.hpp"
+#include "granwave/engine/integrator.hpp"
+#include "granwave/study/case_setup.hpp"
+
+#ifdef GRANWAVE_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+using namespace granwave;
+
+namespace {
+
+System make(int n_side, int layers) {
+  Config c;
+  c.packing.nx = c.packing.ny = n_side;
+  c.packing.layers = layers;
+  System s = make_system(build_packing(c), c);
+  prepare_forces(s, c.wave.time_step);
+  // a small kick so that the force pass sees a moving packing
+  for (std::size_t p = 0; p < s.particles.size(); ++p)
+    if (s.particles.layer[p] == 0) s.particles.velocity[p].z = 1e-3;
+  return s;
+}
+
+void threads(const benchmark::State& state) {
+#ifdef GRANWAVE_HAVE_OPENMP
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+#else
+  (void)state;
+#endif
+}
+
+void BM_ForcePass(benchmark::State& state) {
+  threads(state);
+  System s = make(static_cast<int>(state.range(0)), 200);
+  for (auto _ : state) {
+    compute_forces(s, 1e-7);
+    benchmark::DoNotOptimize(s.particles.force.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
+}
+
+void BM_NeighbourBuild(benchmark::State& state) {
+  threads(state);
+  System s = make(static_cast<int>(state.range(0)), 200);
+  for (auto _ : state) {
+    s.neighbours.build(s.particles, s.box);
+    benchmark::DoNotOptimize(s.neighbours.indices().data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
+}
+
+void BM_Step(benchmark::State& state) {
+  threads(state);
+  System s = make(static_cast<int>(state.range(0)), 200);
+  for (auto _ : state) velocity_verlet_step(s, 1e-7);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
+}
+
+void BM_StepSampled(benchmark::State& state) {
+  threads(state);
+  System s = make(static_cast<int>(state.range(0)), 200);
+  ForceSample sample;
+  sample.geometry.layers = 200;
+  sample.geometry.volume = 1.0;
+  for (auto _ : state) velocity_verlet_step(s, 1e-7, &sample);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
+}
+
+}  // namespace
+
+// args: spheres per layer side, threads
+BENCHMARK(BM_ForcePass)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NeighbourBuild)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Step)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepSampled)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK_MAIN();
