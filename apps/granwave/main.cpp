@@ -45,6 +45,7 @@ struct Common {
   bool force = false;
   bool quiet = false;
   int threads = 0;
+  bool no_contact_network = false;
 };
 
 void add_common(CLI::App* cmd, Common& c) {
@@ -94,7 +95,9 @@ int cmd_run(const Common& c, const std::string& packing_file) {
     check_packing_matches(info, config, packing_file);
     packing_path = packing_file;
   }
-  const WaveResult result = run_wave(packing, config, progress);
+  WaveOptions options;
+  options.contact_network = !c.no_contact_network;
+  const WaveResult result = run_wave(std::move(packing), config, progress, options);
   const fs::path file = fs::path(c.out) / "results.h5";
   write_results(file, config, result, packing_path);
   write_text_atomically(fs::path(c.out) / "case.toml", to_toml(config));
@@ -159,6 +162,8 @@ int main(int argc, char** argv) {
   std::string packing_file;
   CLI::App* run = app.add_subcommand("run", "packing -> relaxation -> excitation -> recording: writes results.h5");
   add_common(run, run_opts);
+  run->add_flag("--no-contact-network", run_opts.no_contact_network,
+                "leave the relaxed contact network (about 200 bytes a particle) out of results.h5; the analysis then has no theory");
   run->add_option("--packing", packing_file, "start from this relaxed packing file instead of relaxing")->check(CLI::ExistingFile);
 
   std::string config_case;

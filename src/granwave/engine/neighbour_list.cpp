@@ -83,47 +83,41 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
   cell_start_.assign(total_cells + 1, 0);
   for (std::size_t p = 0; p < n; ++p) {
     const auto& x = particles.position[p];
-    particle_cell_[p] = cell_index(cell_coord(x, 0), cell_coord(x, 1), cell_coord(x, 2));
+    particle_cell_[p] = static_cast<std::uint32_t>(cell_index(cell_coord(x, 0), cell_coord(x, 1), cell_coord(x, 2)));
     ++cell_start_[particle_cell_[p] + 1];
   }
   std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
   cell_particles_.resize(n);
   {
-    std::vector<std::size_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = p;
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = static_cast<std::uint32_t>(p);
   }
 
-  // Pass 1: every particle's neighbours, sorted, in a temporary CSR.
-  std::vector<std::uint32_t> csr_offsets(n + 1, 0), csr;
-  csr.reserve(n * 14);
-  for (std::size_t a = 0; a < n; ++a) {
+  // Visits the listed neighbours of particle a (any order).
+  auto for_each_neighbour = [&](std::size_t a, auto&& visit) {
     const Vec3 xa = particles.position[a];
     const int cx = cell_coord(xa, 0), cy = cell_coord(xa, 1), cz = cell_coord(xa, 2);
     std::array<int, 3> nx{}, ny{}, nz{};
     const int kx = neighbour_cells(cx, ncell[0], box.periodic[0], nx);
     const int ky = neighbour_cells(cy, ncell[1], box.periodic[1], ny);
     const int kz = neighbour_cells(cz, ncell[2], box.periodic[2], nz);
-    const std::size_t first = csr.size();
     for (int iz = 0; iz < kz; ++iz)
       for (int iy = 0; iy < ky; ++iy)
         for (int ix = 0; ix < kx; ++ix) {
           const std::size_t c = cell_index(nx[ix], ny[iy], nz[iz]);
           for (std::size_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-            const std::size_t b = cell_particles_[s];
+            const std::uint32_t b = cell_particles_[s];
             if (b == a) continue;
             const Vec3 xb = particles.position[b];
             const Vec3 d = xa - (xb + box.image_offset(xa, xb));
             const double reach = particles.radius[a] + particles.radius[b] + skin_;
-            if (norm2(d) < reach * reach) csr.push_back(static_cast<std::uint32_t>(b));
+            if (norm2(d) < reach * reach) visit(b);
           }
         }
-    std::sort(csr.begin() + first, csr.end());
-    csr_offsets[a + 1] = static_cast<std::uint32_t>(csr.size());
-  }
+  };
 
-  // Pass 2: slot-major layout, padded with the particle itself.
-  std::size_t slots = 0;
-  for (std::size_t a = 0; a < n; ++a) slots = std::max<std::size_t>(slots, csr_offsets[a + 1] - csr_offsets[a]);
+  // Pass 1 counts (so that no temporary list of all pairs is held), pass 2 fills the
+  // slot-major layout, sorts each particle's neighbours and pads with the particle itself.
   std::vector<std::uint32_t> old_counts, old_indices;
   std::vector<Vec3> old_history;
   const std::size_t old_stride = stride_;
@@ -132,14 +126,24 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
     old_indices.swap(indices_);
     old_history.swap(*history);
   }
+  counts_.assign(n, 0);
+  std::size_t slots = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    std::uint32_t count = 0;
+    for_each_neighbour(a, [&](std::uint32_t) { ++count; });
+    counts_[a] = count;
+    slots = std::max<std::size_t>(slots, count);
+  }
   slots_ = slots;
   stride_ = n;
-  counts_.assign(n, 0);
   indices_.assign(slots * n, 0);
+  std::vector<std::uint32_t> mine;
   for (std::size_t a = 0; a < n; ++a) {
-    counts_[a] = csr_offsets[a + 1] - csr_offsets[a];
+    mine.clear();
+    for_each_neighbour(a, [&](std::uint32_t b) { mine.push_back(b); });
+    std::sort(mine.begin(), mine.end());
     for (std::size_t s = 0; s < slots; ++s)
-      indices_[s * n + a] = s < counts_[a] ? csr[csr_offsets[a] + s] : static_cast<std::uint32_t>(a);
+      indices_[s * n + a] = s < mine.size() ? mine[s] : static_cast<std::uint32_t>(a);
   }
 
   if (history) {

@@ -55,7 +55,7 @@ class NeighbourList {
   std::vector<std::uint32_t> counts_, indices_;
   std::vector<Vec3> reference_position_;
   // scratch, kept to avoid allocation at each build
-  std::vector<std::size_t> cell_start_, cell_particles_, particle_cell_;
+  std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
 };
 
 }  // namespace granwave

@@ -4,11 +4,11 @@
 
 namespace granwave {
 
-void prepare_forces(System& system, double dt, ForceSample* sample) {
+void prepare_forces(System& system, double dt, ForceSample* sample, bool snapshot) {
   system.neighbours.build(system.particles, system.box,
                           system.law.has_tangential() ? &system.tangential_history : nullptr);
   compute_forces(system, dt, 0.0, sample);
-  collect_contacts(system);
+  if (snapshot) collect_contacts(system);
 }
 
 }  // namespace granwave

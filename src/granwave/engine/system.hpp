@@ -30,7 +30,8 @@ struct System {
 struct ForceSample;
 
 // Builds the neighbour list, computes the forces of the present configuration (with `sample`:
-// also its layer stress and elastic energy) and takes the contact snapshot.
-void prepare_forces(System& system, double dt, ForceSample* sample = nullptr);
+// also its layer stress and elastic energy) and, unless told not to, takes the contact
+// snapshot (system.contacts; about 100 bytes a pair, so large runs skip it).
+void prepare_forces(System& system, double dt, ForceSample* sample = nullptr, bool snapshot = true);
 
 }  // namespace granwave

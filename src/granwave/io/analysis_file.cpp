@@ -168,6 +168,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(rg, "mean_abs_deviation", rs.mean_abs_deviation);
     h5::attribute(rg, "max_abs_deviation", rs.max_abs_deviation);
     h5::attribute(rg, "q_at_max", rs.q_at_max);
+    h5::write_checksum(file);  // last: covers everything above
     file.close();
   } catch (const H5::Exception& e) {
     throw Error(fmt::format("{}: writing the analysis failed ({}); is the folder writable and the disk not full?",

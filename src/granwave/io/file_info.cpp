@@ -38,36 +38,33 @@ std::string attributes(const H5::H5Object& o, const std::string& file) {
 
 std::string describe_file(const std::filesystem::path& path) {
   const std::string name = path.string();
-  H5::Exception::dontPrint();
   std::string format;
-  for (const char* f : {"granwave-results", "granwave-packing", "granwave-analysis", "granwave-checkpoint"}) {
-    try {
-      H5::H5File file = h5::open_checked(name, f);
-      format = f;
-      std::string out = fmt::format("{}: {}\n", name, format);
-      out += attributes(file, name);
-      out += "datasets:\n";
-      const hsize_t count = file.getNumObjs();
-      for (hsize_t k = 0; k < count; ++k) {
-        const std::string obj = file.getObjnameByIdx(k);
-        if (file.childObjType(obj) == H5O_TYPE_DATASET) {
-          out += fmt::format("  {} {}\n", obj, dims_of(file, obj));
-        } else if (file.childObjType(obj) == H5O_TYPE_GROUP) {
-          H5::Group g = file.openGroup(obj);
-          for (hsize_t m = 0; m < g.getNumObjs(); ++m) {
-            const std::string sub = g.getObjnameByIdx(m);
-            if (g.childObjType(sub) == H5O_TYPE_DATASET) out += fmt::format("  {}/{} {}\n", obj, sub, dims_of(g, sub));
-          }
+  H5::H5File file = h5::open_granwave(
+      name, {"granwave-results", "granwave-packing", "granwave-analysis", "granwave-checkpoint"}, &format);
+  try {
+    std::string out = fmt::format("{}: {}\n", name, format);
+    out += attributes(file, name);
+    out += "datasets:\n";
+    const hsize_t count = file.getNumObjs();
+    for (hsize_t k = 0; k < count; ++k) {
+      const std::string obj = file.getObjnameByIdx(k);
+      if (file.childObjType(obj) == H5O_TYPE_DATASET) {
+        out += fmt::format("  {} {}\n", obj, dims_of(file, obj));
+      } else if (file.childObjType(obj) == H5O_TYPE_GROUP) {
+        H5::Group g = file.openGroup(obj);
+        for (hsize_t m = 0; m < g.getNumObjs(); ++m) {
+          const std::string sub = g.getObjnameByIdx(m);
+          if (g.childObjType(sub) == H5O_TYPE_DATASET) out += fmt::format("  {}/{} {}\n", obj, sub, dims_of(g, sub));
         }
       }
-      if (h5::has_attribute(file, "config")) out += "config:\n" + h5::read_string_attribute(file, "config", name);
-      return out;
-    } catch (const Error& e) {
-      const std::string m = e.what();
-      if (m.find("holds a '") == std::string::npos) throw;  // not a format mismatch: report it
     }
+    if (h5::has_attribute(file, "config")) out += "config:\n" + h5::read_string_attribute(file, "config", name);
+    return out;
+  } catch (const H5::Exception& e) {
+    const std::string inner = h5::hdf5_error_detail();
+    throw Error(fmt::format("{}: cannot be read ({}); the file is truncated or corrupted; {}", name,
+                            inner.empty() ? e.getDetailMsg() : inner, h5::remedy(format)));
   }
-  throw Error(fmt::format("{}: a granwave file of a kind this version does not know", name));
 }
 
 }  // namespace granwave

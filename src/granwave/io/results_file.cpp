@@ -73,6 +73,7 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::attribute(net, "stiffness", r.network.stiffness);
     h5::attribute(net, "volume", r.network.volume);
     h5::attribute(net, "mass", r.network.mass);
+    h5::write_checksum(file);  // last: covers everything above
     file.close();
   } catch (const H5::Exception& e) {
     throw Error(fmt::format("{}: writing the results failed ({}); is the folder writable and the disk not full?",

@@ -1,5 +1,6 @@
 #include "granwave/packing/packing_file.hpp"
 
+#include <cmath>
 #include <fmt/format.h>
 
 #include "granwave/core/error.hpp"
@@ -41,6 +42,7 @@ void save_packing(const std::filesystem::path& path, const Packing& packing, con
     h5::write(box, "lo", std::vector<double>{packing.box.lo.x, packing.box.lo.y, packing.box.lo.z}, {3});
     h5::write(box, "hi", std::vector<double>{packing.box.hi.x, packing.box.hi.y, packing.box.hi.z}, {3});
     h5::write(box, "periodic", std::vector<std::uint8_t>{packing.box.periodic[0], packing.box.periodic[1], packing.box.periodic[2]}, {3});
+    h5::write_checksum(file);  // last: covers everything above
     file.close();
   } catch (const H5::Exception& e) {
     throw Error(fmt::format("{}: writing the packing failed ({}); is the folder writable and the disk not full?", path.string(), e.getDetailMsg()));
@@ -72,24 +74,33 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
     const std::size_t n = radius.data.size();
     if (position.dims.size() != 2 || position.dims[0] != n || position.dims[1] != 3 || layer.data.size() != n ||
         frozen.data.size() != n) {
-      throw Error(fmt::format("{}: the particle arrays disagree in size; the file is corrupted", name));
+      throw Error(fmt::format("{}: the particle arrays disagree in size; the file is corrupted; {}", name, h5::remedy("granwave-packing")));
     }
     H5::Group box = file.openGroup("box");
     const auto lo = h5::read_doubles(box, "lo", name), hi = h5::read_doubles(box, "hi", name);
     const auto periodic = h5::read_bytes(box, "periodic", name);
     if (lo.data.size() != 3 || hi.data.size() != 3 || periodic.data.size() != 3) {
-      throw Error(fmt::format("{}: the box is malformed; the file is corrupted", name));
+      throw Error(fmt::format("{}: the box is malformed; the file is corrupted; {}", name, h5::remedy("granwave-packing")));
     }
     packing.box.lo = {lo.data[0], lo.data[1], lo.data[2]};
     packing.box.hi = {hi.data[0], hi.data[1], hi.data[2]};
     packing.box.periodic = {periodic.data[0] != 0, periodic.data[1] != 0, periodic.data[2] != 0};
     for (std::size_t i = 0; i < n; ++i) {
-      if (!(radius.data[i] > 0.0)) throw Error(fmt::format("{}: particle {} has radius {} <= 0; the file is corrupted", name, i, radius.data[i]));
+      if (!(radius.data[i] > 0.0) || !std::isfinite(radius.data[i]))
+        throw Error(fmt::format("{}: particle {} has radius {}; the file is corrupted; {}", name, i, radius.data[i], h5::remedy("granwave-packing")));
+      for (int a = 0; a < 3; ++a)
+        if (!std::isfinite(position.data[3 * i + a]))
+          throw Error(fmt::format("{}: particle {} has a non-finite position; the file is corrupted; {}", name, i, h5::remedy("granwave-packing")));
+      if (layer.data[i] < -1 || layer.data[i] > packing.layers)
+        throw Error(fmt::format("{}: particle {} is in layer {}, outside -1 .. {}; the file is corrupted; {}", name, i, layer.data[i],
+                                packing.layers, h5::remedy("granwave-packing")));
       packing.particles.add({position.data[3 * i], position.data[3 * i + 1], position.data[3 * i + 2]}, radius.data[i],
                             packing.density, layer.data[i], frozen.data[i] != 0);
     }
   } catch (const H5::Exception& e) {
-    throw Error(fmt::format("{}: reading the packing failed ({}); the file is truncated or corrupted", name, e.getDetailMsg()));
+    const std::string inner = h5::hdf5_error_detail();
+    throw Error(fmt::format("{}: reading the packing failed ({}); the file is truncated or corrupted; {}", name,
+                            inner.empty() ? e.getDetailMsg() : inner, h5::remedy("granwave-packing")));
   }
   return packing;
 }

@@ -2,22 +2,50 @@
 
 namespace granwave {
 
+namespace {
+
+// Calls visit(a, b, branch a -> b) for every touching pair a < b of the neighbour list.
+template <class Visit>
+void for_each_contact(const System& system, Visit&& visit) {
+  const auto& p = system.particles;
+  const auto& nl = system.neighbours;
+  for (std::uint32_t a = 0; a < nl.counts().size(); ++a) {
+    for (std::uint32_t slot = 0; slot < nl.count(a); ++slot) {
+      const std::uint32_t b = nl.indices()[slot * nl.stride() + a];
+      if (b < a) continue;
+      const Vec3 d = p.position[a] - (p.position[b] + system.box.image_offset(p.position[a], p.position[b]));
+      if (norm(d) >= p.radius[a] + p.radius[b]) continue;
+      visit(a, b, -1.0 * d);
+    }
+  }
+}
+
+}  // namespace
+
 ContactNetwork extract_contact_network(const System& system, double volume) {
   ContactNetwork network;
   const auto& p = system.particles;
-  const auto& c = system.contacts;
   network.stiffness = system.law.normal.stiffness;
   network.volume = volume;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!p.frozen[i]) network.mass += p.mass[i];
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    if (c.overlap[k] <= 0.0) continue;
-    const int mobile = (p.frozen[c.i[k]] ? 0 : 1) + (p.frozen[c.j[k]] ? 0 : 1);
-    if (mobile == 0) continue;
-    network.branch.push_back(c.branch(k));
+  for_each_contact(system, [&](std::uint32_t a, std::uint32_t b, const Vec3& branch) {
+    const int mobile = (p.frozen[a] ? 0 : 1) + (p.frozen[b] ? 0 : 1);
+    if (mobile == 0) return;
+    network.branch.push_back(branch);
     network.weight.push_back(mobile == 2 ? 1.0 : 0.5);
-  }
+  });
   return network;
+}
+
+double coordination_number(const System& system) {
+  const auto& p = system.particles;
+  long total = 0, mobile = 0;
+  for_each_contact(system, [&](std::uint32_t a, std::uint32_t b, const Vec3&) {
+    total += (p.frozen[a] ? 0 : 1) + (p.frozen[b] ? 0 : 1);
+  });
+  for (std::size_t i = 0; i < p.size(); ++i) mobile += p.frozen[i] ? 0 : 1;
+  return mobile ? static_cast<double>(total) / mobile : 0.0;
 }
 
 }  // namespace granwave

@@ -19,6 +19,11 @@ struct ContactNetwork {
   double mass = 0.0;            // total mass of the mobile particles [kg]
 };
 
+// From the neighbour list and the present positions (no contact snapshot needed).
 ContactNetwork extract_contact_network(const System& system, double volume);
+
+// Mean number of contacts (overlap > 0) per mobile particle, over all mobile particles
+// (rattlers included), from the neighbour list.
+double coordination_number(const System& system);
 
 }  // namespace granwave

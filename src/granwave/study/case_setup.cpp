@@ -32,9 +32,9 @@ Packing build_packing(const Config& c) {
   return packing;
 }
 
-System make_system(const Packing& packing, const Config& c) {
+System make_system(Packing packing, const Config& c) {
   System system;
-  system.particles = packing.particles;
+  system.particles = std::move(packing.particles);
   system.box = packing.box;
   system.law = contact_law(c);
   system.neighbours = NeighbourList(c.neighbours.skin * c.packing.radius);

@@ -12,7 +12,7 @@ ContactLaw contact_law(const Config& config);
 // The lattice with the configured polydispersity, not yet relaxed.
 Packing build_packing(const Config& config);
 // A system holding the packing's particles and box, with the configured law and skin.
-System make_system(const Packing& packing, const Config& config);
+System make_system(Packing packing, const Config& config);
 // Mobile layers and the volume of one layer.
 LayerGeometry layer_geometry(const Packing& packing);
 

@@ -54,7 +54,7 @@ Realisation run_realisation(const Config& config, const fs::path& dir, bool forc
   prepare_output_folder(dir, {"results.h5", "analysis.h5", "packing.h5"}, force);
   const RelaxedCase relaxed = relax_case(config, progress);
   save_packing(dir / "packing.h5", relaxed.packing, relaxed.info);
-  const WaveResult wave = run_wave(relaxed.packing, config, progress);
+  const WaveResult wave = run_wave(relaxed.packing, config, progress);  // copy: relaxed stays whole
   write_results(dir / "results.h5", config, wave, (dir / "packing.h5").string());
   write_text_atomically(dir / "case.toml", to_toml(config));
   const AnalysisResult a = analyse_results(dir / "results.h5");

@@ -29,25 +29,25 @@ std::string locate_blow_up(const Particles& p) {
 
 }  // namespace
 
-WaveResult run_wave(const Packing& packing, const Config& config, Progress& progress) {
+WaveResult run_wave(Packing packing, const Config& config, Progress& progress, const WaveOptions& options) {
   WaveResult result;
-  System system = make_system(packing, config);
   const LayerGeometry geometry = layer_geometry(packing);
+  System system = make_system(std::move(packing), config);
   const double dt = config.wave.time_step;
   result.time_step = dt;
   result.layer_spacing = packing.layer_spacing;
 
   ForceSample sample;
   sample.geometry = geometry;
-  prepare_forces(system, dt, &sample);
+  prepare_forces(system, dt, &sample, /*snapshot=*/false);
 
   // Equilibrium state.
   result.equilibrium_stress = sample.layer_stress;
   result.mean_equilibrium_stress = mean_layer_stress(sample);
   result.sigma_zz0 = result.mean_equilibrium_stress[8];
   result.elastic_energy0 = sample.elastic_energy;
-  result.coordination_number = coordination_number(system.particles, system.contacts);
-  result.network = extract_contact_network(system, geometry.volume * geometry.layers);
+  result.coordination_number = coordination_number(system);
+  if (options.contact_network) result.network = extract_contact_network(system, geometry.volume * geometry.layers);
   result.layer_z.assign(geometry.layers, 0.0);
   {
     std::vector<int> count(geometry.layers, 0);

@@ -30,7 +30,13 @@ struct WaveResult {
   ContactNetwork network;                  // of the relaxed packing
 };
 
+struct WaveOptions {
+  bool contact_network = true;  // keep the relaxed contact network for the results file (~200 B a particle)
+};
+
 // Throws InstabilityError if the run blows up (NaN or runaway energy), Error on bad input.
-WaveResult run_wave(const Packing& packing, const Config& config, Progress& progress);
+// The packing is taken by value: pass it with std::move when it is no longer needed, so that its
+// particles are not held twice.
+WaveResult run_wave(Packing packing, const Config& config, Progress& progress, const WaveOptions& options = {});
 
 }  // namespace granwave
