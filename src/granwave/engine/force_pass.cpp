@@ -150,14 +150,17 @@ inline double round_to_integer(double v) {
 // 1/r comes from rsqrt14 and two Newton steps (relative error ~1e-16, a few ulp) instead of a
 // square root and a division, the two slowest instructions of the pair formula. Deterministic
 // on a given CPU; the last bits may differ from the portable loop and between CPU vendors.
+// With Sampling, also the per-particle stress sums (arm * f_a * n_b: xx yy zz yz xz xy) and
+// elastic energy (a quarter of k overlap^2 from each side of a pair).
+template <bool Sampling>
 inline void avx512_slots(const double* __restrict X, const double* __restrict radius, const std::uint32_t* __restrict nbr,
                          std::size_t stride, std::uint32_t slots, const std::uint32_t* __restrict cnt, std::uint32_t m,
                          const double* xi, const double* yi, const double* zi, const double* ri, double* fx, double* fy,
-                         double* fz, double k, double lx, double ilx, double ly, double ily, double lz, double ilz) {
+                         double* fz, double k, double lx, double ilx, double ly, double ily, double lz, double ilz,
+                         double* const* stress = nullptr, double* el = nullptr) {
   const __m512d vk = _mm512_set1_pd(k), half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
   const __m512d vlx = _mm512_set1_pd(lx), vilx = _mm512_set1_pd(ilx), vly = _mm512_set1_pd(ly),
                 vily = _mm512_set1_pd(ily), vlz = _mm512_set1_pd(lz), vilz = _mm512_set1_pd(ilz);
-  const __m256i three = _mm256_set1_epi32(3);
   constexpr int kRound = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
   for (std::uint32_t t = 0; t < m; t += 8) {
     const __mmask8 lanes = m - t >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << (m - t)) - 1u);
@@ -165,15 +168,33 @@ inline void avx512_slots(const double* __restrict X, const double* __restrict ra
     const __m512d xa = _mm512_maskz_loadu_pd(lanes, xi + t), ya = _mm512_maskz_loadu_pd(lanes, yi + t),
                   za = _mm512_maskz_loadu_pd(lanes, zi + t), ra = _mm512_maskz_loadu_pd(lanes, ri + t);
     __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
+    __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, syz = sxx, sxz = sxx, sxy = sxx, energy = sxx;
+    const __m512d quarter_k = _mm512_set1_pd(0.25 * k);
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
       const __mmask8 valid = _mm256_mask_cmpgt_epu32_mask(lanes, count, _mm256_set1_epi32(static_cast<int>(slot)));
       if (!valid) continue;
-      const __m256i j = _mm256_maskz_loadu_epi32(valid, nbr + slot * stride + t);
-      const __m256i j3 = _mm256_mullo_epi32(j, three);
+      const __m256i j = _mm256_maskz_loadu_epi32(valid, nbr + slot * stride + t);  // 0 where not valid
       const __m512d zero = _mm512_setzero_pd();
-      const __m512d xj = _mm512_mask_i32gather_pd(zero, valid, j3, X, 8);
-      const __m512d yj = _mm512_mask_i32gather_pd(zero, valid, j3, X + 1, 8);
-      const __m512d zj = _mm512_mask_i32gather_pd(zero, valid, j3, X + 2, 8);
+      // Neighbour positions: eight 3-double loads and a transpose, cheaper than three gathers.
+      alignas(32) std::uint32_t jj[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(jj), j);
+      const __m512d a01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[0])),
+                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[1]), 1);
+      const __m512d a23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[2])),
+                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[3]), 1);
+      const __m512d a45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[4])),
+                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[5]), 1);
+      const __m512d a67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[6])),
+                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[7]), 1);
+      const __m512i pick_xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
+      const __m512i pick_z = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+      const __m512i low = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+      const __m512i high = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+      const __m512d xy03 = _mm512_permutex2var_pd(a01, pick_xy, a23), xy47 = _mm512_permutex2var_pd(a45, pick_xy, a67);
+      const __m512d z03 = _mm512_permutex2var_pd(a01, pick_z, a23), z47 = _mm512_permutex2var_pd(a45, pick_z, a67);
+      const __m512d xj = _mm512_permutex2var_pd(xy03, low, xy47);
+      const __m512d yj = _mm512_permutex2var_pd(xy03, high, xy47);
+      const __m512d zj = _mm512_permutex2var_pd(z03, low, z47);
       const __m512d rj = _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
       __m512d dx = _mm512_sub_pd(xa, xj), dy = _mm512_sub_pd(ya, yj), dz = _mm512_sub_pd(za, zj);
       dx = _mm512_sub_pd(dx, _mm512_mul_pd(vlx, _mm512_roundscale_pd(_mm512_mul_pd(dx, vilx), kRound)));
@@ -190,6 +211,27 @@ inline void avx512_slots(const double* __restrict X, const double* __restrict ra
       ax = _mm512_mask3_fmadd_pd(c, dx, ax, touching);
       ay = _mm512_mask3_fmadd_pd(c, dy, ay, touching);
       az = _mm512_mask3_fmadd_pd(c, dz, az, touching);
+      if constexpr (Sampling) {
+        const __m512d arm = _mm512_fnmadd_pd(half, overlap, ra);  // r_i - overlap / 2
+        const __m512d w = _mm512_maskz_mul_pd(touching, _mm512_mul_pd(arm, c), y);
+        const __m512d wx = _mm512_mul_pd(w, dx), wy = _mm512_mul_pd(w, dy), wz = _mm512_mul_pd(w, dz);
+        sxx = _mm512_fmadd_pd(wx, dx, sxx);
+        syy = _mm512_fmadd_pd(wy, dy, syy);
+        szz = _mm512_fmadd_pd(wz, dz, szz);
+        syz = _mm512_fmadd_pd(wy, dz, syz);
+        sxz = _mm512_fmadd_pd(wx, dz, sxz);
+        sxy = _mm512_fmadd_pd(wx, dy, sxy);
+        energy = _mm512_mask3_fmadd_pd(_mm512_mul_pd(quarter_k, overlap), overlap, energy, touching);
+      }
+    }
+    if constexpr (Sampling) {
+      _mm512_mask_storeu_pd(stress[0] + t, lanes, sxx);
+      _mm512_mask_storeu_pd(stress[1] + t, lanes, syy);
+      _mm512_mask_storeu_pd(stress[2] + t, lanes, szz);
+      _mm512_mask_storeu_pd(stress[3] + t, lanes, syz);
+      _mm512_mask_storeu_pd(stress[4] + t, lanes, sxz);
+      _mm512_mask_storeu_pd(stress[5] + t, lanes, sxy);
+      _mm512_mask_storeu_pd(el + t, lanes, energy);
     }
     _mm512_mask_storeu_pd(fx + t, lanes, ax);
     _mm512_mask_storeu_pd(fy + t, lanes, ay);
@@ -246,8 +288,13 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
     const std::uint32_t* __restrict cnt = counts + a0;
 #ifdef GRANWAVE_AVX512
     if constexpr (!Sampling) {
-      avx512_slots(X, radius, nbr + a0, stride, slots, cnt, m, xi, yi, zi, ri, fx, fy, fz, k, lx, ilx, ly, ily, lz, ilz);
-    } else
+      avx512_slots<false>(X, radius, nbr + a0, stride, slots, cnt, m, xi, yi, zi, ri, fx, fy, fz, k, lx, ilx, ly, ily, lz, ilz);
+    } else {
+      double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
+      avx512_slots<true>(X, radius, nbr + a0, stride, slots, cnt, m, xi, yi, zi, ri, fx, fy, fz, k, lx, ilx, ly, ily, lz, ilz,
+                         stress, el);
+    }
+    if constexpr (false)
 #endif
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
       const std::uint32_t* __restrict js = nbr + slot * stride + a0;

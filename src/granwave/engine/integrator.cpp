@@ -1,20 +1,38 @@
 #include "granwave/engine/integrator.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace granwave {
 
 namespace {
 
-// v += h F/m (and omega += h T/I), then x += dt v: one pass over the particles.
-void kick_drift(Particles& particles, double h, double dt, bool rotations) {
+// v += h F/m (and omega += h T/I), then x += dt v, and the neighbour-list check (moved more
+// than skin/2, or out of the box along a periodic axis): one pass over the particles. Returns
+// true when the list must be rebuilt.
+bool kick_drift(Particles& particles, double h, double dt, bool rotations, const NeighbourList& neighbours,
+                const Box& box) {
   const std::size_t n = particles.size();
   Vec3* __restrict x = particles.position.data();
   Vec3* __restrict v = particles.velocity.data();
   const Vec3* __restrict f = particles.force.data();
   const double* __restrict inv_m = particles.inv_mass.data();
-#pragma omp parallel for schedule(static) if (n > 1024)
+  const auto& reference = neighbours.reference_positions();
+  if (reference.size() != n) return true;
+  const Vec3* __restrict x0 = reference.data();
+  const double lo[3] = {box.periodic[0] ? box.lo.x : -HUGE_VAL, box.periodic[1] ? box.lo.y : -HUGE_VAL,
+                        box.periodic[2] ? box.lo.z : -HUGE_VAL};
+  const double hi[3] = {box.periodic[0] ? box.hi.x : HUGE_VAL, box.periodic[1] ? box.hi.y : HUGE_VAL,
+                        box.periodic[2] ? box.hi.z : HUGE_VAL};
+  double moved2 = 0.0;
+  bool outside = false;
+#pragma omp parallel for schedule(static) reduction(max : moved2) reduction(|| : outside) if (n > 1024)
   for (std::size_t p = 0; p < n; ++p) {
     v[p] += (h * inv_m[p]) * f[p];
     x[p] += dt * v[p];
+    moved2 = std::max(moved2, norm2(x[p] - x0[p]));
+    outside = outside || x[p].x < lo[0] || x[p].x >= hi[0] || x[p].y < lo[1] || x[p].y >= hi[1] || x[p].z < lo[2] ||
+              x[p].z >= hi[2];
   }
   if (rotations) {
     Vec3* __restrict w = particles.angular_velocity.data();
@@ -23,13 +41,13 @@ void kick_drift(Particles& particles, double h, double dt, bool rotations) {
 #pragma omp parallel for schedule(static) if (n > 1024)
     for (std::size_t p = 0; p < n; ++p) w[p] += (h * inv_i[p]) * t[p];
   }
+  return outside || moved2 > 0.25 * neighbours.skin() * neighbours.skin();
 }
 
 }  // namespace
 
 void velocity_verlet_step(System& system, double dt, ForceSample* sample) {
-  kick_drift(system.particles, 0.5 * dt, dt, system.law.has_tangential());
-  if (system.neighbours.needs_rebuild(system.particles, system.box)) {
+  if (kick_drift(system.particles, 0.5 * dt, dt, system.law.has_tangential(), system.neighbours, system.box)) {
     system.neighbours.build(system.particles, system.box,
                             system.law.has_tangential() ? &system.tangential_history : nullptr);
   }

@@ -35,6 +35,8 @@ class NeighbourList {
   bool needs_rebuild(const Particles& particles, const Box& box) const;
 
   double skin() const { return skin_; }
+  // Positions at the last build (for the displacement check fused into the integrator).
+  const std::vector<Vec3>& reference_positions() const { return reference_position_; }
   double cutoff() const { return cutoff_; }
   std::size_t builds() const { return builds_; }
 

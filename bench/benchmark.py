@@ -1,0 +1,135 @@
+#!/usr/bin/python3
+"""granwave against LAMMPS on the same problem: the benchmark table of issue 4.
+
+    /usr/bin/python3 bench/benchmark.py [--granwave build/granwave] [--rounds 3]
+                                        [--sizes paper large] [--work out/benchmark]
+
+The problem (bench/README.md): FCC square layers, a0 = 1 mm, density 2000, delta = 1e-6 m,
+k = 1e5 N/m, dt = 1e-7 s, first and last layers frozen, the next layer kicked with 1e-3 m/s,
+stress per layer and kinetic energy recorded every 10 steps in both codes.
+  paper: 4 x 4 x 200 spheres, 20,000 steps;  large: 40 x 40 x 200 = 320,000 spheres, 1,000 steps.
+
+Each round runs, per size and in this order, LAMMPS (serial: the Debian package has no OpenMP),
+granwave --threads 1 and granwave --threads 2; rounds are interleaved so that the ratios compare
+runs made minutes apart on the same (noisy) machine. Times are of the stepping loop only, set-up
+and I/O excluded: LAMMPS's 'Loop time', granwave's `stepping_seconds` (results.h5). Peak memory is
+the maximum resident set size of the whole process (/usr/bin/time -v), divided by the particles.
+The table gives medians over rounds, and the medians of the per-round ratios.
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import sys
+
+import h5py
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CASES = {"paper": os.path.join(HERE, "cases", "paper.toml"), "large": os.path.join(HERE, "cases", "large.toml")}
+
+
+def run(cmd, log, env=None):
+    with open(log, "w") as out:
+        proc = subprocess.run(["/usr/bin/time", "-v"] + cmd, stdout=out, stderr=subprocess.STDOUT, env=env)
+    text = open(log).read()
+    if proc.returncode != 0:
+        sys.exit(f"benchmark: {' '.join(cmd)} failed (see {log})")
+    rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", text).group(1)) * 1024
+    return text, rss
+
+
+def prepare(name, granwave, work):
+    d = os.path.join(work, name)
+    os.makedirs(d, exist_ok=True)
+    subprocess.run([granwave, "relax", CASES[name], "--out", os.path.join(d, "relax"), "--force", "--quiet"],
+                   check=True, stdout=subprocess.DEVNULL)
+    packing = os.path.join(d, "relax", "packing.h5")
+    data = os.path.join(d, "packing.data")
+    subprocess.run(["/usr/bin/python3", os.path.join(HERE, "packing_to_lammps.py"), packing, data], check=True,
+                   stdout=subprocess.DEVNULL)
+    with h5py.File(packing, "r") as f:
+        n, layers = len(f["radius"]), int(f.attrs["layers"])
+    import tomllib
+    with open(CASES[name], "rb") as f:
+        cfg = tomllib.load(f)
+    w = cfg["wave"]
+    steps = round(w["duration"] / w["time_step"])
+    every = round(w["sample_interval"] / w["time_step"])
+    skin = cfg.get("neighbours", {}).get("skin", 0.05) * cfg["packing"]["radius"]
+    return dict(dir=d, packing=packing, data=data, n=n, layers=layers, steps=steps, every=every, skin=skin,
+                dt=w["time_step"], v0=w["velocity"], k=cfg["contact"]["stiffness"])
+
+
+def lammps(case, lmp, tag):
+    out = os.path.join(case["dir"], f"lammps-{tag}")
+    os.makedirs(out, exist_ok=True)
+    lvars = dict(data=case["data"], out=out, steps=case["steps"], layers=case["layers"], kicked=0,
+                 v0=repr(case["v0"]), k=repr(case["k"]), dt=repr(case["dt"]), skin=repr(case["skin"]),
+                 every=case["every"])
+    cmd = [lmp, "-in", os.path.join(HERE, "lammps", "in.wave"), "-log", os.path.join(out, "log.lammps"),
+           "-screen", "none"]
+    for k, v in lvars.items():
+        cmd += ["-var", k, str(v)]
+    _, rss = run(cmd, os.path.join(out, "time.log"), env=dict(os.environ, OMP_NUM_THREADS="1"))
+    loop = float(re.findall(r"^Loop time of ([0-9.eE+-]+)", open(os.path.join(out, "log.lammps")).read(), re.M)[-1])
+    return loop, rss
+
+
+def granwave_run(case, granwave, threads, tag):
+    out = os.path.join(case["dir"], f"granwave-{threads}t-{tag}")
+    name = [k for k, v in CASES.items() if case["dir"].endswith(k)][0]
+    cmd = [granwave, "run", CASES[name], "--packing", case["packing"], "--out", out, "--force", "--quiet",
+           "--threads", str(threads), "--no-contact-network"]
+    os.makedirs(out, exist_ok=True)
+    _, rss = run(cmd, os.path.join(out, "..", f"granwave-{threads}t-{tag}.log"))
+    with h5py.File(os.path.join(out, "results.h5"), "r") as f:
+        return float(f.attrs["stepping_seconds"]), rss
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--granwave", default=os.path.join(HERE, "..", "build", "granwave"))
+    ap.add_argument("--lmp", default="/usr/bin/lmp")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--sizes", nargs="+", default=["paper", "large"], choices=sorted(CASES))
+    ap.add_argument("--work", default=os.path.join(HERE, "..", "out", "benchmark"))
+    args = ap.parse_args()
+    for exe in (args.granwave, args.lmp):
+        if not os.access(exe, os.X_OK):
+            sys.exit(f"benchmark: {exe} not found (build granwave; install LAMMPS with scripts/install-deps.sh --bench)")
+    granwave = os.path.realpath(args.granwave)
+    cases = {s: prepare(s, granwave, os.path.realpath(args.work)) for s in args.sizes}
+    samples = {s: {"lmp": [], "gw1": [], "gw2": [], "rss_lmp": [], "rss_gw1": [], "rss_gw2": []} for s in args.sizes}
+    for r in range(args.rounds):
+        for s, case in cases.items():
+            ps = case["n"] * case["steps"]
+            t, rss = lammps(case, args.lmp, r)
+            samples[s]["lmp"].append(1e9 * t / ps)
+            samples[s]["rss_lmp"].append(rss)
+            for threads in (1, 2):
+                t, rss = granwave_run(case, granwave, threads, r)
+                samples[s][f"gw{threads}"].append(1e9 * t / ps)
+                samples[s][f"rss_gw{threads}"].append(rss)
+            print(f"round {r + 1}/{args.rounds} {s}: LAMMPS {samples[s]['lmp'][-1]:.1f} ns, granwave 1 thread "
+                  f"{samples[s]['gw1'][-1]:.1f} ns, 2 threads {samples[s]['gw2'][-1]:.1f} ns per particle-step",
+                  flush=True)
+    med = statistics.median
+    print()
+    print("Stepping loop only (set-up and I/O excluded), median over", args.rounds, "interleaved rounds;")
+    print("ratios are medians of per-round ratios. Memory: peak RSS of the process / particles.")
+    print()
+    print("| size | particles | steps | LAMMPS [ns/particle-step] | granwave 1 thread | speed-up vs LAMMPS | "
+          "granwave 2 threads | 2 threads / 1 thread | peak memory granwave [B/particle] | peak memory LAMMPS [B/particle] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for s, case in cases.items():
+        x = samples[s]
+        speedup = med([l / g for l, g in zip(x["lmp"], x["gw1"])])
+        scaling = med([a / b for a, b in zip(x["gw1"], x["gw2"])])
+        print(f"| {s} | {case['n']} | {case['steps']} | {med(x['lmp']):.1f} | {med(x['gw1']):.1f} | {speedup:.2f}x | "
+              f"{med(x['gw2']):.1f} | {scaling:.2f}x | {max(x['rss_gw1'] + x['rss_gw2']) / case['n']:.0f} | "
+              f"{max(x['rss_lmp']) / case['n']:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
