@@ -18,4 +18,10 @@ class InstabilityError : public Error {
   using Error::Error;
 };
 
+// A run stopped on request (SIGINT/SIGTERM) after writing a checkpoint.
+class Interrupted : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace granwave

@@ -13,6 +13,15 @@ Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity) : geomet
   recording_.elastic.reserve(capacity);
 }
 
+void Recorder::restore(const Recording& earlier) {
+  auto& r = recording_;
+  r.time.assign(earlier.time.begin(), earlier.time.end());
+  r.stress.assign(earlier.stress.begin(), earlier.stress.end());
+  r.layer_velocity.assign(earlier.layer_velocity.begin(), earlier.layer_velocity.end());
+  r.kinetic.assign(earlier.kinetic.begin(), earlier.kinetic.end());
+  r.elastic.assign(earlier.elastic.begin(), earlier.elastic.end());
+}
+
 void Recorder::sample(const System& system, const ForceSample& forces, double time) {
   const std::size_t layers = static_cast<std::size_t>(geometry_.layers);
   auto& r = recording_;

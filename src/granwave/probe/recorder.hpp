@@ -28,6 +28,8 @@ class Recorder {
   // summed into `forces`, and the velocities and kinetic energy of `system` (no allocation
   // while within capacity).
   void sample(const System& system, const ForceSample& forces, double time);
+  // Continues from samples recorded earlier (a checkpoint), within the same capacity.
+  void restore(const Recording& earlier);
   const Recording& recording() const { return recording_; }
   Recording& recording() { return recording_; }
 

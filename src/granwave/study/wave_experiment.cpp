@@ -7,6 +7,7 @@
 #include "granwave/core/error.hpp"
 #include "granwave/engine/integrator.hpp"
 #include "granwave/study/case_setup.hpp"
+#include "granwave/study/checkpoint.hpp"
 
 namespace granwave {
 
@@ -77,10 +78,36 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   Recorder recorder(geometry, static_cast<std::size_t>(steps / every + 1));
   recorder.sample(system, sample, 0.0);  // the kick changes velocities only
 
+  std::int64_t first_step = 1;
+  const std::string config_toml = to_toml(config);
+  if (options.resume) {
+    const Checkpoint checkpoint = load_checkpoint(options.checkpoint);
+    if (checkpoint.config_toml != config_toml) {
+      throw Error(fmt::format("--resume: {} was written for another configuration; resume with the case it was made "
+                              "from, or start afresh without --resume", options.checkpoint.string()));
+    }
+    if (checkpoint.step > steps || checkpoint.recording.layers != geometry.layers) {
+      throw Error(fmt::format("--resume: {} does not fit this run (step {} of {})", options.checkpoint.string(),
+                              checkpoint.step, steps));
+    }
+    restore_checkpoint(checkpoint, system, options.checkpoint.string());
+    recorder.restore(checkpoint.recording);
+    first_step = checkpoint.step + 1;
+    progress.note(fmt::format("resuming {} at step {} of {} (t = {:.6g} s)", config.name, checkpoint.step, steps,
+                              checkpoint.step * dt));
+  }
+  // Checkpoints fall on sampling steps, right after the blow-up check: a checkpoint is a good state.
+  const std::int64_t checkpoint_every =
+      options.checkpoint_every > 0 ? ((options.checkpoint_every + every - 1) / every) * every : 0;
+  auto write_checkpoint = [&](std::int64_t step) {
+    save_checkpoint(options.checkpoint,
+                    capture_checkpoint(system, recorder.recording(), step, config_toml, options.packing_file));
+  };
+
   const double runaway = result.elastic_energy0 + 1e3 * std::max(result.injected_energy, 1e-30) + 1e-30;
   progress.begin(fmt::format("wave {}", config.name), steps, "steps");
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t step = 1; step <= steps; ++step) {
+  for (std::int64_t step = first_step; step <= steps; ++step) {
     const bool sampling = step % every == 0;
     velocity_verlet_step(system, dt, sampling ? &sample : nullptr);
     if (sampling) {
@@ -97,6 +124,16 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
       }
     }
     if (step % 256 == 0) progress.update(step);
+    const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
+    if (checkpointing && step % checkpoint_every == 0 && step < steps) write_checkpoint(step);
+    if (options.stop && options.stop->load(std::memory_order_relaxed)) {
+      if (!options.checkpoint.empty()) write_checkpoint(step);
+      throw Interrupted(fmt::format("stopped by a signal at step {} of {} (t = {:.6g} s){}", step, steps, step * dt,
+                                    options.checkpoint.empty() ? ""
+                                                               : fmt::format("; checkpoint {} written: continue "
+                                                                             "with the same command and --resume",
+                                                                             options.checkpoint.string())));
+    }
   }
   result.stepping_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.neighbour_builds = system.neighbours.builds();

@@ -2,6 +2,9 @@
 // The wave experiment: from a relaxed packing, kick the excited layer (v_z = v0) and record the
 // stress of every layer, the layer velocities and the energies, with no damping unless the case
 // asks for it.
+#include <atomic>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "granwave/core/progress.hpp"
@@ -32,6 +35,11 @@ struct WaveResult {
 
 struct WaveOptions {
   bool contact_network = true;  // keep the relaxed contact network for the results file (~200 B a particle)
+  std::filesystem::path checkpoint;     // checkpoint file ("" : none)
+  std::int64_t checkpoint_every = 0;    // steps between checkpoints (0: none)
+  bool resume = false;                  // continue from `checkpoint`
+  std::string packing_file;             // recorded in checkpoints: where the packing at rest is
+  const std::atomic<bool>* stop = nullptr;  // set (by a signal handler): checkpoint, then Interrupted
 };
 
 // Throws InstabilityError if the run blows up (NaN or runaway energy), Error on bad input.

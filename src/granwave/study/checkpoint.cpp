@@ -1,0 +1,165 @@
+#include "granwave/study/checkpoint.hpp"
+
+#include <algorithm>
+#include <fmt/format.h>
+#include <tuple>
+
+#include "granwave/core/error.hpp"
+#include "granwave/core/version.hpp"
+#include "granwave/io/atomic_file.hpp"
+#include "granwave/io/hdf5_util.hpp"
+
+namespace granwave {
+
+namespace {
+
+std::vector<double> flatten(const std::vector<Vec3>& v) {
+  std::vector<double> out(3 * v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int a = 0; a < 3; ++a) out[3 * i + a] = v[i][a];
+  return out;
+}
+
+std::vector<Vec3> unflatten(const h5::Array<double>& a, std::size_t n, const std::string& name, const std::string& file) {
+  if (a.data.size() != 3 * n) throw Error(fmt::format("{}: dataset '{}' has the wrong size; the file is corrupted", file, name));
+  std::vector<Vec3> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = {a.data[3 * i], a.data[3 * i + 1], a.data[3 * i + 2]};
+  return out;
+}
+
+}  // namespace
+
+Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
+                              const std::string& config_toml, const std::string& packing_file) {
+  Checkpoint c;
+  c.config_toml = config_toml;
+  c.packing_file = packing_file;
+  c.step = step;
+  const auto& p = system.particles;
+  c.position = p.position;
+  c.velocity = p.velocity;
+  c.angular_velocity = p.angular_velocity;
+  c.force = p.force;
+  c.torque = p.torque;
+  if (!system.tangential_history.empty()) {
+    const auto& nl = system.neighbours;
+    for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
+      for (std::uint32_t s = 0; s < nl.count(a); ++s) {
+        const std::size_t e = s * nl.stride() + a;
+        if (norm2(system.tangential_history[e]) == 0.0) continue;
+        c.first.push_back(a);
+        c.second.push_back(nl.indices()[e]);
+        c.history.push_back(system.tangential_history[e]);
+      }
+  }
+  c.recording = recording;
+  return c;
+}
+
+void restore_checkpoint(const Checkpoint& c, System& system, const std::string& origin) {
+  auto& p = system.particles;
+  if (c.position.size() != p.size()) {
+    throw Error(fmt::format("{}: holds {} particles but the packing has {}; it belongs to another run", origin,
+                            c.position.size(), p.size()));
+  }
+  p.position = c.position;
+  p.velocity = c.velocity;
+  p.angular_velocity = c.angular_velocity;
+  const bool tangential = system.law.has_tangential();
+  system.neighbours.build(p, system.box, tangential ? &system.tangential_history : nullptr);
+  if (tangential) {
+    system.tangential_history.assign(system.neighbours.entries(), Vec3{});
+    const auto& nl = system.neighbours;
+    // c.first/c.second are in (a, slot) order, i.e. sorted by (a, b)
+    std::size_t k = 0;
+    for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
+      for (std::uint32_t s = 0; s < nl.count(a); ++s) {
+        const std::uint32_t b = nl.indices()[s * nl.stride() + a];
+        while (k < c.first.size() && std::tie(c.first[k], c.second[k]) < std::tie(a, b)) ++k;
+        if (k < c.first.size() && c.first[k] == a && c.second[k] == b) system.tangential_history[s * nl.stride() + a] = c.history[k];
+      }
+  }
+  // The forces of the last step as they were (recomputing them would advance the histories).
+  p.force = c.force;
+  p.torque = c.torque;
+}
+
+void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
+  H5::Exception::dontPrint();
+  AtomicOutput out(path);
+  try {
+    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC);
+    h5::attribute(file, "format", std::string("granwave-checkpoint"));
+    h5::attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
+    h5::attribute(file, "granwave_version", std::string(kVersion));
+    h5::attribute(file, "config", c.config_toml);
+    h5::attribute(file, "packing_file", c.packing_file);
+    h5::attribute(file, "step", c.step);
+    const hsize_t n = c.position.size();
+    h5::write(file, "position", flatten(c.position), {n, 3});
+    h5::write(file, "velocity", flatten(c.velocity), {n, 3});
+    h5::write(file, "angular_velocity", flatten(c.angular_velocity), {n, 3});
+    h5::write(file, "force", flatten(c.force), {n, 3});
+    h5::write(file, "torque", flatten(c.torque), {n, 3});
+    H5::Group t = file.createGroup("tangential");
+    const hsize_t m = c.history.size();
+    std::vector<std::int32_t> first(c.first.begin(), c.first.end()), second(c.second.begin(), c.second.end());
+    h5::write(t, "first", first, {m});
+    h5::write(t, "second", second, {m});
+    h5::write(t, "history", flatten(c.history), {m, 3});
+    H5::Group r = file.createGroup("recording");
+    const auto& rec = c.recording;
+    const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);
+    h5::attribute(r, "layers", static_cast<std::int64_t>(rec.layers));
+    h5::write(r, "time", rec.time, {nt});
+    h5::write(r, "stress", rec.stress, {nt, nl, 9});
+    h5::write(r, "layer_velocity", rec.layer_velocity, {nt, nl, 3});
+    h5::write(r, "kinetic", rec.kinetic, {nt});
+    h5::write(r, "elastic", rec.elastic, {nt});
+    file.close();
+  } catch (const H5::Exception& e) {
+    throw Error(fmt::format("{}: writing the checkpoint failed ({}); is the disk full?", path.string(), e.getDetailMsg()));
+  }
+  out.commit();
+}
+
+Checkpoint load_checkpoint(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  H5::H5File file = h5::open_checked(name, "granwave-checkpoint");
+  Checkpoint c;
+  try {
+    c.config_toml = h5::read_string_attribute(file, "config", name);
+    c.packing_file = h5::read_string_attribute(file, "packing_file", name);
+    c.step = h5::read_int_attribute(file, "step", name);
+    const auto pos = h5::read_doubles(file, "position", name);
+    const std::size_t n = pos.dims.empty() ? 0 : pos.dims[0];
+    c.position = unflatten(pos, n, "position", name);
+    c.velocity = unflatten(h5::read_doubles(file, "velocity", name), n, "velocity", name);
+    c.angular_velocity = unflatten(h5::read_doubles(file, "angular_velocity", name), n, "angular_velocity", name);
+    c.force = unflatten(h5::read_doubles(file, "force", name), n, "force", name);
+    c.torque = unflatten(h5::read_doubles(file, "torque", name), n, "torque", name);
+    H5::Group t = file.openGroup("tangential");
+    const auto first = h5::read_ints(t, "first", name), second = h5::read_ints(t, "second", name);
+    c.first.assign(first.data.begin(), first.data.end());
+    c.second.assign(second.data.begin(), second.data.end());
+    c.history = unflatten(h5::read_doubles(t, "history", name), c.first.size(), "tangential/history", name);
+    H5::Group r = file.openGroup("recording");
+    auto& rec = c.recording;
+    rec.layers = static_cast<int>(h5::read_int_attribute(r, "layers", name));
+    rec.time = h5::read_doubles(r, "time", name).data;
+    rec.stress = h5::read_doubles(r, "stress", name).data;
+    rec.layer_velocity = h5::read_doubles(r, "layer_velocity", name).data;
+    rec.kinetic = h5::read_doubles(r, "kinetic", name).data;
+    rec.elastic = h5::read_doubles(r, "elastic", name).data;
+    const std::size_t nt = rec.time.size(), nl = static_cast<std::size_t>(rec.layers);
+    if (rec.stress.size() != nt * nl * 9 || rec.layer_velocity.size() != nt * nl * 3 || rec.kinetic.size() != nt ||
+        rec.elastic.size() != nt || c.second.size() != c.first.size()) {
+      throw Error(fmt::format("{}: the recorded arrays disagree in size; the file is corrupted", name));
+    }
+  } catch (const H5::Exception& e) {
+    throw Error(fmt::format("{}: reading the checkpoint failed ({}); the file is truncated or corrupted", name, e.getDetailMsg()));
+  }
+  return c;
+}
+
+}  // namespace granwave

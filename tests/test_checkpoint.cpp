@@ -1,0 +1,152 @@
+// Checkpoint and resume: a run killed part-way (SIGKILL) or stopped (SIGTERM) and resumed gives
+// the same results, bit for bit, as a run that was never interrupted.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "granwave/io/hdf5_util.hpp"
+
+namespace fs = std::filesystem;
+using namespace granwave;
+
+namespace {
+
+fs::path workdir() {
+  const fs::path dir = fs::temp_directory_path() / ("granwave-checkpoint-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+fs::path case_file() {
+  const fs::path file = workdir() / "case.toml";
+  std::ofstream(file) << "name = \"resume\"\n[packing]\nlayers = 200\npolydispersity = 1.0\n[wave]\nduration = 1.5e-3\n";
+  return file;
+}
+
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::setenv("OMP_NUM_THREADS", "1", 1);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+
+int run(const std::vector<std::string>& args) { return wait_for(spawn(args)); }
+
+std::vector<std::string> run_args(const fs::path& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> a = {GRANWAVE_BINARY, "run", case_file().string(), "--out", out.string(), "--quiet",
+                                "--checkpoint-every", "5e-5"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+// Starts a run, waits for its second checkpoint, then sends `signal`; returns the exit code.
+int interrupt(const fs::path& out, int signal) {
+  fs::remove_all(out);
+  const pid_t pid = spawn(run_args(out));
+  const fs::path checkpoint = out / "checkpoint.h5";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  fs::file_time_type first{};
+  bool seen = false;
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::error_code ec;
+    if (fs::exists(checkpoint, ec)) {
+      const auto t = fs::last_write_time(checkpoint, ec);
+      if (!seen) {
+        seen = true;
+        first = t;
+      } else if (t != first) {
+        break;  // a second checkpoint has replaced the first
+      }
+    }
+    if (fs::exists(out / "results.h5", ec)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, signal);
+  return wait_for(pid);
+}
+
+struct Datasets {
+  std::vector<double> time, stress, velocity, kinetic, elastic;
+};
+
+Datasets read(const fs::path& results) {
+  H5::H5File f = h5::open_checked(results.string(), "granwave-results");
+  const std::string n = results.string();
+  H5::Group e = f.openGroup("energy");
+  return {h5::read_doubles(f, "time", n).data, h5::read_doubles(f, "stress", n).data,
+          h5::read_doubles(f, "layer_velocity", n).data, h5::read_doubles(e, "kinetic", n).data,
+          h5::read_doubles(e, "elastic", n).data};
+}
+
+void expect_identical(const Datasets& a, const Datasets& b) {
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.stress, b.stress);
+  EXPECT_EQ(a.velocity, b.velocity);
+  EXPECT_EQ(a.kinetic, b.kinetic);
+  EXPECT_EQ(a.elastic, b.elastic);
+}
+
+const Datasets& uninterrupted() {
+  static const Datasets d = [] {
+    const fs::path out = workdir() / "uninterrupted";
+    fs::remove_all(out);
+    EXPECT_EQ(run(run_args(out)), 0);
+    EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));  // removed once the results are complete
+    return read(out / "results.h5");
+  }();
+  return d;
+}
+
+}  // namespace
+
+TEST(Checkpoint, KilledRunResumedIsBitIdenticalToAnUninterruptedRun) {
+  const Datasets& reference = uninterrupted();
+  const fs::path out = workdir() / "killed";
+  EXPECT_EQ(interrupt(out, SIGKILL), 128 + SIGKILL);
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << "the run ended before a checkpoint was written";
+  ASSERT_FALSE(fs::exists(out / "results.h5")) << "the run finished before it was killed: make the case longer";
+  for (const auto& entry : fs::directory_iterator(out))  // the kill left no half-written file in place
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+  ASSERT_EQ(run(run_args(out, {"--resume"})), 0);
+  expect_identical(read(out / "results.h5"), reference);
+}
+
+TEST(Checkpoint, SigtermWritesACheckpointAndExitsThenResumesIdentically) {
+  const Datasets& reference = uninterrupted();
+  const fs::path out = workdir() / "terminated";
+  EXPECT_EQ(interrupt(out, SIGTERM), 130);
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
+  ASSERT_EQ(run(run_args(out, {"--resume"})), 0);
+  expect_identical(read(out / "results.h5"), reference);
+}
+
+TEST(Checkpoint, ResumeWithoutACheckpointIsRefused) {
+  const fs::path out = workdir() / "nothing";
+  fs::remove_all(out);
+  EXPECT_EQ(run(run_args(out, {"--resume"})), 2);
+}
