@@ -64,6 +64,18 @@ class Case:
         return self.ana.band_edge(self.res.stiffness)
 
 
+
+def save_atomically(fig, path):
+    """Writes the PNG to a temporary name beside it, then renames it over `path`: a kill leaves
+    the old figure or the new one, never half a file."""
+    tmp = f"{path}.tmp-{os.getpid()}"
+    try:
+        fig.savefig(tmp, dpi=DPI, format="png")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
 def speed_text(fit):
     """'218.08 \u00b1 0.012 m/s': the speed to the precision of its standard error."""
     err = fit.speed_error
@@ -148,7 +160,7 @@ def fig_signals(cases, out, baseline, fmax):
     fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes[:, -1], shrink=0.6,
                  label="distance from source [mm]")
     path = os.path.join(out, "signals.png")
-    fig.savefig(path, dpi=DPI)
+    save_atomically(fig, path)
     plt.close(fig)
     return path
 
@@ -180,7 +192,7 @@ def fig_freq_space(case, out, fmax, decades):
     fig.colorbar(m, ax=ax, label="spectral amplitude of \u03c3$_{zz}$ \u2212 \u03c3$_{zz}^{rest}$  "
                                  "[Pa, log scale]")
     path = os.path.join(out, f"freq_space_{case.tag}.png")
-    fig.savefig(path, dpi=DPI)
+    save_atomically(fig, path)
     plt.close(fig)
     return path
 
@@ -221,7 +233,7 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
     fig.colorbar(m, ax=ax, label="|2-D Fourier amplitude| of \u03c3$_{zz}$ \u2212 \u03c3$_{zz}^{rest}$ "
                                  "[Pa, log scale]")
     path = os.path.join(out, f"dispersion_{case.tag}.png")
-    fig.savefig(path, dpi=DPI)
+    save_atomically(fig, path)
     plt.close(fig)
     return path
 
@@ -364,7 +376,7 @@ def fig_arrivals(cases, out):
     ax.grid(alpha=0.3)
     axr.grid(alpha=0.3)
     path = os.path.join(out, "arrivals.png")
-    fig.savefig(path, dpi=DPI)
+    save_atomically(fig, path)
     plt.close(fig)
     return path
 
