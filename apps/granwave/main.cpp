@@ -1,9 +1,15 @@
-// granwave: the command line. Parses, calls study/, prints. Errors: message on stderr, exit 1.
+// granwave: the command line. Parses, calls study/, prints.
+// Exit status: 0 done; 2 bad input (a bad option, case file, input file or output folder: the
+// message on stderr names the key or file and the fix, and nothing already written is touched);
+// 3 a run that blew up. Every input is checked before the output folder is created or written.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
 #include <filesystem>
+#include <new>
 #include <optional>
 #include <string>
 
@@ -13,6 +19,7 @@
 #include "granwave/io/atomic_file.hpp"
 #include "granwave/io/config.hpp"
 #include "granwave/io/file_info.hpp"
+#include "granwave/io/hdf5_util.hpp"
 #include "granwave/io/results_file.hpp"
 #include "granwave/packing/packing_file.hpp"
 #include "granwave/io/analysis_file.hpp"
@@ -48,12 +55,25 @@ struct Common {
   bool no_contact_network = false;
 };
 
+// --threads N: a whole number >= 0, with a message that says so.
+const CLI::Validator kThreadCount(
+    [](std::string& value) -> std::string {
+      try {
+        std::size_t used = 0;
+        const long n = std::stol(value, &used);
+        if (used == value.size() && n >= 0 && n <= 100000) return "";
+      } catch (const std::exception&) {
+      }
+      return fmt::format("'{}' is not a thread count; give a whole number >= 0 (0: all cores), e.g. --threads 4", value);
+    },
+    "INT>=0");
+
 void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("case", c.case_file, "case file (TOML), e.g. configs/monodisperse.toml")->required();
   cmd->add_option("--out,-o", c.out, "output folder")->capture_default_str();
   cmd->add_flag("--force", c.force, "replace results already in the output folder");
   cmd->add_flag("--quiet,-q", c.quiet, "one line per phase, no progress bar");
-  cmd->add_option("--threads", c.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", c.threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
 }
 
 RelaxedCase relax_and_save(const Config& config, const fs::path& out, Progress& progress) {
@@ -79,27 +99,62 @@ int cmd_relax(const Common& c) {
   return 0;
 }
 
-int cmd_run(const Common& c, const std::string& packing_file) {
+// A record too short for `granwave analyse` is fine for a timing run: warn, do not refuse.
+void warn_if_too_short_for_analysis(const Config& config) {
+  const std::string problem = analysis_duration_problem(config);
+  if (!problem.empty()) {
+    fmt::print(stderr, "granwave: warning: {}. Fine for a timing run, but `granwave analyse` will refuse this record\n", problem);
+  }
+}
+
+std::atomic<bool> g_stop{false};
+extern "C" void request_stop(int) { g_stop.store(true); }
+
+int cmd_run(const Common& c, std::string packing_file, bool resume, double checkpoint_interval) {
   set_threads(c.threads);
   const Config config = load_config(c.case_file);
-  prepare_output_folder(c.out, {"results.h5", "packing.h5"}, c.force);
-  Progress progress(c.quiet);
+  warn_if_too_short_for_analysis(config);
+  const fs::path checkpoint = fs::path(c.out) / "checkpoint.h5";
+  if (resume) {
+    if (!fs::exists(checkpoint)) {
+      throw Error(fmt::format("--resume: no checkpoint.h5 in {}; run without --resume to start the run", c.out));
+    }
+    // the packing the interrupted run started from
+    if (packing_file.empty()) packing_file = (fs::path(c.out) / "packing.h5").string();
+  }
   Packing packing;
   std::string packing_path;
-  if (packing_file.empty()) {
-    packing = relax_and_save(config, c.out, progress).packing;
-    packing_path = (fs::path(c.out) / "packing.h5").string();
-  } else {
+  if (!packing_file.empty()) {  // inputs first: a bad packing file leaves the output folder alone
     PackingInfo info;
     packing = load_packing(packing_file, &info);
     check_packing_matches(info, config, packing_file);
     packing_path = packing_file;
   }
+  // With --packing no packing.h5 is written, so one already in the folder is not in the way.
+  prepare_output_folder(c.out, packing_file.empty() ? std::vector<std::string>{"results.h5", "packing.h5"}
+                                                     : std::vector<std::string>{"results.h5"},
+                        c.force || resume);
+  Progress progress(c.quiet);
+  if (packing_file.empty()) {
+    packing = relax_and_save(config, c.out, progress).packing;
+    packing_path = (fs::path(c.out) / "packing.h5").string();
+  }
   WaveOptions options;
   options.contact_network = !c.no_contact_network;
+  options.checkpoint = checkpoint;
+  options.resume = resume;
+  options.packing_file = packing_path;
+  options.stop = &g_stop;
+  // default: four checkpoints a run
+  const double every = checkpoint_interval > 0 ? checkpoint_interval : wave_duration(config) / 4.0;
+  options.checkpoint_every = checkpoint_interval < 0 ? 0 : std::max<std::int64_t>(1, std::llround(every / config.wave.time_step));
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
   const WaveResult result = run_wave(std::move(packing), config, progress, options);
   const fs::path file = fs::path(c.out) / "results.h5";
   write_results(file, config, result, packing_path);
+  std::error_code ec;
+  fs::remove(checkpoint, ec);  // the results are complete
   write_text_atomically(fs::path(c.out) / "case.toml", to_toml(config));
   fmt::print("case {}: {} layers, {} samples every {:.3g} s, sigma_zz0 = {:.6g} Pa, coordination {:.4f}\n", config.name,
              result.recording.layers, result.recording.samples(), result.sample_interval, result.sigma_zz0,
@@ -113,8 +168,31 @@ int cmd_run(const Common& c, const std::string& packing_file) {
 int cmd_analyse(const std::string& folder, bool force) {
   const fs::path results = fs::path(folder) / "results.h5";
   const fs::path out = fs::path(folder) / "analysis.h5";
+  std::error_code ec;
+  if (fs::is_regular_file(folder, ec)) {
+    const fs::path parent = fs::path(folder).has_parent_path() ? fs::path(folder).parent_path() : fs::path(".");
+    throw Error(fmt::format("{}: is a file; give the output folder of `granwave run`, e.g. `granwave analyse {}`", folder,
+                            parent.string()));
+  }
+  if (!fs::is_directory(folder, ec)) {
+    throw Error(fmt::format("{}: no such folder; give the output folder of `granwave run CASE --out DIR`", folder));
+  }
   if (!fs::exists(results)) throw Error(fmt::format("{}: no results.h5 there; run `granwave run CASE --out {}` first", folder, folder));
-  if (fs::exists(out) && !force) throw Error(fmt::format("{}: already exists; refusing to overwrite it without --force", out.string()));
+  if (fs::exists(out) && !force) {
+    throw Error(fmt::format("{}: already exists; refusing to overwrite it. Use --force to replace it", out.string()));
+  }
+  {
+    // The record must reach the layers the speed fit uses (io/config.hpp, Purpose::Analysis).
+    H5::H5File file = h5::open_checked(results.string(), "granwave-results");
+    const std::string origin = results.string() + " (config attribute)";
+    const Config recorded = parse_config(h5::read_string_attribute(file, "config", results.string()), origin);
+    try {
+      validate(recorded, Purpose::Analysis);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: cannot be analysed: {}; run the case again with a long enough wave.duration "
+                              "(granwave run CASE --out {} --force), then analyse", results.string(), e.what(), folder));
+    }
+  }
   const AnalysisResult a = analyse_results(results);
   write_analysis(out, a);
   auto speed = [](const analysis::SpeedFit& f) { return f.ok ? fmt::format("{:.2f} +- {:.2f} m/s", f.speed, f.speed_error) : std::string("n/a"); };
@@ -164,7 +242,13 @@ int main(int argc, char** argv) {
   add_common(run, run_opts);
   run->add_flag("--no-contact-network", run_opts.no_contact_network,
                 "leave the relaxed contact network (about 200 bytes a particle) out of results.h5; the analysis then has no theory");
-  run->add_option("--packing", packing_file, "start from this relaxed packing file instead of relaxing")->check(CLI::ExistingFile);
+  // (no CLI::ExistingFile check: load_packing names the file and the fix, and exits 2)
+  bool resume = false;
+  double checkpoint_interval = 0.0;
+  run->add_flag("--resume", resume, "continue an interrupted run from OUT/checkpoint.h5 (same case, same --out)");
+  run->add_option("--checkpoint-every", checkpoint_interval,
+                  "simulated time between checkpoints [s] (default: a quarter of the run; negative: none)");
+  run->add_option("--packing", packing_file, "start from this relaxed packing file instead of relaxing");
 
   std::string config_case;
   CLI::App* config = app.add_subcommand("config", "print every config key (unit, default, range), or a case file resolved");
@@ -188,21 +272,23 @@ int main(int argc, char** argv) {
   paper->add_option("--python", paper_settings.python, "python interpreter with numpy, h5py, matplotlib")->capture_default_str();
   paper->add_option("--figures-script", paper_settings.figures_script, "figure script (default: python/figures.py of the source tree)");
   paper->add_flag("--quiet,-q", paper_quiet, "one line per phase, no progress bar");
-  paper->add_option("--threads", paper_threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  paper->add_option("--threads", paper_threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
 
   std::string info_file;
   CLI::App* info = app.add_subcommand("info", "print what a granwave file (results, packing, analysis) holds");
   info->add_option("file", info_file, "an HDF5 file written by granwave")->required();
 
+  H5::Exception::dontPrint();  // HDF5 problems become granwave errors, never an error stack
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);  // prints help, the version, or the problem and "Run with --help"
+    return code == 0 ? 0 : 2;      // a bad command line is bad input
   }
 
   try {
     if (*relax) return cmd_relax(relax_opts);
-    if (*run) return cmd_run(run_opts, packing_file);
+    if (*run) return cmd_run(run_opts, packing_file, resume, checkpoint_interval);
     if (*config) return cmd_config(config_case);
     if (*analyse) return cmd_analyse(analyse_folder, analyse_force);
     if (*paper) {
@@ -214,11 +300,25 @@ int main(int argc, char** argv) {
       fmt::print("{}", describe_file(info_file));
       return 0;
     }
+  } catch (const Interrupted& e) {
+    fmt::print(stderr, "granwave: {}\n", e.what());
+    return 130;
   } catch (const InstabilityError& e) {
     fmt::print(stderr, "granwave: run stopped: {}\n", e.what());
     return 3;
   } catch (const Error& e) {
     fmt::print(stderr, "granwave: error: {}\n", e.what());
+    return 2;
+  } catch (const H5::Exception& e) {  // a reader that missed one: still a clear message
+    const std::string inner = h5::hdf5_error_detail();
+    fmt::print(stderr, "granwave: error: HDF5: {} ({}); an input file is truncated or corrupted, or the output cannot be written\n",
+               e.getDetailMsg(), inner);
+    return 2;
+  } catch (const fs::filesystem_error& e) {  // a file or folder the checks above did not foresee
+    fmt::print(stderr, "granwave: error: {}; check the paths given and their permissions\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "granwave: error: out of memory; use a smaller case (packing.layers, nx, ny) or a shorter wave.duration\n");
     return 2;
   }
   return 0;

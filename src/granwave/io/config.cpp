@@ -13,6 +13,7 @@
 #include <sstream>
 #include <vector>
 
+#include "granwave/analysis/speed_fit.hpp"
 #include "granwave/core/error.hpp"
 
 namespace granwave {
@@ -34,6 +35,7 @@ struct KeySpec {
   std::function<std::int64_t(const Config&)> get_integer;
   std::function<void(Config&, std::int64_t)> set_integer;
   std::function<std::string&(Config&)> text;
+  std::string hint;  // added to out-of-range messages
 
   std::string name() const { return section.empty() ? key : section + "." + key; }
   std::string range() const {
@@ -84,6 +86,7 @@ const std::vector<KeySpec>& schema() {
     k.push_back(real_key("packing", "radius", "m", "mean sphere radius a0", [](Config& c) -> double& { return c.packing.radius; }, 0.0, true));
     k.push_back(real_key("packing", "density", "kg/m^3", "particle (material) density", [](Config& c) -> double& { return c.packing.density; }, 0.0, true));
     k.push_back(real_key("packing", "overlap_ratio", "1", "pre-compression overlap delta / a0 of every lattice contact", [](Config& c) -> double& { return c.packing.overlap_ratio; }, 0.0, true, 0.5));
+    k.back().hint = "the overlap delta = overlap_ratio x radius must stay well below the radius (>= 1: delta >= radius, the spheres sit inside each other)";
     k.push_back(real_key("packing", "polydispersity", "1", "half width da of the uniform radius distribution, in units of delta", [](Config& c) -> double& { return c.packing.polydispersity; }, 0.0, false));
     k.push_back(integer_key<std::int64_t>("packing", "seed", "seed of the radius generator", [](Config& c) -> std::int64_t& { return c.packing.seed; }, 0));
     k.push_back(text_key("packing", "boundary_z", "z boundary: one frozen layer at each end, periodic (tests), or free ends", [](Config& c) -> std::string& { return c.packing.boundary_z; }, {"frozen_layers", "periodic", "free"}));
@@ -133,6 +136,20 @@ std::string nearest_key(const std::string& wanted) {
   return best;
 }
 
+std::string nearest_section(const std::string& wanted) {
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const auto& s : schema()) {
+    if (s.section.empty()) continue;
+    const std::size_t d = edit_distance(wanted, s.section);
+    if (d < best_d) {
+      best_d = d;
+      best = s.section;
+    }
+  }
+  return best;
+}
+
 std::string where(const std::string& origin, const toml::node& node) {
   const auto& src = node.source();
   if (src.begin.line > 0) return fmt::format("{}:{}", origin, src.begin.line);
@@ -145,12 +162,24 @@ std::string format_real(double v) {
   return s;
 }
 
+// "e.g. key = default" for a key whose default is allowed.
+std::string example_of(const KeySpec& spec) {
+  Config defaults;
+  switch (spec.kind) {
+    case Kind::Text: return fmt::format("e.g. {} = \"{}\"", spec.key, spec.text(defaults));
+    case Kind::Integer: return fmt::format("e.g. {} = {} (the default)", spec.key, spec.get_integer(defaults));
+    case Kind::Real: return fmt::format("e.g. {} = {} (the default)", spec.key, format_real(spec.real(defaults)));
+  }
+  return "";
+}
+
 void assign(Config& config, const KeySpec& spec, const toml::node& node, const std::string& origin) {
   const std::string at = where(origin, node);
+  const std::string hint = spec.hint.empty() ? "" : "; " + spec.hint;
   switch (spec.kind) {
     case Kind::Text: {
       const auto* v = node.as_string();
-      if (!v) throw Error(fmt::format("{}: {} must be a string ({})", at, spec.name(), spec.choices.empty() ? spec.meaning : spec.range()));
+      if (!v) throw Error(fmt::format("{}: {} must be a string ({}), {}", at, spec.name(), spec.choices.empty() ? spec.meaning : spec.range(), example_of(spec)));
       const std::string value = v->get();
       if (!spec.choices.empty() && std::find(spec.choices.begin(), spec.choices.end(), value) == spec.choices.end())
         throw Error(fmt::format("{}: {} = \"{}\" is not allowed; use one of {}", at, spec.name(), value, spec.range()));
@@ -162,7 +191,7 @@ void assign(Config& config, const KeySpec& spec, const toml::node& node, const s
       if (!v) throw Error(fmt::format("{}: {} must be an integer ({}), e.g. {} = {}", at, spec.name(), spec.meaning, spec.key, spec.get_integer(Config{})));
       const std::int64_t value = v->get();
       if ((spec.min && value < *spec.min) || (spec.max && value > *spec.max))
-        throw Error(fmt::format("{}: {} = {} is out of range; allowed: {} ({})", at, spec.name(), value, spec.range(), spec.meaning));
+        throw Error(fmt::format("{}: {} = {} is out of range; allowed: {} ({}); {}", at, spec.name(), value, spec.range(), spec.meaning, example_of(spec)));
       spec.set_integer(config, value);
       return;
     }
@@ -172,11 +201,12 @@ void assign(Config& config, const KeySpec& spec, const toml::node& node, const s
       if (const auto* f = node.as_floating_point()) value = f->get();
       else if (const auto* i = node.as_integer()) value = static_cast<double>(i->get());
       else throw Error(fmt::format("{}: {} must be a number in {} ({}), e.g. {} = {}", at, spec.name(), spec.unit, spec.meaning, spec.key, format_real(spec.real(defaults))));
-      if (!std::isfinite(value)) throw Error(fmt::format("{}: {} must be finite", at, spec.name()));
+      if (!std::isfinite(value)) throw Error(fmt::format("{}: {} must be a finite number in {}, {}", at, spec.name(), spec.unit, example_of(spec)));
       const bool below = spec.min && (spec.min_exclusive ? value <= *spec.min : value < *spec.min);
       const bool above = spec.max && value > *spec.max;
       if (below || above)
-        throw Error(fmt::format("{}: {} = {} is out of range; allowed: {} [{}] ({})", at, spec.name(), value, spec.range(), spec.unit, spec.meaning));
+        throw Error(fmt::format("{}: {} = {} is out of range; allowed: {} [{}] ({}){}; {}", at, spec.name(), value, spec.range(), spec.unit,
+                                spec.meaning, hint, example_of(spec)));
       spec.real(config) = value;
       return;
     }
@@ -203,7 +233,9 @@ Config parse_config(const std::string& text, const std::string& origin) {
     table = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     const auto& src = e.source();
-    throw Error(fmt::format("{}:{}:{}: TOML syntax error: {}", origin, src.begin.line, src.begin.column, e.description()));
+    throw Error(fmt::format("{}:{}:{}: TOML syntax error: {}; fix line {} (each line is `key = value`, strings in "
+                            "double quotes, sections as [packing]; see configs/ for examples)",
+                            origin, src.begin.line, src.begin.column, e.description(), src.begin.line));
   }
   Config config;
   for (const auto& [key_view, node] : table) {
@@ -211,7 +243,7 @@ Config parse_config(const std::string& text, const std::string& origin) {
     if (const auto* section = node.as_table()) {
       if (!is_section(key)) {
         throw Error(fmt::format("{}: unknown section [{}]; did you mean [{}]? Valid sections: packing, contact, relaxation, wave, neighbours",
-                                where(origin, node), key, nearest_key(key).substr(0, nearest_key(key).find('.'))));
+                                where(origin, node), key, nearest_section(key)));
       }
       for (const auto& [sub_view, sub] : *section) {
         const std::string sub_key(sub_view.str());
@@ -224,6 +256,10 @@ Config parse_config(const std::string& text, const std::string& origin) {
       }
     } else {
       const KeySpec* spec = find_spec("", key);
+      if (!spec && is_section(key)) {
+        throw Error(fmt::format("{}: {} is a section, not a value; write its keys under a [{}] line (granwave config lists them)",
+                                where(origin, node), key, key));
+      }
       if (!spec) {
         throw Error(fmt::format("{}: unknown key {}; did you mean {}? (granwave config lists every key)",
                                 where(origin, node), key, nearest_key(key)));
@@ -231,7 +267,11 @@ Config parse_config(const std::string& text, const std::string& origin) {
       assign(config, *spec, node, origin);
     }
   }
-  validate(config);
+  try {
+    validate(config);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", origin, e.what()));  // name the file, as the key errors do
+  }
   return config;
 }
 
@@ -283,7 +323,39 @@ double wave_duration(const Config& c) {
   return 1.15 * c.packing.layers * d / theory_speed_monodisperse(c);
 }
 
-void validate(const Config& c) {
+double minimum_analysed_duration(const Config& c) {
+  const analysis::SpeedFitSettings fit;
+  const long nl = c.packing.layers, e = c.wave.excited_layer;
+  const long entries = std::max(nl - e, e + 1);  // the far side of the source, source included
+  const long first = std::clamp(fit.first < 0 ? entries + fit.first : fit.first, 0L, entries);
+  const long last = std::clamp(fit.last < 0 ? entries + fit.last : fit.last, 0L, entries);
+  if (last <= first) return 0.0;
+  const double d = (2.0 * c.packing.radius - c.packing.overlap()) / std::numbers::sqrt2;
+  return static_cast<double>(last - 1) * d / theory_speed_monodisperse(c);
+}
+
+std::string analysis_duration_problem(const Config& c) {
+  if (!(c.wave.duration > 0.0)) return "";
+  const double needed = minimum_analysed_duration(c);
+  if (c.wave.duration >= needed) return "";
+  const analysis::SpeedFitSettings fit;
+  const long nl = c.packing.layers, e = c.wave.excited_layer;
+  const bool upward = nl - 1 - e >= e;
+  const long entries = upward ? nl - e : e + 1;
+  const long first = fit.first < 0 ? entries + fit.first : fit.first;
+  const long last = (fit.last < 0 ? entries + fit.last : fit.last) - 1;
+  const long first_layer = upward ? e + first : e - first, last_layer = upward ? e + last : e - last;
+  Config automatic = c;
+  automatic.wave.duration = 0.0;
+  return fmt::format("wave.duration = {:.4g} s is too short for the analysis: the wave front, at the theory speed "
+                     "l sqrt(k/m) = {:.4g} m/s, needs {:.4g} s to reach layer {}, the last of the layers {} .. {} that the "
+                     "speed fit uses ({} layer spacings from the excited layer {}); use wave.duration >= {:.4g} s, "
+                     "or wave.duration = 0 (automatic: {:.4g} s)",
+                     c.wave.duration, theory_speed_monodisperse(c), needed, last_layer, first_layer, last_layer, last, e,
+                     needed, wave_duration(automatic));
+}
+
+void validate(const Config& c, Purpose purpose) {
   const auto& p = c.packing;
   if (p.half_width() >= p.radius) {
     throw Error(fmt::format("packing.polydispersity = {}: da = polydispersity x delta = {:.6g} m must be smaller than "
@@ -291,10 +363,12 @@ void validate(const Config& c) {
                             p.polydispersity, p.half_width(), p.radius, p.radius / p.overlap()));
   }
   if (p.boundary_z == "periodic" && p.layers % 2 != 0) {
-    throw Error(fmt::format("packing.layers = {}: boundary_z = \"periodic\" needs an even number of layers", p.layers));
+    throw Error(fmt::format("packing.layers = {}: boundary_z = \"periodic\" needs an even number of layers; use layers = {}, "
+                            "or boundary_z = \"frozen_layers\"", p.layers, p.layers + 1));
   }
   if (c.wave.excited_layer >= p.layers) {
-    throw Error(fmt::format("wave.excited_layer = {}: must be below packing.layers = {}", c.wave.excited_layer, p.layers));
+    throw Error(fmt::format("wave.excited_layer = {}: must be below packing.layers = {}; use a layer 0 .. {} (0: the first mobile layer)",
+                            c.wave.excited_layer, p.layers, p.layers - 1));
   }
   const double limit = stability_limit(c);
   const double safe = contact_duration(c) / 50.0;
@@ -309,6 +383,9 @@ void validate(const Config& c) {
   if (c.wave.sample_interval < c.wave.time_step * (1.0 - 1e-9)) {
     throw Error(fmt::format("wave.sample_interval = {:.4g} s is shorter than wave.time_step = {:.4g} s; use a multiple of the time step, e.g. {:.4g} s",
                             c.wave.sample_interval, c.wave.time_step, 10.0 * c.wave.time_step));
+  }
+  if (purpose == Purpose::Analysis) {
+    if (const std::string problem = analysis_duration_problem(c); !problem.empty()) throw Error(problem);
   }
 }
 

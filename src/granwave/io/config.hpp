@@ -63,8 +63,19 @@ struct Config {
 Config parse_config(const std::string& text, const std::string& origin);
 // Reads and parses a case file. Throws Error (missing file, syntax, schema, ranges).
 Config load_config(const std::filesystem::path& path);
+// What a configuration is checked for. Run: everything a wave run needs (every command).
+// Analysis: in addition, that the record is long enough for `granwave analyse`: a positive
+// wave.duration must let the front, at the theory speed l sqrt(k/m), reach the last layer the
+// speed fit uses (analysis::SpeedFitSettings: entries 10 .. 10 from the end, counted from the
+// excited layer). A run too short for that is fine as a timing run, so `granwave run` only warns
+// (analysis_duration_problem) and `granwave analyse` refuses.
+enum class Purpose { Run, Analysis };
 // Cross-key checks (time step stability, sampling, sizes). Throws Error.
-void validate(const Config& config);
+void validate(const Config& config, Purpose purpose = Purpose::Run);
+// The shortest wave.duration that reaches the last analysed layer [s] (0 if no layer is analysed).
+double minimum_analysed_duration(const Config& config);
+// "" when the record suits the analysis; otherwise what is wrong with wave.duration and the fix.
+std::string analysis_duration_problem(const Config& config);
 
 // The resolved configuration as TOML text: every key, defaults filled in.
 std::string to_toml(const Config& config);

@@ -260,7 +260,7 @@ std::string remedy(const std::string& format) {
   if (format == "granwave-packing") return "make it again with `granwave relax CASE --out DIR`";
   if (format == "granwave-results") return "run the case again with `granwave run CASE --out DIR`";
   if (format == "granwave-analysis") return "analyse again with `granwave analyse DIR --force`";
-  if (format == "granwave-checkpoint") return "start the run again from its case file";
+  if (format == "granwave-checkpoint") return "start the run again without --resume (`granwave run CASE --out DIR --force`)";
   return "give a file written by granwave (packing.h5, results.h5 or analysis.h5)";
 }
 
@@ -279,8 +279,8 @@ std::string hdf5_error_detail() {
 H5::H5File open_granwave(const std::string& path, const std::vector<std::string>& formats, std::string* found) {
   H5::Exception::dontPrint();
   const std::string wanted = formats.size() == 1 ? formats.front() : std::string();
-  const std::string kind = wanted.empty() ? "granwave file" : "granwave " + wanted + " file";
-  const std::string fix = remedy(wanted);
+  const std::string kind = wanted.empty() ? "granwave file" : fmt::format("granwave {} file", wanted.substr(wanted.find('-') + 1));
+  const std::string fix = wanted.empty() ? std::string() : ", or " + remedy(wanted);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     throw Error(fmt::format("{}: no such file; check the path (expected {})", path, example(wanted)));
@@ -291,12 +291,13 @@ H5::H5File open_granwave(const std::string& path, const std::vector<std::string>
   H5::H5File file;
   try {
     if (H5::H5File::isHdf5(path) <= 0) {
-      throw Error(fmt::format("{}: not an HDF5 file ({}), so not a {}; give {}, or {}", path, guess_kind(path), kind,
+      throw Error(fmt::format("{}: not an HDF5 file ({}), so not a {}; give {}{}", path, guess_kind(path), kind,
                               example(wanted), fix));
     }
     file.openFile(path, H5F_ACC_RDONLY);
   } catch (const H5::Exception& e) {
-    throw Error(fmt::format("{}: cannot be opened as HDF5 ({}); the file is truncated or corrupted; {}", path, detail(e), fix));
+    throw Error(fmt::format("{}: cannot be opened as HDF5 ({}); the file is truncated or corrupted; {}", path, detail(e),
+                            remedy(wanted)));
   }
   std::string format;
   try {

@@ -116,6 +116,7 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
     h5::write(r, "layer_velocity", rec.layer_velocity, {nt, nl, 3});
     h5::write(r, "kinetic", rec.kinetic, {nt});
     h5::write(r, "elastic", rec.elastic, {nt});
+    h5::write_checksum(file);
     file.close();
   } catch (const H5::Exception& e) {
     throw Error(fmt::format("{}: writing the checkpoint failed ({}); is the disk full?", path.string(), e.getDetailMsg()));

@@ -1,0 +1,472 @@
+// Bad input gets a clear error, and nothing is lost.
+//
+// One row per bad input: the real `granwave` binary is run on it in a sandbox folder, and each row
+// asserts the exit status (2: bad input), that stderr names the key or file AND says how to fix it
+// (specific substrings), that no HDF5 error stack or uncaught exception is printed, and that the
+// sandbox is byte for byte as it was before: files already there (results.h5, packing.h5,
+// analysis.h5 in an output folder) are untouched, and no partial file, temporary `*.tmp-*` file or
+// output folder is left behind.
+//
+// The valid files the bad ones are made from (a tiny relaxed packing, its results and analysis,
+// and a record too short for the analysis) are made once per build of the binary and shared by
+// the test processes (ctest runs each row as its own process).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <H5Cpp.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "granwave/io/config.hpp"
+#include "granwave/io/hdf5_util.hpp"
+
+namespace fs = std::filesystem;
+using namespace granwave;
+
+namespace {
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs `granwave ARGS` in `dir`; stdout and stderr apart.
+Outcome run_granwave(const std::string& args, const fs::path& dir) {
+  const fs::path logs = fs::temp_directory_path() / fmt::format("granwave-bad-input-logs-{}", ::getpid());
+  fs::create_directories(logs);
+  const std::string command = fmt::format("cd {} && {} {} > {} 2> {}", quote(dir), GRANWAVE_BINARY, args,
+                                          quote(logs / "out"), quote(logs / "err"));
+  const int status = std::system(command.c_str());
+  Outcome o;
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.out = read_file(logs / "out");
+  o.err = read_file(logs / "err");
+  return o;
+}
+
+bool have_h5py() {
+  static const bool yes = std::system("/usr/bin/python3 -c 'import h5py, numpy' > /dev/null 2>&1") == 0;
+  return yes;
+}
+
+bool python(const std::string& script, const fs::path& file) {
+  const fs::path py = fs::temp_directory_path() / fmt::format("granwave-bad-input-{}.py", ::getpid());
+  write_file(py, script);
+  return std::system(fmt::format("/usr/bin/python3 {} {}", quote(py), quote(file)).c_str()) == 0;
+}
+
+// ------------------------------------------------------------------------------ fixtures
+
+const char* kGoodCase = "name = \"bad-input\"\n[packing]\nlayers = 30\n";  // wave.duration automatic
+const char* kShortCase = "name = \"bad-input\"\n[packing]\nlayers = 30\n[wave]\nduration = 5e-5\n";
+
+// good/{packing,results,analysis}.h5 of kGoodCase, short/results.h5 of kShortCase (from the same
+// packing), good.toml and short.toml. Made once per build of the binary; made in a staging folder
+// and renamed into place, so that test processes running side by side never see half of it.
+fs::path fixtures() {
+  static const fs::path dir = [] {
+    std::error_code ec;
+    const auto stamp = fs::last_write_time(GRANWAVE_BINARY, ec).time_since_epoch().count();
+    const std::size_t key = std::hash<std::string>{}(std::string(GRANWAVE_BINARY) + std::to_string(stamp));
+    const fs::path final_dir = fs::temp_directory_path() / fmt::format("granwave-bad-input-fixtures-{:016x}", key);
+    if (fs::exists(final_dir / "complete")) return final_dir;
+    const fs::path staging = fs::temp_directory_path() / fmt::format("granwave-bad-input-staging-{}", ::getpid());
+    fs::remove_all(staging, ec);
+    fs::create_directories(staging);
+    write_file(staging / "good.toml", kGoodCase);
+    write_file(staging / "short.toml", kShortCase);
+    const Outcome run = run_granwave("run good.toml --out good --quiet --threads 1", staging);
+    EXPECT_EQ(run.code, 0) << run.out << run.err;
+    const Outcome analyse = run_granwave("analyse good", staging);
+    EXPECT_EQ(analyse.code, 0) << analyse.out << analyse.err;
+    const Outcome short_run = run_granwave("run short.toml --packing good/packing.h5 --out short --quiet --threads 1", staging);
+    EXPECT_EQ(short_run.code, 0) << short_run.out << short_run.err;
+    write_file(staging / "complete", "");
+    fs::rename(staging, final_dir, ec);  // fails if another process got there first: use theirs
+    if (ec) fs::remove_all(staging, ec);
+    return final_dir;
+  }();
+  return dir;
+}
+
+fs::path fixture(const std::string& name) {
+  const fs::path p = fixtures() / name;
+  if (!fs::exists(p)) ADD_FAILURE() << "fixture " << p << " was not made";
+  return p;
+}
+
+// ------------------------------------------------------------------------------ file damage
+
+void copy_fixture(const std::string& from_fixture, const fs::path& to) {
+  if (to.has_parent_path()) fs::create_directories(to.parent_path());
+  fs::copy_file(fixture(from_fixture), to, fs::copy_options::overwrite_existing);
+}
+
+void truncate_half(const fs::path& p) { fs::resize_file(p, fs::file_size(p) / 2); }
+
+// Random bytes (fixed seed) over `count` bytes from `offset` (< 0: the middle of the file).
+void scribble(const fs::path& p, long offset = -1, std::size_t count = 256) {
+  std::string bytes = read_file(p);
+  std::size_t start = offset < 0 ? bytes.size() / 2 : static_cast<std::size_t>(offset);
+  std::mt19937 random(12345);
+  for (std::size_t i = start; i < std::min(bytes.size(), start + count); ++i) bytes[i] = static_cast<char>(random() & 0xff);
+  write_file(p, bytes);
+}
+
+// An HDF5 file of another program: h5py's when there is one (as a user would make it), else the
+// HDF5 C++ API's. Either way: a dataset and an attribute, none of granwave's.
+void foreign_hdf5(const fs::path& p) {
+  fs::create_directories(p.parent_path());
+  if (have_h5py() &&
+      python("import h5py, numpy, sys\n"
+             "with h5py.File(sys.argv[1], 'w') as f:\n"
+             "    f['data'] = numpy.arange(100.0)\n"
+             "    f.attrs['creator'] = 'another program'\n",
+             p))
+    return;
+  H5::H5File f(p.string(), H5F_ACC_TRUNC);
+  h5::write(f, "data", std::vector<double>(100, 1.0), {100});
+  h5::attribute(f, "creator", std::string("another program"));
+}
+
+// A granwave file whose format_version says another granwave wrote it (h5py where there is one).
+void set_format_version(const fs::path& p, std::int64_t version) {
+  if (have_h5py() &&
+      python(fmt::format("import h5py, numpy, sys\n"
+                         "with h5py.File(sys.argv[1], 'r+') as f:\n"
+                         "    f.attrs['format_version'] = numpy.int64({})\n", version),
+             p))
+    return;
+  H5::H5File f(p.string(), H5F_ACC_RDWR);
+  f.removeAttr("format_version");
+  h5::attribute(f, "format_version", version);
+}
+
+void set_format(const fs::path& p, const std::string& format) {
+  H5::H5File f(p.string(), H5F_ACC_RDWR);
+  f.removeAttr("format");
+  h5::attribute(f, "format", format);
+}
+
+void png(const fs::path& p) {
+  // the PNG signature and the start of an IHDR chunk: what a figure looks like to a reader
+  write_file(p, std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x02\x80\0\0\x01\xe0\x08\x06\0\0\0", 29));
+}
+
+// ------------------------------------------------------------------------------ the table
+
+struct Row {
+  std::string name;
+  std::function<void(const fs::path& sandbox)> setup;  // writes the inputs into the sandbox
+  std::string args;                                    // the command line, run in the sandbox
+  std::vector<std::string> expect;                     // on stderr: the key or file, and the fix
+  int code = 2;
+};
+
+// gtest prints the row by its name (not its bytes).
+void PrintTo(const Row& row, std::ostream* os) { *os << row.name; }
+
+std::function<void(const fs::path&)> case_file(const std::string& text, const std::string& name = "case.toml") {
+  return [=](const fs::path& s) { write_file(s / name, text); };
+}
+
+template <class... F>
+std::function<void(const fs::path&)> all(F... steps) {
+  return [=](const fs::path& s) { (steps(s), ...); };
+}
+
+std::function<void(const fs::path&)> good_case() { return case_file(kGoodCase); }
+
+std::function<void(const fs::path&)> with(const std::string& fixture_name, const std::string& to,
+                                          std::function<void(const fs::path&)> damage = nullptr) {
+  return [=](const fs::path& s) {
+    copy_fixture(fixture_name, s / to);
+    if (damage) damage(s / to);
+  };
+}
+
+std::string min_duration_text() {
+  const Config c = parse_config(kShortCase, "short.toml");
+  return fmt::format("wave.duration >= {:.4g} s", minimum_analysed_duration(c));
+}
+
+std::vector<Row> rows() {
+  const std::string run = "run case.toml --out out --quiet ";
+  const std::string with_packing = "run case.toml --out out --quiet --packing ";
+  std::vector<Row> t;
+  // ---- the case file
+  t.push_back({"MissingCaseFile", nullptr, "run nothere.toml --out out", {"nothere.toml", "no such case file", "examples in configs/"}});
+  t.push_back({"CaseFileIsAFolder", [](const fs::path& s) { fs::create_directories(s / "cases"); }, "run cases --out out",
+               {"cases", "is a folder", "give the path of a TOML case file"}});
+  t.push_back({"TomlSyntaxError", case_file("[packing]\nlayers = = 3\n"), run,
+               {"case.toml:2:", "TOML syntax error", "fix line 2", "key = value"}});
+  t.push_back({"TomlUnterminatedString", case_file("name = \"mono\n[packing]\n"), run, {"case.toml:1:", "TOML syntax error", "fix line 1", "double quotes"}});
+  t.push_back({"UnknownKey", case_file("[packing]\nradious = 1e-3\n"), run, {"case.toml:2", "radious", "did you mean packing.radius?"}});
+  t.push_back({"UnknownTopLevelKey", case_file("nmae = \"x\"\n"), run, {"case.toml:1", "nmae", "did you mean name?"}});
+  t.push_back({"UnknownSection", case_file("[wave_]\nvelocity = 1e-3\n"), run, {"[wave_]", "did you mean [wave]?"}});
+  t.push_back({"SectionGivenAsAValue", case_file("packing = 3\n"), run, {"case.toml:1", "packing is a section", "under a [packing] line"}});
+  t.push_back({"WrongTypeInteger", case_file("[packing]\nlayers = \"many\"\n"), run,
+               {"case.toml:2", "packing.layers must be an integer", "e.g. layers = 200"}});
+  t.push_back({"WrongTypeNumber", case_file("[contact]\nstiffness = \"stiff\"\n"), run,
+               {"contact.stiffness must be a number in N/m", "e.g. stiffness = 100000.0"}});
+  t.push_back({"WrongTypeString", case_file("[packing]\nboundary_z = 3\n"), run,
+               {"packing.boundary_z must be a string", "e.g. boundary_z = \"frozen_layers\""}});
+  t.push_back({"NotOneOfTheChoices", case_file("[packing]\nboundary_z = \"wall\"\n"), run,
+               {"packing.boundary_z = \"wall\"", "use one of \"frozen_layers\" | \"periodic\" | \"free\""}});
+  t.push_back({"NotFinite", case_file("[packing]\nradius = nan\n"), run, {"packing.radius must be a finite number", "e.g. radius = 0.001"}});
+  t.push_back({"ZeroRadius", case_file("[packing]\nradius = 0.0\n"), run, {"case.toml:2", "packing.radius = 0 is out of range", "allowed: > 0 [m]", "e.g. radius = 0.001"}});
+  t.push_back({"NegativeRadius", case_file("[packing]\nradius = -1e-3\n"), run, {"packing.radius = -0.001 is out of range", "allowed: > 0 [m]"}});
+  t.push_back({"ZeroDensity", case_file("[packing]\ndensity = 0\n"), run, {"packing.density = 0 is out of range", "allowed: > 0 [kg/m^3]", "e.g. density = 2000.0"}});
+  t.push_back({"NegativeDensity", case_file("[packing]\ndensity = -2500.0\n"), run, {"packing.density = -2500 is out of range", "allowed: > 0"}});
+  t.push_back({"ZeroStiffness", case_file("[contact]\nstiffness = 0.0\n"), run, {"contact.stiffness = 0 is out of range", "allowed: > 0 [N/m]", "e.g. stiffness = 100000.0"}});
+  t.push_back({"NegativeStiffness", case_file("[contact]\nstiffness = -1e5\n"), run, {"contact.stiffness = -100000 is out of range", "allowed: > 0 [N/m]"}});
+  t.push_back({"ZeroLayers", case_file("[packing]\nlayers = 0\n"), run, {"packing.layers = 0 is out of range", "allowed: >= 2", "e.g. layers = 200"}});
+  t.push_back({"NegativeLayers", case_file("[packing]\nlayers = -5\n"), run, {"packing.layers = -5 is out of range", "allowed: >= 2"}});
+  t.push_back({"TooFewSpheresPerLayer", case_file("[packing]\nnx = 2\n"), run, {"packing.nx = 2 is out of range", "allowed: >= 3", "e.g. nx = 4"}});
+  t.push_back({"ZeroOverlap", case_file("[packing]\noverlap_ratio = 0.0\n"), run, {"packing.overlap_ratio = 0 is out of range", "allowed: > 0 and <= 0.5"}});
+  t.push_back({"OverlapAsLargeAsTheRadius", case_file("[packing]\noverlap_ratio = 1.0\n"), run,
+               {"packing.overlap_ratio = 1 is out of range", "delta >= radius", "e.g. overlap_ratio = 0.001"}});
+  t.push_back({"OverlapLargerThanTheRadius", case_file("[packing]\noverlap_ratio = 2.5\n"), run,
+               {"packing.overlap_ratio = 2.5 is out of range", "allowed: > 0 and <= 0.5"}});
+  t.push_back({"PolydispersityMakesRadiiZero", case_file("[packing]\npolydispersity = 1000.0\n"), run,
+               {"case.toml", "packing.polydispersity = 1000", "radii are zero or negative", "use polydispersity < 1000"}});
+  t.push_back({"PolydispersityMakesRadiiNegative", case_file("[packing]\nradius = 2e-3\noverlap_ratio = 0.01\npolydispersity = 300.0\n"), run,
+               {"packing.polydispersity = 300", "radii are zero or negative", "use polydispersity < 100"}});
+  t.push_back({"NegativePolydispersity", case_file("[packing]\npolydispersity = -1.0\n"), run, {"packing.polydispersity = -1 is out of range", "allowed: >= 0"}});
+  t.push_back({"SampleIntervalBelowTheTimeStep", case_file("[wave]\nsample_interval = 1e-8\n"), run,
+               {"case.toml", "wave.sample_interval = 1e-08 s is shorter than wave.time_step = 1e-07 s", "use a multiple of the time step, e.g. 1e-06 s"}});
+  t.push_back({"TimeStepAboveTheStabilityLimit", case_file("[wave]\ntime_step = 1e-5\nsample_interval = 1e-4\n"), run,
+               {"wave.time_step = 1e-05 s is above the stability limit", "k = 1e+05 N/m", "m = 8.378e-06 kg", "a safe value is 4.07e-07 s (1/50 of the contact duration)"}});
+  t.push_back({"TimeStepUnstableForStiffContacts", case_file("[contact]\nstiffness = 1e9\n"), run,
+               {"wave.time_step = 1e-07 s is above the stability limit", "k = 1e+09 N/m", "a safe value is 4.07e-09 s"}});
+  t.push_back({"TimeStepUnstableForLightSpheres", case_file("[packing]\ndensity = 1e-3\n"), run,
+               {"wave.time_step = 1e-07 s is above the stability limit", "m = 4.189e-12 kg", "a safe value is 2.88e-10 s"}});
+  t.push_back({"RelaxationTimeStepAboveTheStabilityLimit", case_file("[relaxation]\ntime_step = 1e-5\n"), run,
+               {"relaxation.time_step = 1e-05 s is above the stability limit", "FIRE grows it to 10x", "a safe value is"}});
+  t.push_back({"ExcitedLayerOutsideThePacking", case_file("[packing]\nlayers = 30\n[wave]\nexcited_layer = 30\n"), run,
+               {"wave.excited_layer = 30", "below packing.layers = 30", "use a layer 0 .. 29"}});
+  t.push_back({"PeriodicWithAnOddLayerCount", case_file("[packing]\nlayers = 31\nboundary_z = \"periodic\"\n"), run,
+               {"packing.layers = 31", "even number of layers", "use layers = 32"}});
+  t.push_back({"RelaxRefusesABadCaseToo", case_file("[packing]\nradius = 0.0\n"), "relax case.toml --out out", {"packing.radius = 0", "e.g. radius = 0.001"}});
+  t.push_back({"ConfigRefusesABadCaseToo", case_file("[contact]\nstifness = 1e5\n"), "config case.toml", {"stifness", "did you mean contact.stiffness?"}});
+  // ---- a run too short to reach the analysed layers (granwave run only warns, see below)
+  t.push_back({"AnalyseARecordThatEndsBeforeTheAnalysedLayers", with("short/results.h5", "short/results.h5"), "analyse short",
+               {"short/results.h5: cannot be analysed: wave.duration = 5e-05 s is too short", "layer 19", min_duration_text(),
+                "or wave.duration = 0 (automatic", "run the case again"}});
+  // ---- the output folder
+  t.push_back({"OutputFolderHoldsResults", all(good_case(), with("good/results.h5", "out/results.h5"), with("good/packing.h5", "out/packing.h5")),
+               "run case.toml --out out --quiet", {"--out out", "already holds results.h5", "Use another --out, or --force to replace them"}});
+  t.push_back({"OutputFolderHoldsAPacking", all(good_case(), with("good/packing.h5", "out/packing.h5")), "relax case.toml --out out --quiet",
+               {"--out out", "already holds packing.h5", "--force"}});
+  t.push_back({"OutputFolderHoldsResultsRunFromAPacking",
+               all(good_case(), with("good/packing.h5", "p/packing.h5"), with("good/results.h5", "out/results.h5")),
+               with_packing + "p/packing.h5", {"--out out", "already holds results.h5", "--force"}});
+  t.push_back({"AnalysisAlreadyThere", all(with("good/results.h5", "run/results.h5"), with("good/analysis.h5", "run/analysis.h5")), "analyse run",
+               {"run/analysis.h5", "already exists", "--force to replace it"}});
+  t.push_back({"OutputFolderIsAFile", all(good_case(), case_file("not a folder\n", "taken")), "run case.toml --out taken --quiet",
+               {"--out taken", "not a folder", "give a folder"}});
+  t.push_back({"OutputFolderUnderAFile", all(good_case(), case_file("a file\n", "blocker")), "run case.toml --out blocker/sub --quiet",
+               {"--out blocker/sub", "blocker is a file, not a folder", "choose another location with --out"}});
+  t.push_back({"OutputFolderCannotBeCreated", good_case(), "run case.toml --out /proc/granwave-bad-input/out --quiet",
+               {"--out /proc/granwave-bad-input/out", "cannot create the folder in /proc", "not writable", "choose a writable location with --out"}});
+  t.push_back({"OutputFolderNotWritable", good_case(), "relax case.toml --out /proc/self --quiet",
+               {"--out /proc/self", "the folder is not writable", "choose another with --out"}});
+  // ---- the input packing (granwave run CASE --packing FILE)
+  t.push_back({"PackingMissing", good_case(), with_packing + "absent.h5", {"absent.h5", "no such file", "the packing.h5 of `granwave relax`"}});
+  t.push_back({"PackingTruncated", all(good_case(), with("good/packing.h5", "cut.h5", truncate_half)), with_packing + "cut.h5",
+               {"cut.h5", "truncated", "make it again with `granwave relax CASE --out DIR`"}});
+  t.push_back({"PackingTruncatedToNothing", all(good_case(), [](const fs::path& s) { write_file(s / "empty.h5", ""); }), with_packing + "empty.h5",
+               {"empty.h5", "not an HDF5 file (it is empty)", "granwave relax"}});
+  t.push_back({"PackingCorrupted", all(good_case(), with("good/packing.h5", "corrupt.h5", [](const fs::path& p) { scribble(p); })),
+               with_packing + "corrupt.h5", {"corrupt.h5", "does not match the checksum", "corrupted", "make it again with `granwave relax"}});
+  t.push_back({"PackingHeaderCorrupted", all(good_case(), with("good/packing.h5", "header.h5", [](const fs::path& p) { scribble(p, 0, 64); })),
+               with_packing + "header.h5", {"header.h5", "not an HDF5 file", "granwave relax"}});
+  t.push_back({"PackingOfAnotherProgram", all(good_case(), [](const fs::path& s) { foreign_hdf5(s / "other" / "data.h5"); }), with_packing + "other/data.h5",
+               {"other/data.h5", "written by another program", "give the packing.h5 of `granwave relax`"}});
+  t.push_back({"PackingIsAPng", all(good_case(), [](const fs::path& s) { png(s / "figure.png"); }), with_packing + "figure.png",
+               {"figure.png", "not an HDF5 file (it is a PNG image)", "give the packing.h5 of `granwave relax`"}});
+  t.push_back({"PackingIsATextFile", good_case(), with_packing + "case.toml", {"case.toml: not an HDF5 file (it is a text file)", "granwave relax"}});
+  t.push_back({"PackingOfAnIncompatibleVersion", all(good_case(), with("good/packing.h5", "old.h5", [](const fs::path& p) { set_format_version(p, 2); })),
+               with_packing + "old.h5", {"old.h5", "format version 2", "incompatible granwave version", "granwave relax"}});
+  t.push_back({"PackingIsAResultsFile", all(good_case(), with("good/results.h5", "results.h5")), with_packing + "results.h5",
+               {"results.h5", "holds a 'granwave-results', not a 'granwave-packing'", "give the right file (the packing.h5 of `granwave relax`)"}});
+  t.push_back({"PackingOfAnotherStiffness", all(case_file(std::string(kGoodCase) + "[contact]\nstiffness = 2e5\n"), with("good/packing.h5", "p.h5")),
+               with_packing + "p.h5", {"--packing p.h5", "contact.stiffness = 100000 N/m", "Relax again with this case"}});
+  t.push_back({"PackingOfAnotherLattice", all(case_file("[packing]\nlayers = 40\n"), with("good/packing.h5", "p.h5")), with_packing + "p.h5",
+               {"--packing p.h5", "different [packing] section", "relax this case first"}});
+  // ---- the checkpoint of an interrupted run (granwave run CASE --out DIR --resume reads DIR/checkpoint.h5)
+  const std::string resume = "run case.toml --out out --quiet --resume";
+  const auto interrupted = [](std::function<void(const fs::path&)> checkpoint) {
+    return all(good_case(), with("good/packing.h5", "out/packing.h5"), checkpoint);
+  };
+  t.push_back({"CheckpointIsAPng", interrupted([](const fs::path& s) { png(s / "out" / "checkpoint.h5"); }), resume,
+               {"out/checkpoint.h5", "not an HDF5 file (it is a PNG image)", "start the run again without --resume"}});
+  t.push_back({"CheckpointOfAnotherProgram", interrupted([](const fs::path& s) { foreign_hdf5(s / "out" / "checkpoint.h5"); }), resume,
+               {"out/checkpoint.h5", "written by another program", "a checkpoint of `granwave run`"}});
+  t.push_back({"CheckpointIsAPacking", interrupted(with("good/packing.h5", "out/checkpoint.h5")), resume,
+               {"out/checkpoint.h5", "holds a 'granwave-packing', not a 'granwave-checkpoint'"}});
+  t.push_back({"CheckpointTruncated", interrupted(with("good/packing.h5", "out/checkpoint.h5", truncate_half)), resume,
+               {"out/checkpoint.h5", "truncated", "start the run again without --resume"}});
+  t.push_back({"CheckpointOfAnIncompatibleVersion",
+               interrupted(with("good/packing.h5", "out/checkpoint.h5", [](const fs::path& p) {
+                 set_format(p, "granwave-checkpoint");
+                 set_format_version(p, 2);
+               })),
+               resume, {"out/checkpoint.h5", "format version 2", "incompatible granwave version", "start the run again without --resume"}});
+  // ---- the results file (granwave analyse DIR)
+  t.push_back({"AnalyseMissingFolder", nullptr, "analyse nowhere", {"nowhere", "no such folder", "granwave run CASE --out DIR"}});
+  t.push_back({"AnalyseFolderWithoutResults", [](const fs::path& s) { fs::create_directories(s / "empty"); }, "analyse empty",
+               {"empty", "no results.h5 there", "run `granwave run CASE --out empty` first"}});
+  t.push_back({"AnalyseGivenTheFileNotTheFolder", with("good/results.h5", "run/results.h5"), "analyse run/results.h5",
+               {"run/results.h5", "is a file", "`granwave analyse run`"}});
+  t.push_back({"AnalyseTruncatedResults", with("good/results.h5", "run/results.h5", truncate_half), "analyse run",
+               {"run/results.h5", "truncated", "run the case again with `granwave run CASE --out DIR`"}});
+  t.push_back({"AnalyseCorruptedResults", with("good/results.h5", "run/results.h5", [](const fs::path& p) { scribble(p); }), "analyse run",
+               {"run/results.h5", "does not match the checksum", "corrupted", "run the case again with `granwave run"}});
+  t.push_back({"AnalyseResultsOfAnotherProgram", [](const fs::path& s) { foreign_hdf5(s / "run" / "results.h5"); }, "analyse run",
+               {"run/results.h5", "written by another program", "give the results.h5 of `granwave run`"}});
+  t.push_back({"AnalyseResultsOfAnIncompatibleVersion", with("good/results.h5", "run/results.h5", [](const fs::path& p) { set_format_version(p, 2); }),
+               "analyse run", {"run/results.h5", "format version 2", "incompatible granwave version", "granwave run CASE"}});
+  t.push_back({"AnalyseAPackingNamedResults", with("good/packing.h5", "run/results.h5"), "analyse run",
+               {"run/results.h5", "holds a 'granwave-packing', not a 'granwave-results'", "the results.h5 of `granwave run`"}});
+  t.push_back({"AnalyseAPngNamedResults", [](const fs::path& s) { png(s / "run" / "results.h5"); }, "analyse run",
+               {"run/results.h5", "not an HDF5 file (it is a PNG image)", "the results.h5 of `granwave run`"}});
+  // ---- any granwave file (granwave info FILE)
+  t.push_back({"InfoMissingFile", nullptr, "info absent.h5", {"absent.h5", "no such file", "check the path"}});
+  t.push_back({"InfoTruncatedResults", with("good/results.h5", "results.h5", truncate_half), "info results.h5",
+               {"results.h5", "truncated", "give a file written by granwave"}});
+  t.push_back({"InfoCorruptedAnalysis", with("good/analysis.h5", "analysis.h5", [](const fs::path& p) { scribble(p); }), "info analysis.h5",
+               {"analysis.h5", "does not match the checksum", "analyse again with `granwave analyse DIR --force`"}});
+  t.push_back({"InfoCorruptedPacking", with("good/packing.h5", "packing.h5", [](const fs::path& p) { scribble(p); }), "info packing.h5",
+               {"packing.h5", "does not match the checksum", "granwave relax"}});
+  t.push_back({"InfoOfAPng", [](const fs::path& s) { png(s / "figure.png"); }, "info figure.png",
+               {"figure.png", "not an HDF5 file (it is a PNG image)", "give a file written by granwave"}});
+  t.push_back({"InfoOfAnotherProgramsHdf5", [](const fs::path& s) { foreign_hdf5(s / "data.h5"); }, "info data.h5",
+               {"data.h5", "written by another program", "give a file written by granwave"}});
+  t.push_back({"InfoOfAnIncompatibleVersion", with("good/analysis.h5", "analysis.h5", [](const fs::path& p) { set_format_version(p, 7); }),
+               "info analysis.h5", {"analysis.h5", "format version 7", "incompatible granwave version", "granwave analyse DIR --force"}});
+  t.push_back({"InfoOfAnUnknownGranwaveFormat", with("good/results.h5", "future.h5", [](const fs::path& p) { set_format(p, "granwave-future"); }),
+               "info future.h5", {"future.h5", "'granwave-future'", "not one this granwave", "give a file written by granwave"}});
+  // ---- the command line
+  t.push_back({"MissingCaseArgument", nullptr, "run", {"case is required", "Run with --help"}});
+  t.push_back({"UnknownOption", good_case(), "run case.toml --outt out", {"--outt", "Run with --help"}});
+  t.push_back({"NegativeThreadCount", good_case(), "run case.toml --out out --threads -1", {"--threads", "not a thread count", "e.g. --threads 4"}});
+  return t;
+}
+
+// Every file under `dir` (relative path -> bytes; folders as "<folder>").
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(entry.path(), dir).string();
+    files[rel] = entry.is_directory() ? "<folder>" : read_file(entry.path());
+  }
+  return files;
+}
+
+fs::path fresh_sandbox(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("granwave-bad-input-{}-{}", ::getpid(), name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+class BadInput : public ::testing::TestWithParam<Row> {};
+
+}  // namespace
+
+TEST_P(BadInput, ExitsWithAClearMessageAndLosesNothing) {
+  const Row& row = GetParam();
+  const fs::path sandbox = fresh_sandbox(row.name);
+  if (row.setup) row.setup(sandbox);
+  const auto before = snapshot(sandbox);
+
+  const Outcome o = run_granwave(row.args, sandbox);
+  const std::string context = fmt::format("granwave {}\nstderr: {}\nstdout: {}", row.args, o.err, o.out);
+  std::cout << fmt::format("[ row      ] granwave {} -> exit {}: {}", row.args, o.code, o.err);  // the table, for the log
+  EXPECT_EQ(o.code, row.code) << context;
+  for (const auto& s : row.expect) EXPECT_NE(o.err.find(s), std::string::npos) << "missing \"" << s << "\" in\n" << context;
+  // one clear line, not HDF5's error stack, an uncaught exception or an abort
+  for (const char* noise : {"HDF5-DIAG", "#000:", "terminate called", "H5::", "Aborted", "Segmentation"})
+    EXPECT_EQ(o.err.find(noise), std::string::npos) << context;
+
+  // Nothing lost, nothing partial: the sandbox is byte for byte what it was.
+  const auto after = snapshot(sandbox);
+  for (const auto& [name, bytes] : before) {
+    const auto it = after.find(name);
+    if (it == after.end()) ADD_FAILURE() << name << " was removed\n" << context;
+    else EXPECT_TRUE(it->second == bytes) << name << " was changed\n" << context;
+  }
+  for (const auto& [name, bytes] : after) {
+    EXPECT_TRUE(before.count(name)) << name << " was left behind by a refused command\n" << context;
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name << "\n" << context;
+  }
+  if (!HasFailure()) fs::remove_all(sandbox);
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadInput, ::testing::ValuesIn(rows()),
+                         [](const ::testing::TestParamInfo<Row>& info) { return info.param.name; });
+
+TEST(BadInputTable, HasAtLeast25Rows) { EXPECT_GE(rows().size(), 25u); }
+
+// The short record of the table's analyse row: `granwave run` warns, with the minimum duration,
+// and runs (a short run is a fine timing run; bench/cases/large.toml is one).
+TEST(BadInputRun, ARunTooShortForTheAnalysisWarnsAndRuns) {
+  const fs::path sandbox = fresh_sandbox("short-run");
+  write_file(sandbox / "short.toml", kShortCase);
+  copy_fixture("good/packing.h5", sandbox / "p" / "packing.h5");
+  const Outcome o = run_granwave("run short.toml --packing p/packing.h5 --out out --quiet --threads 1", sandbox);
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.err.find("granwave: warning: wave.duration = 5e-05 s is too short for the analysis"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find(min_duration_text()), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("`granwave analyse` will refuse this record"), std::string::npos) << o.err;
+  EXPECT_TRUE(fs::exists(sandbox / "out" / "results.h5"));
+  // the automatic duration and the reference configs pass
+  EXPECT_EQ(analysis_duration_problem(parse_config(kGoodCase, "good.toml")), "");
+  for (const char* c : {"monodisperse.toml", "poly-half-delta.toml", "poly-delta.toml", "poly-2delta.toml"})
+    EXPECT_EQ(analysis_duration_problem(load_config(fs::path(GRANWAVE_SOURCE_DIR) / "configs" / c)), "") << c;
+  if (!HasFailure()) fs::remove_all(sandbox);
+}
+
+// --force is the one way to replace results; it leaves no temporary file either.
+TEST(BadInputRun, ForceReplacesResultsAndLeavesNoTemporaryFile) {
+  const fs::path sandbox = fresh_sandbox("force");
+  write_file(sandbox / "case.toml", kGoodCase);
+  copy_fixture("good/packing.h5", sandbox / "out" / "packing.h5");
+  write_file(sandbox / "out" / "results.h5", "old results");
+  const Outcome o = run_granwave("run case.toml --packing out/packing.h5 --out out --quiet --threads 1 --force", sandbox);
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(read_file(sandbox / "out" / "results.h5"), "old results");
+  EXPECT_EQ(read_file(sandbox / "out" / "packing.h5"), read_file(fixture("good/packing.h5")));  // an input: kept
+  for (const auto& entry : fs::recursive_directory_iterator(sandbox))
+    EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
+  const Outcome info = run_granwave("info out/results.h5", sandbox);
+  EXPECT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("granwave-results"), std::string::npos) << info.out;
+  if (!HasFailure()) fs::remove_all(sandbox);
+}
