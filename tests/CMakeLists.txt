@@ -24,6 +24,11 @@ if(GRANWAVE_PYTHON)
     COMMAND ${GRANWAVE_PYTHON} ${PROJECT_SOURCE_DIR}/python/test_figures.py $<TARGET_FILE_DIR:granwave>)
   set_tests_properties(python.figures PROPERTIES TIMEOUT 300
     ENVIRONMENT "OMP_NUM_THREADS=1;MPLBACKEND=Agg")
+  # The packing figure: granwave relax on two tiny packings, then python/packing_figure.py.
+  add_test(NAME python.packing_figure
+    COMMAND ${GRANWAVE_PYTHON} ${PROJECT_SOURCE_DIR}/python/test_packing_figure.py $<TARGET_FILE_DIR:granwave>)
+  set_tests_properties(python.packing_figure PROPERTIES TIMEOUT 300
+    ENVIRONMENT "OMP_NUM_THREADS=1;MPLBACKEND=Agg")
 else()
   message(STATUS "tests: no /usr/bin/python3, python.figures not registered")
 endif()

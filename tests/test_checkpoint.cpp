@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -149,4 +150,46 @@ TEST(Checkpoint, ResumeWithoutACheckpointIsRefused) {
   const fs::path out = workdir() / "nothing";
   fs::remove_all(out);
   EXPECT_EQ(run(run_args(out, {"--resume"})), 2);
+}
+
+#include "granwave/core/error.hpp"
+#include "granwave/core/progress.hpp"
+#include "granwave/io/config.hpp"
+#include "granwave/study/case_setup.hpp"
+#include "granwave/study/wave_experiment.hpp"
+
+TEST(Checkpoint, BlowUpStopsAtOnceSayingWhenWhereAndWhyAndKeepsTheLastGoodCheckpoint) {
+  // A time step far above the stability limit (validation refuses it in a case file; here the
+  // study is called directly, as a library user could).
+  Config config;
+  config.name = "unstable";
+  config.packing.layers = 20;
+  config.wave.duration = 2e-3;
+  config.wave.time_step = 1e-5;
+  config.wave.sample_interval = 1e-5;
+  config.wave.velocity = 1e-3;
+  const fs::path dir = workdir() / "blow-up";
+  fs::create_directories(dir);
+  WaveOptions options;
+  options.checkpoint = dir / "checkpoint.h5";
+  options.checkpoint_every = 1;
+  Progress quiet(true);
+  try {
+    run_wave(build_packing(config), config, quiet, options);
+    FAIL() << "the unstable run did not stop";
+  } catch (const InstabilityError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("blew up at t = "), std::string::npos) << m;         // when
+    EXPECT_NE(m.find("particle "), std::string::npos) << m;               // where
+    EXPECT_NE(m.find("layer "), std::string::npos) << m;
+    EXPECT_NE(m.find("wave.time_step"), std::string::npos) << m;          // likely cause and fix
+  }
+  // The checkpoint left is one that passed the energy check: finite everywhere.
+  ASSERT_TRUE(fs::exists(options.checkpoint));
+  H5::H5File f = h5::open_checked(options.checkpoint.string(), "granwave-checkpoint");
+  for (double v : h5::read_doubles(f, "velocity", options.checkpoint.string()).data) ASSERT_TRUE(std::isfinite(v));
+  H5::Group r = f.openGroup("recording");
+  const auto kinetic = h5::read_doubles(r, "kinetic", options.checkpoint.string()).data;
+  ASSERT_FALSE(kinetic.empty());
+  for (double v : kinetic) ASSERT_TRUE(std::isfinite(v));
 }

@@ -119,3 +119,20 @@ TEST(Cli, ResultsAreReadableWithH5py) {
   std::ofstream(py) << script;
   EXPECT_EQ(std::system(("/usr/bin/python3 " + py.string() + " " + (dir / "results.h5").string()).c_str()), 0);
 }
+
+TEST(Cli, VtkFramesAndContactNetworkForParaView) {
+  const fs::path dir = workdir() / "vtk-run";
+  const fs::path config = small_case();
+  const Outcome run = run_granwave("run " + config.string() + " --out " + dir.string() +
+                                   " --force --quiet --vtk-times 0,5e-5 --vtk-every 5e-5 --vtk-contacts 0");
+  ASSERT_EQ(run.code, 0) << run.output;
+  for (const char* f : {"particles_0000.vtu", "particles_0001.vtu", "particles_0002.vtu", "particles.pvd", "contacts.vtu"})
+    EXPECT_TRUE(fs::exists(dir / "vtk" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir / "vtk" / "particles_0003.vtu"));
+  // a time outside the run is bad input, and nothing is written
+  const Outcome late = run_granwave("run " + config.string() + " --out " + (workdir() / "vtk-late").string() +
+                                    " --quiet --vtk-times 1");
+  EXPECT_EQ(late.code, 2) << late.output;
+  EXPECT_NE(late.output.find("--vtk-times"), std::string::npos) << late.output;
+  EXPECT_FALSE(fs::exists(workdir() / "vtk-late" / "results.h5"));
+}

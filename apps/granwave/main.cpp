@@ -21,6 +21,7 @@
 #include "granwave/io/file_info.hpp"
 #include "granwave/io/hdf5_util.hpp"
 #include "granwave/io/results_file.hpp"
+#include "granwave/io/vtk_writer.hpp"
 #include "granwave/packing/packing_file.hpp"
 #include "granwave/io/analysis_file.hpp"
 #include "granwave/study/analyse_case.hpp"
@@ -110,10 +111,22 @@ void warn_if_too_short_for_analysis(const Config& config) {
 std::atomic<bool> g_stop{false};
 extern "C" void request_stop(int) { g_stop.store(true); }
 
-int cmd_run(const Common& c, std::string packing_file, bool resume, double checkpoint_interval) {
+// --vtk-times, --vtk-every, --vtk-contacts of `granwave run`.
+struct VtkRequest {
+  std::vector<double> times;
+  double every = 0.0;
+  double contacts = -1.0;
+};
+
+int cmd_run(const Common& c, std::string packing_file, bool resume, double checkpoint_interval, const VtkRequest& vtk) {
   set_threads(c.threads);
   const Config config = load_config(c.case_file);
   warn_if_too_short_for_analysis(config);
+  VtkOptions vtk_options;  // checked before the output folder is touched
+  vtk_options.times = vtk_frame_times(vtk.times, vtk.every, wave_duration(config));
+  vtk_options.contacts_time = vtk.contacts;
+  check_vtk_options(vtk_options, wave_duration(config));
+  vtk_options.dir = fs::path(c.out) / "vtk";  // created only when a frame is asked for
   const fs::path checkpoint = fs::path(c.out) / "checkpoint.h5";
   if (resume) {
     if (!fs::exists(checkpoint)) {
@@ -145,6 +158,7 @@ int cmd_run(const Common& c, std::string packing_file, bool resume, double check
   options.resume = resume;
   options.packing_file = packing_path;
   options.stop = &g_stop;
+  options.vtk = vtk_options;
   // default: four checkpoints a run
   const double every = checkpoint_interval > 0 ? checkpoint_interval : wave_duration(config) / 4.0;
   options.checkpoint_every = checkpoint_interval < 0 ? 0 : std::max<std::int64_t>(1, std::llround(every / config.wave.time_step));
@@ -249,6 +263,14 @@ int main(int argc, char** argv) {
   run->add_option("--checkpoint-every", checkpoint_interval,
                   "simulated time between checkpoints [s] (default: a quarter of the run; negative: none)");
   run->add_option("--packing", packing_file, "start from this relaxed packing file instead of relaxing");
+  VtkRequest vtk_request;
+  run->add_option("--vtk-times", vtk_request.times,
+                  "VTK particle frames for ParaView at these simulated times [s] (0: just after the kick), e.g. "
+                  "--vtk-times 0,2e-4,4e-4: OUT/vtk/particles_NNNN.vtu + particles.pvd")
+      ->delimiter(',');
+  run->add_option("--vtk-every", vtk_request.every, "a VTK particle frame every DT of simulated time [s], from t = 0");
+  run->add_option("--vtk-contacts", vtk_request.contacts,
+                  "the contact network (forces as lines) at this simulated time [s] -> OUT/vtk/contacts.vtu");
 
   std::string config_case;
   CLI::App* config = app.add_subcommand("config", "print every config key (unit, default, range), or a case file resolved");
@@ -288,7 +310,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*relax) return cmd_relax(relax_opts);
-    if (*run) return cmd_run(run_opts, packing_file, resume, checkpoint_interval);
+    if (*run) return cmd_run(run_opts, packing_file, resume, checkpoint_interval, vtk_request);
     if (*config) return cmd_config(config_case);
     if (*analyse) return cmd_analyse(analyse_folder, analyse_force);
     if (*paper) {

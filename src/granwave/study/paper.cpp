@@ -134,6 +134,22 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
                               "Is python3 with numpy, h5py and matplotlib installed (scripts/install-deps.sh)?",
                               command));
     }
+    // The packing itself: contact forces of the middle layers, monodisperse beside the most polydisperse.
+    const fs::path packing_script = script.parent_path() / "packing_figure.py";
+    if (!fs::exists(packing_script)) {
+      progress.note(fmt::format("figures: no {}; packing.png skipped", packing_script.string()));
+    } else if (figure_cases.size() >= 2) {
+      const std::string packing_command = fmt::format(
+          "\"{}\" \"{}\" --packings \"{}\" \"{}\" --out \"{}\"", settings.python, packing_script.string(),
+          (figure_cases.front() / "packing.h5").string(), (figure_cases.back() / "packing.h5").string(),
+          (settings.out / "figures" / "packing.png").string());
+      progress.note("figures: " + packing_command);
+      if (std::system(packing_command.c_str()) != 0) {
+        throw Error(fmt::format("figures: the packing figure failed (command: {}); the table, results and other "
+                                "figures are written",
+                                packing_command));
+      }
+    }
   }
   return rows;
 }

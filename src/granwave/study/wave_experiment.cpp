@@ -104,6 +104,10 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
                     capture_checkpoint(system, recorder.recording(), step, config_toml, options.packing_file));
   };
 
+  // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
+  VtkRecorder vtk(options.vtk, dt, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny));
+  if (!options.resume) vtk.at_step(system, 0);  // the state just after the kick
+
   const double runaway = result.elastic_energy0 + 1e3 * std::max(result.injected_energy, 1e-30) + 1e-30;
   progress.begin(fmt::format("wave {}", config.name), steps, "steps");
   const auto start = std::chrono::steady_clock::now();
@@ -123,6 +127,7 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
             config.contact.stiffness, contact_duration(config) / 50.0));
       }
     }
+    vtk.at_step(system, step);
     if (step % 256 == 0) progress.update(step);
     const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
     if (checkpointing && step % checkpoint_every == 0 && step < steps) write_checkpoint(step);

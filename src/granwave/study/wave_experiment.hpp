@@ -9,6 +9,7 @@
 
 #include "granwave/core/progress.hpp"
 #include "granwave/io/config.hpp"
+#include "granwave/io/vtk_writer.hpp"
 #include "granwave/packing/fcc_lattice.hpp"
 #include "granwave/probe/contact_network.hpp"
 #include "granwave/probe/recorder.hpp"
@@ -40,6 +41,7 @@ struct WaveOptions {
   bool resume = false;                  // continue from `checkpoint`
   std::string packing_file;             // recorded in checkpoints: where the packing at rest is
   const std::atomic<bool>* stop = nullptr;  // set (by a signal handler): checkpoint, then Interrupted
+  VtkOptions vtk;                       // VTK frames for ParaView (io/vtk_writer.hpp); none by default
 };
 
 // Throws InstabilityError if the run blows up (NaN or runaway energy), Error on bad input.
