@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian packages granwave needs to build, test and draw its figures.
 # Idempotent: packages already present are not reinstalled, and apt is not touched at all
-# when everything is there. Usage: scripts/install-deps.sh [--bench]
+# when everything is there. Usage: scripts/install-deps.sh [--bench] [--fuzz]
 #   --bench  also installs the reference code (Debian's lammps) for benchmarks/comparisons.
+#   --fuzz   also installs clang with libFuzzer and its sanitizer runtimes (clang-14 on Debian 12)
+#            and llvm-symbolizer, for scripts/fuzz.sh.
 set -euo pipefail
 
 packages=(
@@ -11,9 +13,14 @@ packages=(
   libfmt-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-h5py python3-matplotlib
 )
-if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(lammps)
-fi
+for flag in "$@"; do
+  case "$flag" in
+    --bench) packages+=(lammps) ;;
+    # libclang-rt-14-dev: libFuzzer and the ASan/UBSan runtimes (only recommended by clang-14).
+    --fuzz) packages+=(clang libclang-rt-14-dev llvm-14) ;;
+    *) echo "install-deps: unknown option $flag (use --bench, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

@@ -149,3 +149,9 @@ TEST(Config, ReferenceConfigFilesAreTheBuiltInReferenceCases) {
     EXPECT_EQ(to_toml(file), to_toml(c)) << c.name;
   }
 }
+
+TEST(Config, NamesWithQuotesAndBackslashesRoundTrip) {
+  const Config c = parse_config("name = 'C:\\x \"quoted\"'\n", "a.toml");
+  const Config back = parse_config(to_toml(c), "resolved.toml");
+  EXPECT_EQ(back.name, "C:\\x \"quoted\"");
+}

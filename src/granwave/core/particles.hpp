@@ -25,6 +25,12 @@ struct Particles {
 
   std::size_t size() const { return position.size(); }
 
+  // Room for n particles in every array (so that adding them does not over-allocate).
+  void reserve(std::size_t n) {
+    position.reserve(n), velocity.reserve(n), angular_velocity.reserve(n), force.reserve(n), torque.reserve(n);
+    radius.reserve(n), mass.reserve(n), inv_mass.reserve(n), inv_inertia.reserve(n), layer.reserve(n), frozen.reserve(n);
+  }
+
   // Appends a solid sphere of the given radius and density at rest.
   void add(const Vec3& p, double r, double density, std::int32_t layer_index, bool is_frozen) {
     const double m = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;

@@ -389,6 +389,28 @@ void validate(const Config& c, Purpose purpose) {
   }
 }
 
+namespace {
+
+// A TOML basic string: quotes, backslashes and control characters escaped.
+std::string toml_string(const std::string& text) {
+  std::string out = "\"";
+  for (const unsigned char ch : text) {
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (ch < 0x20 || ch == 0x7f) out += fmt::format("\\u{:04X}", ch);
+        else out += static_cast<char>(ch);
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
 std::string to_toml(const Config& config) {
   std::string out;
   std::string current = "";
@@ -399,7 +421,7 @@ std::string to_toml(const Config& config) {
       current = s.section;
     }
     switch (s.kind) {
-      case Kind::Text: out += fmt::format("{} = \"{}\"\n", s.key, s.text(c)); break;
+      case Kind::Text: out += fmt::format("{} = {}\n", s.key, toml_string(s.text(c))); break;
       case Kind::Integer: out += fmt::format("{} = {}\n", s.key, s.get_integer(c)); break;
       case Kind::Real: out += fmt::format("{} = {}\n", s.key, format_real(s.real(c))); break;
     }

@@ -211,11 +211,23 @@ bool has_attribute(const H5::H5Object& o, const std::string& name) {
   }
 }
 
+// An attribute read into one variable must hold exactly one value (a scalar, or one point):
+// otherwise HDF5 would write every element into it.
+void require_single_value(const H5::Attribute& a, const std::string& name, const std::string& file) {
+  const H5::DataSpace space = a.getSpace();
+  const H5S_class_t kind = space.getSimpleExtentType();
+  if (kind == H5S_SCALAR) return;
+  if (kind == H5S_SIMPLE && space.getSimpleExtentNpoints() == 1) return;
+  throw Error(fmt::format("{}: attribute '{}' holds {} values instead of one; the file is corrupted or not granwave's",
+                          file, name, kind == H5S_SIMPLE ? std::to_string(space.getSimpleExtentNpoints()) : "no"));
+}
+
 double read_double_attribute(const H5::H5Object& o, const std::string& name, const std::string& file) {
   H5::Attribute a = open_attribute(o, name, file);
   try {
     if (a.getTypeClass() != H5T_FLOAT && a.getTypeClass() != H5T_INTEGER)
       throw Error(fmt::format("{}: attribute '{}' is not a number; the file is corrupted or not granwave's", file, name));
+    require_single_value(a, name, file);
     double v = 0;
     a.read(H5::PredType::NATIVE_DOUBLE, &v);
     return v;
@@ -228,6 +240,7 @@ std::int64_t read_int_attribute(const H5::H5Object& o, const std::string& name, 
   try {
     if (a.getTypeClass() != H5T_INTEGER)
       throw Error(fmt::format("{}: attribute '{}' is not an integer; the file is corrupted or not granwave's", file, name));
+    require_single_value(a, name, file);
     std::int64_t v = 0;
     a.read(H5::PredType::NATIVE_INT64, &v);
     return v;
@@ -240,8 +253,18 @@ std::string read_string_attribute(const H5::H5Object& o, const std::string& name
   try {
     if (a.getTypeClass() != H5T_STRING)
       throw Error(fmt::format("{}: attribute '{}' is not a string; the file is corrupted or not granwave's", file, name));
+    require_single_value(a, name, file);
+    const H5::StrType type = a.getStrType();
+    if (type.isVariableStr()) {
+      char* text = nullptr;
+      a.read(type, static_cast<void*>(&text));
+      if (!text) throw Error(fmt::format("{}: attribute '{}' holds no string; the file is corrupted", file, name));
+      std::string v(text);
+      H5free_memory(text);
+      return v;
+    }
     std::string v;
-    a.read(a.getStrType(), v);
+    a.read(type, v);
     return v;
   } catch (const H5::Exception& e) {
     throw Error(fmt::format("{}: attribute '{}' cannot be read ({}); the file is truncated or corrupted", file, name, detail(e)));

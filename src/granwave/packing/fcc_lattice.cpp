@@ -23,7 +23,7 @@ Packing build_fcc_square_layers(const LatticeSpec& spec) {
   const int last = boundary ? spec.nz : spec.nz - 1;
   const std::size_t count = static_cast<std::size_t>(spec.nx) * spec.ny * (last - first + 1);
   auto& particles = packing.particles;
-  particles.position.reserve(count);
+  particles.reserve(count);
   for (int k = first; k <= last; ++k) {
     const double shift = ((k % 2 + 2) % 2) * 0.5 * l;
     const bool frozen = k < 0 || k >= spec.nz;

@@ -85,6 +85,7 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
     packing.box.lo = {lo.data[0], lo.data[1], lo.data[2]};
     packing.box.hi = {hi.data[0], hi.data[1], hi.data[2]};
     packing.box.periodic = {periodic.data[0] != 0, periodic.data[1] != 0, periodic.data[2] != 0};
+    packing.particles.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
       if (!(radius.data[i] > 0.0) || !std::isfinite(radius.data[i]))
         throw Error(fmt::format("{}: particle {} has radius {}; the file is corrupted; {}", name, i, radius.data[i], h5::remedy("granwave-packing")));

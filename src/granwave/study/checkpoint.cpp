@@ -84,7 +84,26 @@ void restore_checkpoint(const Checkpoint& c, System& system, const std::string& 
   p.torque = c.torque;
 }
 
-void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
+namespace {
+
+// The common writer: particle arrays given as pointers to n Vec3 each (3 contiguous doubles).
+struct StateView {
+  std::size_t n;
+  const Vec3 *position, *velocity, *angular_velocity, *force, *torque;
+};
+
+void write_vec3(H5::Group& g, const std::string& name, const Vec3* data, hsize_t n) {
+  const hsize_t dims[2] = {n, 3};
+  H5::DataSpace space(2, dims);
+  H5::DataSet set = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, space);
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  if (n) set.write(&data->x, H5::PredType::NATIVE_DOUBLE);
+}
+
+void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const std::vector<std::uint32_t>& first,
+                           const std::vector<std::uint32_t>& second, const std::vector<Vec3>& history,
+                           const Recording& rec, std::int64_t step, const std::string& config_toml,
+                           const std::string& packing_file) {
   H5::Exception::dontPrint();
   AtomicOutput out(path);
   try {
@@ -92,23 +111,21 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
     h5::attribute(file, "format", std::string("granwave-checkpoint"));
     h5::attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
     h5::attribute(file, "granwave_version", std::string(kVersion));
-    h5::attribute(file, "config", c.config_toml);
-    h5::attribute(file, "packing_file", c.packing_file);
-    h5::attribute(file, "step", c.step);
-    const hsize_t n = c.position.size();
-    h5::write(file, "position", flatten(c.position), {n, 3});
-    h5::write(file, "velocity", flatten(c.velocity), {n, 3});
-    h5::write(file, "angular_velocity", flatten(c.angular_velocity), {n, 3});
-    h5::write(file, "force", flatten(c.force), {n, 3});
-    h5::write(file, "torque", flatten(c.torque), {n, 3});
+    h5::attribute(file, "config", config_toml);
+    h5::attribute(file, "packing_file", packing_file);
+    h5::attribute(file, "step", step);
+    write_vec3(file, "position", s.position, s.n);
+    write_vec3(file, "velocity", s.velocity, s.n);
+    write_vec3(file, "angular_velocity", s.angular_velocity, s.n);
+    write_vec3(file, "force", s.force, s.n);
+    write_vec3(file, "torque", s.torque, s.n);
     H5::Group t = file.createGroup("tangential");
-    const hsize_t m = c.history.size();
-    std::vector<std::int32_t> first(c.first.begin(), c.first.end()), second(c.second.begin(), c.second.end());
-    h5::write(t, "first", first, {m});
-    h5::write(t, "second", second, {m});
-    h5::write(t, "history", flatten(c.history), {m, 3});
+    const hsize_t m = history.size();
+    std::vector<std::int32_t> a(first.begin(), first.end()), b(second.begin(), second.end());
+    h5::write(t, "first", a, {m});
+    h5::write(t, "second", b, {m});
+    write_vec3(t, "history", history.data(), m);
     H5::Group r = file.createGroup("recording");
-    const auto& rec = c.recording;
     const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);
     h5::attribute(r, "layers", static_cast<std::int64_t>(rec.layers));
     h5::write(r, "time", rec.time, {nt});
@@ -122,6 +139,41 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
     throw Error(fmt::format("{}: writing the checkpoint failed ({}); is the disk full?", path.string(), e.getDetailMsg()));
   }
   out.commit();
+}
+
+}  // namespace
+
+void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
+  write_checkpoint_file(path,
+                        {c.position.size(), c.position.data(), c.velocity.data(), c.angular_velocity.data(),
+                         c.force.data(), c.torque.data()},
+                        c.first, c.second, c.history, c.recording, c.step, c.config_toml, c.packing_file);
+}
+
+void save_checkpoint(const std::filesystem::path& path, const System& system, const Recording& recording,
+                     std::int64_t step, const std::string& config_toml, const std::string& packing_file) {
+  // Only the (usually empty) tangential histories are gathered; the particle arrays are written as they are.
+  const Checkpoint histories = [&] {
+    Checkpoint h;
+    if (!system.tangential_history.empty()) {
+      const auto& nl = system.neighbours;
+      for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
+        for (std::uint32_t s = 0; s < nl.count(a); ++s) {
+          const std::size_t e = s * nl.stride() + a;
+          if (norm2(system.tangential_history[e]) == 0.0) continue;
+          h.first.push_back(a);
+          h.second.push_back(nl.indices()[e]);
+          h.history.push_back(system.tangential_history[e]);
+        }
+    }
+    return h;
+  }();
+  const auto& p = system.particles;
+  write_checkpoint_file(path,
+                        {p.size(), p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.force.data(),
+                         p.torque.data()},
+                        histories.first, histories.second, histories.history, recording, step, config_toml,
+                        packing_file);
 }
 
 Checkpoint load_checkpoint(const std::filesystem::path& path) {

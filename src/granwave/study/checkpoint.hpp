@@ -26,7 +26,7 @@ struct Checkpoint {
   Recording recording;
 };
 
-// Captures the state of `system` after `step` steps.
+// Captures the state of `system` after `step` steps (a copy; save_checkpoint writes without one).
 Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
                               const std::string& config_toml, const std::string& packing_file);
 // Puts a checkpoint's dynamic state back into `system` (same particles), rebuilding the
@@ -34,6 +34,10 @@ Checkpoint capture_checkpoint(const System& system, const Recording& recording, 
 void restore_checkpoint(const Checkpoint& checkpoint, System& system, const std::string& origin);
 
 void save_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
+// Writes the state of `system` after `step` steps straight from its arrays (no copy of the
+// particle state is held: large runs stay within their memory).
+void save_checkpoint(const std::filesystem::path& path, const System& system, const Recording& recording,
+                     std::int64_t step, const std::string& config_toml, const std::string& packing_file);
 // Throws Error for a missing, foreign, truncated or incompatible file.
 Checkpoint load_checkpoint(const std::filesystem::path& path);
 

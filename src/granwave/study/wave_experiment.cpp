@@ -100,8 +100,7 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   const std::int64_t checkpoint_every =
       options.checkpoint_every > 0 ? ((options.checkpoint_every + every - 1) / every) * every : 0;
   auto write_checkpoint = [&](std::int64_t step) {
-    save_checkpoint(options.checkpoint,
-                    capture_checkpoint(system, recorder.recording(), step, config_toml, options.packing_file));
+    save_checkpoint(options.checkpoint, system, recorder.recording(), step, config_toml, options.packing_file);
   };
 
   // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
