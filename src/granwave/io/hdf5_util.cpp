@@ -94,9 +94,9 @@ void hash_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, boo
     H5::Attribute attr = o.openAttribute(name);
     f.text("A" + path + name);
     if (attr.getTypeClass() == H5T_STRING) {
-      std::string v;
-      attr.read(attr.getStrType(), v);
-      f.text(v);
+      // granwave writes one string per attribute; read_string_attribute refuses anything else
+      // (many values, none, a null pointer) with an Error instead of writing past one string.
+      f.text(read_string_attribute(o, name, path));
     } else {
       const H5::DataType type = attr.getDataType();
       const hsize_t points = attr.getSpace().getSimpleExtentNpoints();
