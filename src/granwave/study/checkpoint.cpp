@@ -27,6 +27,21 @@ std::vector<Vec3> unflatten(const h5::Array<double>& a, std::size_t n, const std
   return out;
 }
 
+// The non-zero tangential spring histories of the neighbour list, as (first, second, history)
+// in (particle, slot) order, i.e. sorted by pair.
+void gather_histories(const System& system, Checkpoint& c) {
+  if (system.tangential_history.empty()) return;
+  const auto& nl = system.neighbours;
+  for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
+    for (std::uint32_t s = 0; s < nl.count(a); ++s) {
+      const std::size_t e = s * nl.stride() + a;
+      if (norm2(system.tangential_history[e]) == 0.0) continue;
+      c.first.push_back(a);
+      c.second.push_back(nl.indices()[e]);
+      c.history.push_back(system.tangential_history[e]);
+    }
+}
+
 }  // namespace
 
 Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
@@ -41,17 +56,7 @@ Checkpoint capture_checkpoint(const System& system, const Recording& recording, 
   c.angular_velocity = p.angular_velocity;
   c.force = p.force;
   c.torque = p.torque;
-  if (!system.tangential_history.empty()) {
-    const auto& nl = system.neighbours;
-    for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
-      for (std::uint32_t s = 0; s < nl.count(a); ++s) {
-        const std::size_t e = s * nl.stride() + a;
-        if (norm2(system.tangential_history[e]) == 0.0) continue;
-        c.first.push_back(a);
-        c.second.push_back(nl.indices()[e]);
-        c.history.push_back(system.tangential_history[e]);
-      }
-  }
+  gather_histories(system, c);
   c.recording = recording;
   return c;
 }
@@ -153,21 +158,8 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
 void save_checkpoint(const std::filesystem::path& path, const System& system, const Recording& recording,
                      std::int64_t step, const std::string& config_toml, const std::string& packing_file) {
   // Only the (usually empty) tangential histories are gathered; the particle arrays are written as they are.
-  const Checkpoint histories = [&] {
-    Checkpoint h;
-    if (!system.tangential_history.empty()) {
-      const auto& nl = system.neighbours;
-      for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
-        for (std::uint32_t s = 0; s < nl.count(a); ++s) {
-          const std::size_t e = s * nl.stride() + a;
-          if (norm2(system.tangential_history[e]) == 0.0) continue;
-          h.first.push_back(a);
-          h.second.push_back(nl.indices()[e]);
-          h.history.push_back(system.tangential_history[e]);
-        }
-    }
-    return h;
-  }();
+  Checkpoint histories;
+  gather_histories(system, histories);
   const auto& p = system.particles;
   write_checkpoint_file(path,
                         {p.size(), p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.force.data(),
