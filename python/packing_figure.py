@@ -33,6 +33,9 @@ import re
 import sys
 
 import h5py
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from granwave_h5 import _str  # noqa: E402  (HDF5 attribute -> text, one definition)
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -51,14 +54,6 @@ MM = 1e3
 
 class InputError(RuntimeError):
     """Bad input: the message says what and how to fix it (exit status 2)."""
-
-
-def _str(value):
-    if isinstance(value, (bytes, np.bytes_)):
-        return value.decode("utf-8", "replace")
-    if isinstance(value, np.ndarray) and value.shape == ():
-        return _str(value[()])
-    return str(value)
 
 
 class Packing:
