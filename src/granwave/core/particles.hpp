@@ -13,17 +13,27 @@ namespace granwave {
 struct Particles {
   std::vector<Vec3> position;          // [m]
   std::vector<Vec3> velocity;          // [m/s]
-  std::vector<Vec3> angular_velocity;  // [rad/s]
+  std::vector<Vec3> angular_velocity;  // [rad/s]          } rotations: empty when dropped
   std::vector<Vec3> force;             // [N], from the last force pass
-  std::vector<Vec3> torque;            // [N m]
+  std::vector<Vec3> torque;            // [N m]            }
   std::vector<double> radius;          // [m]
   std::vector<double> mass;            // [kg]
   std::vector<double> inv_mass;        // [1/kg]; 0 for frozen particles
-  std::vector<double> inv_inertia;     // [1/(kg m^2)]; 0 for frozen particles
+  std::vector<double> inv_inertia;     // [1/(kg m^2)]; 0 for frozen particles   } (rotations)
   std::vector<std::int32_t> layer;     // lattice layer index along z (-1, nz: boundary layers)
   std::vector<std::uint8_t> frozen;    // 1: held immobile (boundary layer)
 
   std::size_t size() const { return position.size(); }
+
+  // Rotational state (angular velocity, torque, inverse inertia): kept by default; a run whose
+  // contact law exerts no torque drops it, which saves 56 bytes a particle. Without it the
+  // spheres do not rotate and their rotational energy is zero.
+  bool has_rotations() const { return !inv_inertia.empty() || position.empty(); }
+  void drop_rotations() {
+    std::vector<Vec3>().swap(angular_velocity);
+    std::vector<Vec3>().swap(torque);
+    std::vector<double>().swap(inv_inertia);
+  }
 
   // Room for n particles in every array (so that adding them does not over-allocate).
   void reserve(std::size_t n) {
@@ -35,15 +45,18 @@ struct Particles {
   void add(const Vec3& p, double r, double density, std::int32_t layer_index, bool is_frozen) {
     const double m = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
     const double inertia = 0.4 * m * r * r;
+    const bool rotations = has_rotations();
     position.push_back(p);
     velocity.push_back({});
-    angular_velocity.push_back({});
     force.push_back({});
-    torque.push_back({});
     radius.push_back(r);
     mass.push_back(m);
     inv_mass.push_back(is_frozen ? 0.0 : 1.0 / m);
-    inv_inertia.push_back(is_frozen ? 0.0 : 1.0 / inertia);
+    if (rotations) {
+      angular_velocity.push_back({});
+      torque.push_back({});
+      inv_inertia.push_back(is_frozen ? 0.0 : 1.0 / inertia);
+    }
     layer.push_back(layer_index);
     frozen.push_back(is_frozen ? 1 : 0);
   }

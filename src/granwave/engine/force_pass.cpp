@@ -20,7 +20,7 @@ constexpr std::uint32_t kMaxBlock = 256;
 // Runs of particles of equal layer, cut into blocks of at most kMaxBlock.
 void ensure_blocks(System& s) {
   const auto& layer = s.particles.layer;
-  const std::uint32_t n = static_cast<std::uint32_t>(layer.size());
+  const std::uint32_t n = static_cast<std::uint32_t>(s.owned());  // ghosts get no forces
   if (!s.block_start.empty() && s.block_start.back() == n) return;
   s.block_start.clear();
   std::uint32_t start = 0;
@@ -152,10 +152,10 @@ inline double round_to_integer(double v) {
 // on a given CPU; the last bits may differ from the portable loop and between CPU vendors.
 // With Sampling, also the per-particle stress sums (arm * f_a * n_b: xx yy zz yz xz xy) and
 // elastic energy (a quarter of k overlap^2 from each side of a pair).
-template <bool Sampling>
+template <bool Sampling, bool PX, bool PY, bool PZ>
 inline void avx512_slots(const double* __restrict X, const double* __restrict radius, const std::uint32_t* __restrict nbr,
                          std::size_t stride, std::uint32_t slots, const std::uint32_t* __restrict cnt, std::uint32_t m,
-                         const double* xi, const double* yi, const double* zi, const double* ri, double* fx, double* fy,
+                         std::size_t n, const double* xi, const double* yi, const double* zi, const double* ri, double* fx, double* fy,
                          double* fz, double k, double lx, double ilx, double ly, double ily, double lz, double ilz,
                          double* const* stress = nullptr, double* el = nullptr) {
   const __m512d vk = _mm512_set1_pd(k), half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
@@ -170,22 +170,32 @@ inline void avx512_slots(const double* __restrict X, const double* __restrict ra
     __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
     __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, syz = sxx, sxz = sxx, sxy = sxx, energy = sxx;
     const __m512d quarter_k = _mm512_set1_pd(0.25 * k);
+    const __m256i last_particle = _mm256_set1_epi32(static_cast<int>(n - 1));
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
       const __mmask8 valid = _mm256_mask_cmpgt_epu32_mask(lanes, count, _mm256_set1_epi32(static_cast<int>(slot)));
       if (!valid) continue;
-      const __m256i j = _mm256_maskz_loadu_epi32(valid, nbr + slot * stride + t);  // 0 where not valid
+      const std::uint32_t* __restrict jj = nbr + slot * stride + t;  // valid indices in every lane (list padding)
+      const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jj));
       const __m512d zero = _mm512_setzero_pd();
       // Neighbour positions: eight 3-double loads and a transpose, cheaper than three gathers.
-      alignas(32) std::uint32_t jj[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(jj), j);
-      const __m512d a01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[0])),
-                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[1]), 1);
-      const __m512d a23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[2])),
-                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[3]), 1);
-      const __m512d a45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[4])),
-                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[5]), 1);
-      const __m512d a67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[6])),
-                                             _mm256_maskz_loadu_pd(7, X + 3 * jj[7]), 1);
+      // Whole 4-double loads (x, y, z and the next particle's x, unused); the last particle
+      // has no next one, so groups that hold it take 3-double masked loads.
+      __m512d a01, a23, a45, a67;
+      if (!_mm256_cmpeq_epi32_mask(j, last_particle)) [[likely]] {
+        a01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[0])), _mm256_loadu_pd(X + 3 * jj[1]), 1);
+        a23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[2])), _mm256_loadu_pd(X + 3 * jj[3]), 1);
+        a45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[4])), _mm256_loadu_pd(X + 3 * jj[5]), 1);
+        a67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[6])), _mm256_loadu_pd(X + 3 * jj[7]), 1);
+      } else {
+        a01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[0])),
+                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[1]), 1);
+        a23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[2])),
+                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[3]), 1);
+        a45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[4])),
+                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[5]), 1);
+        a67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[6])),
+                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[7]), 1);
+      }
       const __m512i pick_xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
       const __m512i pick_z = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
       const __m512i low = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
@@ -197,15 +207,16 @@ inline void avx512_slots(const double* __restrict X, const double* __restrict ra
       const __m512d zj = _mm512_permutex2var_pd(z03, low, z47);
       const __m512d rj = _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
       __m512d dx = _mm512_sub_pd(xa, xj), dy = _mm512_sub_pd(ya, yj), dz = _mm512_sub_pd(za, zj);
-      dx = _mm512_sub_pd(dx, _mm512_mul_pd(vlx, _mm512_roundscale_pd(_mm512_mul_pd(dx, vilx), kRound)));
-      dy = _mm512_sub_pd(dy, _mm512_mul_pd(vly, _mm512_roundscale_pd(_mm512_mul_pd(dy, vily), kRound)));
-      dz = _mm512_sub_pd(dz, _mm512_mul_pd(vlz, _mm512_roundscale_pd(_mm512_mul_pd(dz, vilz), kRound)));
-      const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+      // minimum image, only along periodic axes (d -= L round(d / L), one fused step)
+      if constexpr (PX) dx = _mm512_fnmadd_pd(vlx, _mm512_roundscale_pd(_mm512_mul_pd(dx, vilx), kRound), dx);
+      if constexpr (PY) dy = _mm512_fnmadd_pd(vly, _mm512_roundscale_pd(_mm512_mul_pd(dy, vily), kRound), dy);
+      if constexpr (PZ) dz = _mm512_fnmadd_pd(vlz, _mm512_roundscale_pd(_mm512_mul_pd(dz, vilz), kRound), dz);
+      const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
       __m512d y = _mm512_rsqrt14_pd(r2);
       const __m512d h = _mm512_mul_pd(half, r2);
       y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, three_halves));
       y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, three_halves));
-      const __m512d overlap = _mm512_sub_pd(_mm512_add_pd(ra, rj), _mm512_mul_pd(r2, y));
+      const __m512d overlap = _mm512_fnmadd_pd(r2, y, _mm512_add_pd(ra, rj));
       const __mmask8 touching = _mm512_mask_cmp_pd_mask(valid, overlap, zero, _CMP_GT_OQ);
       const __m512d c = _mm512_maskz_mul_pd(touching, _mm512_mul_pd(vk, overlap), y);
       ax = _mm512_mask3_fmadd_pd(c, dx, ax, touching);
@@ -287,12 +298,16 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
     }
     const std::uint32_t* __restrict cnt = counts + a0;
 #ifdef GRANWAVE_AVX512
-    if constexpr (!Sampling) {
-      avx512_slots<false>(X, radius, nbr + a0, stride, slots, cnt, m, xi, yi, zi, ri, fx, fy, fz, k, lx, ilx, ly, ily, lz, ilz);
-    } else {
+    {
       double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
-      avx512_slots<true>(X, radius, nbr + a0, stride, slots, cnt, m, xi, yi, zi, ri, fx, fy, fz, k, lx, ilx, ly, ily, lz, ilz,
-                         stress, el);
+      auto run = [&]<bool PX, bool PY, bool PZ>() {
+        avx512_slots<Sampling, PX, PY, PZ>(X, radius, nbr + a0, stride, slots, cnt, m, p.size(), xi, yi, zi, ri, fx, fy, fz, k, lx,
+                                           ilx, ly, ily, lz, ilz, stress, el);
+      };
+      // the reference box (periodic x and y, bounded z) first; the others for tests and studies
+      if (lx != 0.0 && ly != 0.0 && lz == 0.0) run.template operator()<true, true, false>();
+      else if (lx != 0.0 && ly != 0.0) run.template operator()<true, true, true>();
+      else run.template operator()<true, true, true>();  // lengths 0 make the image a no-op
     }
     if constexpr (false)
 #endif
@@ -379,8 +394,7 @@ void dispatch(System& s, double dt, double half_kick, ForceSample* sample) {
 }
 
 // The closing half kick as a pass of its own (for laws that read velocities in the force pass).
-void kick(Particles& p, double h, bool rotations) {
-  const std::size_t n = p.size();
+void kick(Particles& p, std::size_t n, double h, bool rotations) {
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (std::size_t a = 0; a < n; ++a) {
     p.velocity[a] += (h * p.inv_mass[a]) * p.force[a];
@@ -395,7 +409,7 @@ void compute_forces(System& s, double dt, double half_kick, ForceSample* sample)
   // a particle would see a neighbour's velocity already kicked.
   if (half_kick > 0.0 && (s.law.damped() || s.law.has_tangential())) {
     compute_forces(s, dt, 0.0, sample);
-    kick(s.particles, half_kick, s.law.has_tangential());
+    kick(s.particles, s.owned(), half_kick, s.law.has_tangential());
     return;
   }
   ensure_blocks(s);
@@ -411,15 +425,17 @@ void compute_forces(System& s, double dt, double half_kick, ForceSample* sample)
   dispatch<true>(s, dt, half_kick, sample);
   const int layers = sample->geometry.layers;
   sample->layer_stress.assign(9 * static_cast<std::size_t>(layers), 0.0);
-  sample->elastic_energy = 0.0;
+  sample->layer_elastic.assign(static_cast<std::size_t>(layers) + 2, 0.0);
   const double inv_volume = 1.0 / sample->geometry.volume;
   for (std::size_t b = 0; b < blocks; ++b) {
-    sample->elastic_energy += sample->block_values[10 * b + 9];
     const int l = s.particles.layer[s.block_start[b]];
+    sample->layer_elastic[static_cast<std::size_t>(std::clamp(l + 1, 0, layers + 1))] += sample->block_values[10 * b + 9];
     if (l < 0 || l >= layers) continue;
     for (int c = 0; c < 9; ++c) sample->layer_stress[9 * l + c] += sample->block_values[10 * b + c];
   }
   for (double& c : sample->layer_stress) c *= inv_volume;
+  sample->elastic_energy = 0.0;  // in layer order: the same sum however the layers are shared out
+  for (double e : sample->layer_elastic) sample->elastic_energy += e;
 }
 
 void collect_contacts(System& s) {
@@ -428,7 +444,7 @@ void collect_contacts(System& s) {
   c = ContactList{};
   const auto& nbr = s.neighbours.indices();
   const std::size_t stride = s.neighbours.stride();
-  const bool tangential = s.law.has_tangential() && s.tangential_history.size() == nbr.size();
+  const bool tangential = s.law.has_tangential() && s.tangential_history.size() == s.neighbours.entries();
   const ContactLaw& law = s.law;
   for (std::uint32_t a = 0; a < s.neighbours.counts().size(); ++a) {
     for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {

@@ -13,7 +13,8 @@ namespace granwave {
 struct ForceSample {
   LayerGeometry geometry;            // which layers, and the volume of one
   std::vector<double> layer_stress;  // [layers][9] row-major [Pa], written by the pass
-  double elastic_energy = 0.0;       // normal + tangential springs [J], written by the pass
+  std::vector<double> layer_elastic;  // [layers + 2]: per layer -1 .. layers (boundary layers at the ends) [J]
+  double elastic_energy = 0.0;       // normal + tangential springs [J]: the sum of layer_elastic in order
   std::vector<double> block_values;  // scratch: per block 9 stress sums + energy
 };
 

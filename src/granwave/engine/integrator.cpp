@@ -10,9 +10,8 @@ namespace {
 // v += h F/m (and omega += h T/I), then x += dt v, and the neighbour-list check (moved more
 // than skin/2, or out of the box along a periodic axis): one pass over the particles. Returns
 // true when the list must be rebuilt.
-bool kick_drift(Particles& particles, double h, double dt, bool rotations, const NeighbourList& neighbours,
-                const Box& box) {
-  const std::size_t n = particles.size();
+bool kick_drift(Particles& particles, std::size_t n, double h, double dt, bool rotations,
+                const NeighbourList& neighbours, const Box& box) {
   Vec3* __restrict x = particles.position.data();
   Vec3* __restrict v = particles.velocity.data();
   const Vec3* __restrict f = particles.force.data();
@@ -46,12 +45,16 @@ bool kick_drift(Particles& particles, double h, double dt, bool rotations, const
 
 }  // namespace
 
+bool open_step(System& system, double dt) {
+  return kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.has_tangential(), system.neighbours,
+                    system.box);
+}
+
+void close_step(System& system, double dt, ForceSample* sample) { compute_forces(system, dt, 0.5 * dt, sample); }
+
 void velocity_verlet_step(System& system, double dt, ForceSample* sample) {
-  if (kick_drift(system.particles, 0.5 * dt, dt, system.law.has_tangential(), system.neighbours, system.box)) {
-    system.neighbours.build(system.particles, system.box,
-                            system.law.has_tangential() ? &system.tangential_history : nullptr);
-  }
-  compute_forces(system, dt, 0.5 * dt, sample);
+  if (open_step(system, dt)) system.rebuild_neighbours();
+  close_step(system, dt, sample);
 }
 
 }  // namespace granwave

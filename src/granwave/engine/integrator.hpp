@@ -13,4 +13,10 @@ namespace granwave {
 // elastic energy into it.
 void velocity_verlet_step(System& system, double dt, ForceSample* sample = nullptr);
 
+// The two halves of a step, for a distributed run that exchanges particles in between:
+// open_step kicks and drifts the owned particles and returns true when the neighbour list must
+// be rebuilt; close_step is the force pass with the closing kick.
+bool open_step(System& system, double dt);
+void close_step(System& system, double dt, ForceSample* sample = nullptr);
+
 }  // namespace granwave

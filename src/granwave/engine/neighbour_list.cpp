@@ -31,8 +31,10 @@ int neighbour_cells(int c, int n, bool periodic, std::array<int, 3>& out) {
 
 }  // namespace
 
-void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3>* history) {
+void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3>* history, std::size_t rows,
+                          const std::uint32_t* order) {
   const std::size_t n = particles.size();
+  rows = std::min(rows, n);
   const double max_radius = n ? *std::max_element(particles.radius.begin(), particles.radius.end()) : 0.0;
   cutoff_ = 2.0 * max_radius + skin_;
 
@@ -126,48 +128,51 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
     old_indices.swap(indices_);
     old_history.swap(*history);
   }
-  counts_.assign(n, 0);
+  counts_.assign(rows, 0);
   std::size_t slots = 0;
-  for (std::size_t a = 0; a < n; ++a) {
+  for (std::size_t a = 0; a < rows; ++a) {
     std::uint32_t count = 0;
     for_each_neighbour(a, [&](std::uint32_t) { ++count; });
     counts_[a] = count;
     slots = std::max<std::size_t>(slots, count);
   }
   slots_ = slots;
-  stride_ = n;
-  indices_.assign(slots * n, 0);
+  stride_ = rows;
+  // 8 entries of padding past the end: the vector kernel reads whole groups of 8 (lanes past
+  // a block's end are masked out of the arithmetic but their entries are read).
+  indices_.assign(slots * rows + 8, 0);
   std::vector<std::uint32_t> mine;
-  for (std::size_t a = 0; a < n; ++a) {
+  for (std::size_t a = 0; a < rows; ++a) {
     mine.clear();
     for_each_neighbour(a, [&](std::uint32_t b) { mine.push_back(b); });
-    std::sort(mine.begin(), mine.end());
+    if (order) std::sort(mine.begin(), mine.end(), [order](std::uint32_t x, std::uint32_t y) { return order[x] < order[y]; });
+    else std::sort(mine.begin(), mine.end());
     for (std::size_t s = 0; s < slots; ++s)
-      indices_[s * n + a] = s < mine.size() ? mine[s] : static_cast<std::uint32_t>(a);
+      indices_[s * rows + a] = s < mine.size() ? mine[s] : static_cast<std::uint32_t>(a);
   }
 
   if (history) {
-    history->assign(indices_.size(), Vec3{});
-    if (old_counts.size() == n) {
-      for (std::size_t a = 0; a < n; ++a) {
+    history->assign(slots * rows, Vec3{});
+    if (old_counts.size() == rows && !order) {
+      for (std::size_t a = 0; a < rows; ++a) {
         std::uint32_t o = 0;
         for (std::uint32_t s = 0; s < counts_[a]; ++s) {
-          const std::uint32_t b = indices_[s * n + a];
+          const std::uint32_t b = indices_[s * rows + a];
           while (o < old_counts[a] && old_indices[o * old_stride + a] < b) ++o;
-          if (o < old_counts[a] && old_indices[o * old_stride + a] == b) (*history)[s * n + a] = old_history[o * old_stride + a];
+          if (o < old_counts[a] && old_indices[o * old_stride + a] == b) (*history)[s * rows + a] = old_history[o * old_stride + a];
         }
       }
     }
   }
 
-  reference_position_ = particles.position;
+  reference_position_.assign(particles.position.begin(), particles.position.begin() + static_cast<std::ptrdiff_t>(rows));
   ++builds_;
 }
 
 bool NeighbourList::needs_rebuild(const Particles& particles, const Box& box) const {
-  if (reference_position_.size() != particles.size()) return true;
+  const std::size_t n = reference_position_.size();  // the particles with a list
+  if (n > particles.size() || (n == 0 && particles.size() > 0)) return true;
   const double limit2 = 0.25 * skin_ * skin_;
-  const std::size_t n = particles.size();
   bool moved = false;
 #pragma omp parallel for reduction(|| : moved) schedule(static) if (n > 4096)
   for (std::size_t p = 0; p < n; ++p) {

@@ -29,7 +29,12 @@ class NeighbourList {
   // left untouched) and rebuilds the list. With `history` (one entry per list entry, e.g. the
   // tangential springs), entries of pairs that persist are carried over, others start at zero.
   // Throws Error if the box is too narrow for a unique minimum image.
-  void build(Particles& particles, const Box& box, std::vector<Vec3>* history = nullptr);
+  //
+  // rows: only particles [0, rows) get a list (the others, ghosts of a distributed run, are
+  // candidates only). order: if given, each list is sorted by order[neighbour] (a global id)
+  // instead of by index, so that forces are summed in the same order as in one process.
+  void build(Particles& particles, const Box& box, std::vector<Vec3>* history = nullptr,
+             std::size_t rows = static_cast<std::size_t>(-1), const std::uint32_t* order = nullptr);
 
   // Measures the displacement since the build; true when the list must be rebuilt.
   bool needs_rebuild(const Particles& particles, const Box& box) const;
@@ -47,7 +52,7 @@ class NeighbourList {
   std::uint32_t count(std::size_t p) const { return counts_[p]; }
   const std::vector<std::uint32_t>& counts() const { return counts_; }
   const std::vector<std::uint32_t>& indices() const { return indices_; }
-  std::size_t entries() const { return indices_.size(); }  // slots * stride
+  std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 8 more, as padding)
 
  private:
   double skin_;

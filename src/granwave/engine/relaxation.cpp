@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "granwave/engine/integrator.hpp"
+#include "granwave/probe/contact_network.hpp"
 #include "granwave/probe/layer_probes.hpp"
 
 namespace granwave {
@@ -15,9 +16,8 @@ struct Measure {
 };
 
 Measure measure(System& system) {
-  collect_contacts(system);
   const auto& p = system.particles;
-  const double mean_force = mean_contact_force(p, system.contacts);
+  const double mean_force = mean_contact_force(system);
   double kinetic = 0.0;
   std::size_t mobile = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -50,7 +50,7 @@ RelaxationReport relax_fire(System& system, const RelaxationSettings& settings,
   // Start from rest; the tangential law plays no role at equilibrium of frictionless packings,
   // and rotations are left untouched (no torques without tangential forces).
   for (auto& v : p.velocity) v = Vec3{};
-  prepare_forces(system, dt);
+  prepare_forces(system, dt, nullptr, /*snapshot=*/false);
 
   RelaxationReport report;
   for (std::int64_t step = 0; step < settings.max_steps; ++step) {

@@ -5,8 +5,7 @@
 namespace granwave {
 
 void prepare_forces(System& system, double dt, ForceSample* sample, bool snapshot) {
-  system.neighbours.build(system.particles, system.box,
-                          system.law.has_tangential() ? &system.tangential_history : nullptr);
+  system.rebuild_neighbours();
   compute_forces(system, dt, 0.0, sample);
   if (snapshot) collect_contacts(system);
 }

@@ -25,6 +25,19 @@ struct System {
   std::vector<std::uint32_t> block_start;
   // Snapshot of the pairs, made by prepare_forces and collect_contacts (not while stepping).
   ContactList contacts;
+  // Distributed runs (parallel/slab_domain.hpp): the last `ghosts` particles are copies of
+  // particles owned by neighbouring ranks; they exert forces but get no list, no forces and no
+  // integration. global_id (one per particle) orders every particle's neighbours as in one
+  // process. Zero and empty in a single-process run.
+  std::size_t ghosts = 0;
+  std::vector<std::uint32_t> global_id;
+  std::size_t owned() const { return particles.size() - ghosts; }
+
+  // Rebuilds the neighbour list for the owned particles (carrying tangential histories).
+  void rebuild_neighbours() {
+    neighbours.build(particles, box, law.has_tangential() ? &tangential_history : nullptr, owned(),
+                     global_id.empty() ? nullptr : global_id.data());
+  }
 };
 
 struct ForceSample;

@@ -39,6 +39,7 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::attribute(file, "elastic_energy0", r.elastic_energy0);
     h5::attribute(file, "injected_energy", r.injected_energy);
     h5::attribute(file, "stepping_seconds", r.stepping_seconds);
+    h5::attribute(file, "output_seconds", r.output_seconds);
 
     const auto& rec = r.recording;
     const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);

@@ -80,6 +80,7 @@ class VtkRecorder {
   // Frames scheduled before `step` that were not written by this recorder (a resumed run) are
   // listed in the .pvd when their file exists.
   void at_step(System& system, std::int64_t step);
+  bool enabled() const { return options_.enabled(); }
 
   std::size_t frames_written() const { return written_; }
   const std::vector<std::pair<double, std::string>>& frames() const { return frames_; }

@@ -23,7 +23,7 @@ void assign_uniform_radii(Packing& packing, double mean_radius, double half_widt
     p.radius[i] = r;
     p.mass[i] = m;
     p.inv_mass[i] = p.frozen[i] ? 0.0 : 1.0 / m;
-    p.inv_inertia[i] = p.frozen[i] ? 0.0 : 1.0 / (0.4 * m * r * r);
+    if (p.has_rotations()) p.inv_inertia[i] = p.frozen[i] ? 0.0 : 1.0 / (0.4 * m * r * r);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "granwave/probe/contact_network.hpp"
 
+#include <cmath>
+
 namespace granwave {
 
 namespace {
@@ -36,6 +38,34 @@ ContactNetwork extract_contact_network(const System& system, double volume) {
     network.weight.push_back(mobile == 2 ? 1.0 : 0.5);
   });
   return network;
+}
+
+double mean_contact_force(const System& system) {
+  const auto& p = system.particles;
+  const ContactLaw& law = system.law;
+  const bool tangential = law.has_tangential() && system.tangential_history.size() == system.neighbours.entries();
+  double sum = 0.0;
+  long n = 0;
+  // the same pairs, order and arithmetic as collect_contacts + mean_contact_force(particles, contacts)
+  for (std::uint32_t a = 0; a < system.neighbours.counts().size(); ++a) {
+    for (std::uint32_t slot = 0; slot < system.neighbours.count(a); ++slot) {
+      const std::size_t e = slot * system.neighbours.stride() + a;
+      const std::uint32_t b = system.neighbours.indices()[e];
+      if (b < a) continue;
+      const Vec3 d = p.position[a] - (p.position[b] + system.box.image_offset(p.position[a], p.position[b]));
+      const double r = norm(d);
+      const double overlap = p.radius[a] + p.radius[b] - r;
+      if (overlap <= 0.0 || (p.frozen[a] && p.frozen[b])) continue;
+      const Vec3 normal = (1.0 / r) * d;
+      double fn = law.normal.force(overlap);
+      if (law.damped()) fn += law.damping.force(dot(p.velocity[a] - p.velocity[b], normal));
+      Vec3 f = fn * normal;
+      if (tangential) f += -law.tangential.stiffness * system.tangential_history[e];
+      sum += std::abs(dot(f, normal));
+      ++n;
+    }
+  }
+  return n ? sum / n : 0.0;
 }
 
 double coordination_number(const System& system) {

@@ -26,10 +26,11 @@ Tensor3 mean_layer_stress(const ForceSample& sample) {
 
 double kinetic_energy(const Particles& particles) {
   double kinetic = 0.0;
+  const bool rotations = particles.has_rotations();
   for (std::size_t p = 0; p < particles.size(); ++p) {
     if (particles.frozen[p]) continue;
-    kinetic += 0.5 * particles.mass[p] * norm2(particles.velocity[p]) +
-               0.5 * particles.inertia(p) * norm2(particles.angular_velocity[p]);
+    const double translation = 0.5 * particles.mass[p] * norm2(particles.velocity[p]);
+    kinetic += rotations ? translation + 0.5 * particles.inertia(p) * norm2(particles.angular_velocity[p]) : translation;
   }
   return kinetic;
 }

@@ -1,5 +1,6 @@
 #include "granwave/probe/recorder.hpp"
 
+#include <algorithm>
 #include <span>
 
 namespace granwave {
@@ -22,16 +23,51 @@ void Recorder::restore(const Recording& earlier) {
   r.elastic.assign(earlier.elastic.begin(), earlier.elastic.end());
 }
 
-void Recorder::sample(const System& system, const ForceSample& forces, double time) {
-  const std::size_t layers = static_cast<std::size_t>(geometry_.layers);
+void LayerSums::fill(const System& system, const ForceSample& forces, int layers) {
+  const std::size_t L = static_cast<std::size_t>(layers);
+  values.assign(9 * L + 3 * L + L + 2 * (L + 2), 0.0);
+  double* stress = values.data();
+  double* velocity = stress + 9 * L;
+  double* count = velocity + 3 * L;
+  double* kinetic = count + L;
+  double* elastic = kinetic + (L + 2);
+  std::copy(forces.layer_stress.begin(), forces.layer_stress.begin() + 9 * L, stress);
+  std::copy(forces.layer_elastic.begin(), forces.layer_elastic.end(), elastic);
+  const Particles& p = system.particles;
+  const bool rotations = p.has_rotations();
+  for (std::size_t i = 0; i < system.owned(); ++i) {
+    if (p.frozen[i]) continue;
+    const int l = p.layer[i];
+    const double translation = 0.5 * p.mass[i] * norm2(p.velocity[i]);
+    kinetic[std::clamp(l + 1, 0, layers + 1)] +=
+        rotations ? translation + 0.5 * p.inertia(i) * norm2(p.angular_velocity[i]) : translation;
+    if (l < 0 || l >= layers) continue;
+    for (int a = 0; a < 3; ++a) velocity[3 * l + a] += p.velocity[i][a];
+    count[l] += 1.0;
+  }
+}
+
+void Recorder::append(const LayerSums& sums, double time) {
+  const std::size_t L = static_cast<std::size_t>(geometry_.layers);
+  const double* stress = sums.values.data();
+  const double* velocity = stress + 9 * L;
+  const double* count = velocity + 3 * L;
+  const double* kinetic = count + L;
+  const double* elastic = kinetic + (L + 2);
   auto& r = recording_;
   r.time.push_back(time);
-  r.stress.insert(r.stress.end(), forces.layer_stress.begin(), forces.layer_stress.begin() + 9 * layers);
-  r.layer_velocity.resize(r.layer_velocity.size() + 3 * layers);
-  layer_velocity(system.particles, geometry_,
-                 std::span<double>(r.layer_velocity.end() - 3 * layers, r.layer_velocity.end()));
-  r.kinetic.push_back(kinetic_energy(system.particles));
-  r.elastic.push_back(forces.elastic_energy);
+  r.stress.insert(r.stress.end(), stress, stress + 9 * L);
+  for (std::size_t l = 0; l < L; ++l)
+    for (int a = 0; a < 3; ++a) r.layer_velocity.push_back(count[l] > 0 ? velocity[3 * l + a] / count[l] : 0.0);
+  double k = 0.0, e = 0.0;
+  for (std::size_t l = 0; l < L + 2; ++l) k += kinetic[l], e += elastic[l];
+  r.kinetic.push_back(k);
+  r.elastic.push_back(e);
+}
+
+void Recorder::sample(const System& system, const ForceSample& forces, double time) {
+  scratch_.fill(system, forces, geometry_.layers);
+  append(scratch_, time);
 }
 
 }  // namespace granwave

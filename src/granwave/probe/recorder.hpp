@@ -21,6 +21,17 @@ struct Recording {
   double sigma_zz(std::size_t sample, int layer) const { return stress[(sample * layers + layer) * 9 + 8]; }
 };
 
+// The per-layer sums behind one sample, over the particles a process owns, in one flat array
+// (so that a distributed run adds them up across ranks in one call):
+//   [layers][9] stress, [layers][3] velocity sum, [layers] particle count (mobile particles of
+//   the recorded layers), [layers + 2] kinetic and [layers + 2] elastic energy (layers -1 .. layers).
+// Each layer lives on one rank, so the sum across ranks adds exact zeros: the totals, taken in
+// layer order, do not depend on how the layers are shared out.
+struct LayerSums {
+  std::vector<double> values;
+  void fill(const System& system, const ForceSample& forces, int layers);
+};
+
 class Recorder {
  public:
   Recorder(const LayerGeometry& geometry, std::size_t capacity);
@@ -28,6 +39,8 @@ class Recorder {
   // summed into `forces`, and the velocities and kinetic energy of `system` (no allocation
   // while within capacity).
   void sample(const System& system, const ForceSample& forces, double time);
+  // Appends one sample from (all ranks') layer sums.
+  void append(const LayerSums& sums, double time);
   // Continues from samples recorded earlier (a checkpoint), within the same capacity.
   void restore(const Recording& earlier);
   const Recording& recording() const { return recording_; }
@@ -36,6 +49,7 @@ class Recorder {
  private:
   LayerGeometry geometry_;
   Recording recording_;
+  LayerSums scratch_;
 };
 
 }  // namespace granwave

@@ -37,6 +37,7 @@ System make_system(Packing packing, const Config& c) {
   system.particles = std::move(packing.particles);
   system.box = packing.box;
   system.law = contact_law(c);
+  if (!system.law.has_tangential()) system.particles.drop_rotations();  // nothing exerts a torque
   system.neighbours = NeighbourList(c.neighbours.skin * c.packing.radius);
   return system;
 }

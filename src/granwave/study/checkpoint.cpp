@@ -67,9 +67,13 @@ void restore_checkpoint(const Checkpoint& c, System& system, const std::string& 
     throw Error(fmt::format("{}: holds {} particles but the packing has {}; it belongs to another run", origin,
                             c.position.size(), p.size()));
   }
+  if (p.has_rotations() && (c.angular_velocity.size() != p.size() || c.torque.size() != p.size())) {
+    throw Error(fmt::format("{}: holds no rotational state but this run's contact law needs it; it belongs to "
+                            "another run", origin));
+  }
   p.position = c.position;
   p.velocity = c.velocity;
-  p.angular_velocity = c.angular_velocity;
+  if (p.has_rotations()) p.angular_velocity = c.angular_velocity;
   const bool tangential = system.law.has_tangential();
   system.neighbours.build(p, system.box, tangential ? &system.tangential_history : nullptr);
   if (tangential) {
@@ -86,7 +90,7 @@ void restore_checkpoint(const Checkpoint& c, System& system, const std::string& 
   }
   // The forces of the last step as they were (recomputing them would advance the histories).
   p.force = c.force;
-  p.torque = c.torque;
+  if (p.has_rotations()) p.torque = c.torque;
 }
 
 namespace {
@@ -121,9 +125,10 @@ void write_checkpoint_file(const std::filesystem::path& path, const StateView& s
     h5::attribute(file, "step", step);
     write_vec3(file, "position", s.position, s.n);
     write_vec3(file, "velocity", s.velocity, s.n);
-    write_vec3(file, "angular_velocity", s.angular_velocity, s.n);
+    // rotational state: n rows, or 0 rows for a run without rotations
+    write_vec3(file, "angular_velocity", s.angular_velocity, s.angular_velocity ? s.n : 0);
     write_vec3(file, "force", s.force, s.n);
-    write_vec3(file, "torque", s.torque, s.n);
+    write_vec3(file, "torque", s.torque, s.torque ? s.n : 0);
     H5::Group t = file.createGroup("tangential");
     const hsize_t m = history.size();
     std::vector<std::int32_t> a(first.begin(), first.end()), b(second.begin(), second.end());
@@ -150,8 +155,9 @@ void write_checkpoint_file(const std::filesystem::path& path, const StateView& s
 
 void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   write_checkpoint_file(path,
-                        {c.position.size(), c.position.data(), c.velocity.data(), c.angular_velocity.data(),
-                         c.force.data(), c.torque.data()},
+                        {c.position.size(), c.position.data(), c.velocity.data(),
+                         c.angular_velocity.empty() ? nullptr : c.angular_velocity.data(), c.force.data(),
+                         c.torque.empty() ? nullptr : c.torque.data()},
                         c.first, c.second, c.history, c.recording, c.step, c.config_toml, c.packing_file);
 }
 
@@ -162,8 +168,9 @@ void save_checkpoint(const std::filesystem::path& path, const System& system, co
   gather_histories(system, histories);
   const auto& p = system.particles;
   write_checkpoint_file(path,
-                        {p.size(), p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.force.data(),
-                         p.torque.data()},
+                        {p.size(), p.position.data(), p.velocity.data(),
+                         p.has_rotations() ? p.angular_velocity.data() : nullptr, p.force.data(),
+                         p.has_rotations() ? p.torque.data() : nullptr},
                         histories.first, histories.second, histories.history, recording, step, config_toml,
                         packing_file);
 }
@@ -180,9 +187,13 @@ Checkpoint load_checkpoint(const std::filesystem::path& path) {
     const std::size_t n = pos.dims.empty() ? 0 : pos.dims[0];
     c.position = unflatten(pos, n, "position", name);
     c.velocity = unflatten(h5::read_doubles(file, "velocity", name), n, "velocity", name);
-    c.angular_velocity = unflatten(h5::read_doubles(file, "angular_velocity", name), n, "angular_velocity", name);
+    auto rotational = [&](const char* what) {
+      const auto data = h5::read_doubles(file, what, name);
+      return unflatten(data, data.dims.empty() || data.dims[0] == 0 ? 0 : n, what, name);
+    };
+    c.angular_velocity = rotational("angular_velocity");
     c.force = unflatten(h5::read_doubles(file, "force", name), n, "force", name);
-    c.torque = unflatten(h5::read_doubles(file, "torque", name), n, "torque", name);
+    c.torque = rotational("torque");
     H5::Group t = file.openGroup("tangential");
     const auto first = h5::read_ints(t, "first", name), second = h5::read_ints(t, "second", name);
     c.first.assign(first.data.begin(), first.data.end());

@@ -4,14 +4,16 @@
 
 #include "granwave/core/error.hpp"
 #include "granwave/engine/force_pass.hpp"
+#include "granwave/probe/contact_network.hpp"
 #include "granwave/study/case_setup.hpp"
 
 namespace granwave {
 
 RelaxedCase relax_case(const Config& config, Progress& progress) {
   RelaxedCase result;
+  // The particles move into the system (one copy in memory) and back into the packing at the end.
   result.packing = build_packing(config);
-  System system = make_system(result.packing, config);
+  System system = make_system(std::move(result.packing), config);
 
   RelaxationSettings settings;
   settings.force_tolerance = config.relaxation.force_tolerance;
@@ -33,12 +35,9 @@ RelaxedCase relax_case(const Config& config, Progress& progress) {
                             config.name, settings.max_steps, result.report.residual_ratio, settings.force_tolerance,
                             result.report.kinetic_ratio, settings.kinetic_tolerance));
   }
-  result.packing.particles.position = system.particles.position;
-  for (auto& v : result.packing.particles.velocity) v = Vec3{};
-
   ForceSample sample;
   sample.geometry = layer_geometry(result.packing);
-  prepare_forces(system, settings.time_step, &sample);
+  prepare_forces(system, settings.time_step, &sample, /*snapshot=*/false);
   result.stress = mean_layer_stress(sample);
   result.info.config_toml = to_toml(config);
   result.info.stiffness = config.contact.stiffness;
@@ -46,7 +45,10 @@ RelaxedCase relax_case(const Config& config, Progress& progress) {
   result.info.relaxation_steps = result.report.steps;
   result.info.residual_ratio = result.report.residual_ratio;
   result.info.kinetic_ratio = result.report.kinetic_ratio;
-  result.info.coordination_number = coordination_number(system.particles, system.contacts);
+  result.info.coordination_number = coordination_number(system);
+  // back into the packing, at rest (the packing file keeps positions, radii, layers, frozen)
+  result.packing.particles = std::move(system.particles);
+  for (auto& v : result.packing.particles.velocity) v = Vec3{};
   return result;
 }
 

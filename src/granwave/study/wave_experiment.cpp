@@ -99,8 +99,15 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   // Checkpoints fall on sampling steps, right after the blow-up check: a checkpoint is a good state.
   const std::int64_t checkpoint_every =
       options.checkpoint_every > 0 ? ((options.checkpoint_every + every - 1) / every) * every : 0;
+  // Output inside the loop (checkpoints, VTK frames) is timed apart from the stepping.
+  double output_seconds = 0.0;
+  auto timed = [&output_seconds](auto&& write) {
+    const auto t0 = std::chrono::steady_clock::now();
+    write();
+    output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   auto write_checkpoint = [&](std::int64_t step) {
-    save_checkpoint(options.checkpoint, system, recorder.recording(), step, config_toml, options.packing_file);
+    timed([&] { save_checkpoint(options.checkpoint, system, recorder.recording(), step, config_toml, options.packing_file); });
   };
 
   // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
@@ -126,7 +133,7 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
             config.contact.stiffness, contact_duration(config) / 50.0));
       }
     }
-    vtk.at_step(system, step);
+    if (vtk.enabled()) timed([&] { vtk.at_step(system, step); });
     if (step % 256 == 0) progress.update(step);
     const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
     if (checkpointing && step % checkpoint_every == 0 && step < steps) write_checkpoint(step);
@@ -139,7 +146,9 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
                                                                              options.checkpoint.string())));
     }
   }
-  result.stepping_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.output_seconds = output_seconds;
+  result.stepping_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - output_seconds;
   result.neighbour_builds = system.neighbours.builds();
   result.recording = std::move(recorder.recording());
   progress.end(fmt::format("{} steps, {} samples, {:.3g} ns per particle-step", steps, result.recording.samples(),

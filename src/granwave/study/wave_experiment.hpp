@@ -30,7 +30,8 @@ struct WaveResult {
   double sample_interval = 0.0;            // actual: a whole number of steps
   std::int64_t steps = 0;
   std::size_t neighbour_builds = 0;
-  double stepping_seconds = 0.0;           // wall time of the stepping loop
+  double stepping_seconds = 0.0;           // wall time of the stepping loop, output excluded
+  double output_seconds = 0.0;             // wall time of checkpoints and VTK frames in the loop
   ContactNetwork network;                  // of the relaxed packing
 };
 
