@@ -12,6 +12,7 @@ packages=(
   libeigen3-dev libfftw3-dev libhdf5-dev libtomlplusplus-dev libcli11-dev
   libfmt-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-h5py python3-matplotlib
+  libopenmpi-dev openmpi-bin
 )
 for flag in "$@"; do
   case "$flag" in

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "granwave/io/hdf5_util.hpp"
+#include "test_process.hpp"
 
 namespace fs = std::filesystem;
 using namespace granwave;
@@ -32,29 +33,8 @@ fs::path case_file() {
   return file;
 }
 
-pid_t spawn(const std::vector<std::string>& args) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::setenv("OMP_NUM_THREADS", "1", 1);
-    const int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(null, 1);
-    ::dup2(null, 2);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int wait_for(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return -1;
-}
+using test::spawn;
+using test::wait_for;
 
 int run(const std::vector<std::string>& args) { return wait_for(spawn(args)); }
 

@@ -23,6 +23,7 @@
 #include "granwave/io/results_file.hpp"
 #include "granwave/io/vtk_writer.hpp"
 #include "granwave/packing/packing_file.hpp"
+#include "granwave/parallel/communicator.hpp"
 #include "granwave/io/analysis_file.hpp"
 #include "granwave/study/analyse_case.hpp"
 #include "granwave/study/output_folder.hpp"
@@ -39,9 +40,11 @@ using namespace granwave;
 
 namespace {
 
+// threads 0: all cores, shared among the MPI ranks on this machine.
 void set_threads(int threads) {
 #ifdef GRANWAVE_HAVE_OPENMP
   if (threads > 0) omp_set_num_threads(threads);
+  else if (ranks_on_this_machine() > 1) omp_set_num_threads(std::max(1, omp_get_num_procs() / ranks_on_this_machine()));
 #else
   if (threads > 1) fmt::print(stderr, "[granwave] built without OpenMP: --threads {} ignored, running on one thread\n", threads);
 #endif
@@ -77,10 +80,11 @@ void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("--threads", c.threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
 }
 
-RelaxedCase relax_and_save(const Config& config, const fs::path& out, Progress& progress) {
+// Every rank relaxes (the same packing, deterministically); the root saves it.
+RelaxedCase relax_and_save(const Config& config, const fs::path& out, Progress& progress, const Communicator& comm) {
   RelaxedCase relaxed = relax_case(config, progress);
   const fs::path file = out / "packing.h5";
-  save_packing(file, relaxed.packing, relaxed.info);
+  on_root(comm, [&] { save_packing(file, relaxed.packing, relaxed.info); });
   progress.note(fmt::format("relaxed packing: coordination number {:.4f}, sigma_zz0 = {:.6g} Pa -> {}",
                             relaxed.info.coordination_number, relaxed.stress[8], file.string()));
   return relaxed;
@@ -91,7 +95,7 @@ int cmd_relax(const Common& c) {
   const Config config = load_config(c.case_file);
   prepare_output_folder(c.out, {"packing.h5"}, c.force);
   Progress progress(c.quiet);
-  const RelaxedCase relaxed = relax_and_save(config, c.out, progress);
+  const RelaxedCase relaxed = relax_and_save(config, c.out, progress, Communicator{});
   const auto& s = relaxed.stress;
   fmt::print("case {}: {} FIRE steps, residual {:.3g} x mean contact force, coordination number {:.4f}\n",
              config.name, relaxed.report.steps, relaxed.report.residual_ratio, relaxed.info.coordination_number);
@@ -118,7 +122,8 @@ struct VtkRequest {
   double contacts = -1.0;
 };
 
-int cmd_run(const Common& c, std::string packing_file, bool resume, double checkpoint_interval, const VtkRequest& vtk) {
+int cmd_run(const Common& c, const Communicator& comm, std::string packing_file, bool resume, double checkpoint_interval,
+            const VtkRequest& vtk) {
   set_threads(c.threads);
   const Config config = load_config(c.case_file);
   warn_if_too_short_for_analysis(config);
@@ -143,13 +148,19 @@ int cmd_run(const Common& c, std::string packing_file, bool resume, double check
     check_packing_matches(info, config, packing_file);
     packing_path = packing_file;
   }
+  if (comm.distributed() && (!vtk_options.times.empty() || vtk_options.contacts_time >= 0.0)) {
+    throw Error("--vtk-times/--vtk-every/--vtk-contacts: VTK frames are written by single-process runs only; run "
+                "without mpirun, or without the VTK options");
+  }
   // With --packing no packing.h5 is written, so one already in the folder is not in the way.
-  prepare_output_folder(c.out, packing_file.empty() ? std::vector<std::string>{"results.h5", "packing.h5"}
-                                                     : std::vector<std::string>{"results.h5"},
-                        c.force || resume);
-  Progress progress(c.quiet);
+  on_root(comm, [&] {
+    prepare_output_folder(c.out, packing_file.empty() ? std::vector<std::string>{"results.h5", "packing.h5"}
+                                                       : std::vector<std::string>{"results.h5"},
+                          c.force || resume);
+  });
+  Progress progress(c.quiet || !comm.root());
   if (packing_file.empty()) {
-    packing = relax_and_save(config, c.out, progress).packing;
+    packing = relax_and_save(config, c.out, progress, comm).packing;
     packing_path = (fs::path(c.out) / "packing.h5").string();
   }
   WaveOptions options;
@@ -159,6 +170,7 @@ int cmd_run(const Common& c, std::string packing_file, bool resume, double check
   options.packing_file = packing_path;
   options.stop = &g_stop;
   options.vtk = vtk_options;
+  options.comm = &comm;
   // default: four checkpoints a run
   const double every = checkpoint_interval > 0 ? checkpoint_interval : wave_duration(config) / 4.0;
   options.checkpoint_every = checkpoint_interval < 0 ? 0 : std::max<std::int64_t>(1, std::llround(every / config.wave.time_step));
@@ -166,10 +178,17 @@ int cmd_run(const Common& c, std::string packing_file, bool resume, double check
   std::signal(SIGTERM, request_stop);
   const WaveResult result = run_wave(std::move(packing), config, progress, options);
   const fs::path file = fs::path(c.out) / "results.h5";
-  write_results(file, config, result, packing_path);
-  std::error_code ec;
-  fs::remove(checkpoint, ec);  // the results are complete
-  write_text_atomically(fs::path(c.out) / "case.toml", to_toml(config));
+  on_root(comm, [&] {
+    write_results(file, config, result, packing_path);
+    std::error_code ec;
+    fs::remove(checkpoint, ec);  // the results are complete
+    write_text_atomically(fs::path(c.out) / "case.toml", to_toml(config));
+  });
+  if (!comm.root()) return 0;
+  if (comm.distributed()) {
+    fmt::print("{} MPI ranks: {:.3g} s stepping, of which {:.3g} s communicating on rank 0\n", comm.size(),
+               result.stepping_seconds, result.communication_seconds);
+  }
   fmt::print("case {}: {} layers, {} samples every {:.3g} s, sigma_zz0 = {:.6g} Pa, coordination {:.4f}\n", config.name,
              result.recording.layers, result.recording.samples(), result.sample_interval, result.sigma_zz0,
              result.coordination_number);
@@ -217,10 +236,11 @@ int cmd_analyse(const std::string& folder, bool force) {
   return 0;
 }
 
-int cmd_paper(const PaperSettings& settings, bool quiet, int threads) {
+int cmd_paper(const PaperSettings& settings, bool quiet, int threads, const Communicator& comm) {
   set_threads(threads);
-  Progress progress(quiet);
-  const auto rows = run_paper(settings, progress);
+  Progress progress(quiet || !comm.root());
+  const auto rows = run_paper(settings, progress, &comm);
+  if (!comm.root()) return 0;
   fmt::print("\n{}", paper_table_markdown(rows));
   double seconds = 0.0;
   for (const auto& r : rows) seconds += r.seconds;
@@ -242,6 +262,8 @@ int cmd_config(const std::string& case_file) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const MpiSession mpi(argc, argv);  // MPI only when started by mpirun
+  const Communicator& world = mpi.world();
   CLI::App app{fmt::format("granwave {}: elastic waves in granular packings (DEM)", kVersion), "granwave"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(kVersion));
@@ -304,43 +326,52 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (!world.root()) return e.get_exit_code() == 0 ? 0 : 2;  // the root prints it
     const int code = app.exit(e);  // prints help, the version, or the problem and "Run with --help"
     return code == 0 ? 0 : 2;      // a bad command line is bad input
   }
+  // Errors are printed once, by the root: every rank meets the same ones (the set-up is the same
+  // on every rank, and the root's file errors are shared by on_root).
+  const bool speak = world.root();
+  // Only run and paper are shared among ranks; the other commands run on the root alone.
+  if (world.distributed() && !*run && !*paper && !world.root()) return 0;
 
   try {
     if (*relax) return cmd_relax(relax_opts);
-    if (*run) return cmd_run(run_opts, packing_file, resume, checkpoint_interval, vtk_request);
+    if (*run) return cmd_run(run_opts, world, packing_file, resume, checkpoint_interval, vtk_request);
     if (*config) return cmd_config(config_case);
     if (*analyse) return cmd_analyse(analyse_folder, analyse_force);
     if (*paper) {
       paper_settings.out = paper_out;
       paper_settings.figures = !no_figures;
-      return cmd_paper(paper_settings, paper_quiet, paper_threads);
+      return cmd_paper(paper_settings, paper_quiet, paper_threads, world);
     }
     if (*info) {
       fmt::print("{}", describe_file(info_file));
       return 0;
     }
   } catch (const Interrupted& e) {
-    fmt::print(stderr, "granwave: {}\n", e.what());
+    if (speak) fmt::print(stderr, "granwave: {}\n", e.what());
     return 130;
   } catch (const InstabilityError& e) {
-    fmt::print(stderr, "granwave: run stopped: {}\n", e.what());
+    if (speak) fmt::print(stderr, "granwave: run stopped: {}\n", e.what());
     return 3;
   } catch (const Error& e) {
-    fmt::print(stderr, "granwave: error: {}\n", e.what());
+    if (speak) fmt::print(stderr, "granwave: error: {}\n", e.what());
     return 2;
   } catch (const H5::Exception& e) {  // a reader that missed one: still a clear message
     const std::string inner = h5::hdf5_error_detail();
     fmt::print(stderr, "granwave: error: HDF5: {} ({}); an input file is truncated or corrupted, or the output cannot be written\n",
                e.getDetailMsg(), inner);
+    if (world.distributed()) mpi.abort(2);  // may have struck this rank alone: end them all
     return 2;
   } catch (const fs::filesystem_error& e) {  // a file or folder the checks above did not foresee
     fmt::print(stderr, "granwave: error: {}; check the paths given and their permissions\n", e.what());
+    if (world.distributed()) mpi.abort(2);
     return 2;
   } catch (const std::bad_alloc&) {
     fmt::print(stderr, "granwave: error: out of memory; use a smaller case (packing.layers, nx, ny) or a shorter wave.duration\n");
+    if (world.distributed()) mpi.abort(2);
     return 2;
   }
   return 0;

@@ -48,7 +48,9 @@ std::string cell(const Statistic& s, int digits) {
 struct Realisation {
   double coordination, v_theory, v_first_peak, v_threshold, v_front;
   bool lobe_jump;
+  double seconds;
 };
+constexpr std::size_t kRealisationValues = 7;  // as doubles, for the gather
 
 Realisation run_realisation(const Config& config, const fs::path& dir, bool force, Progress& progress) {
   prepare_output_folder(dir, {"results.h5", "analysis.h5", "packing.h5"}, force);
@@ -66,6 +68,7 @@ Realisation run_realisation(const Config& config, const fs::path& dir, bool forc
   r.v_threshold = a.threshold_fit.ok ? a.threshold_fit.speed : NAN;
   r.v_front = a.precursor_fit.ok ? a.precursor_fit.speed : NAN;
   r.lobe_jump = a.peak_fit.step_detected;
+  r.seconds = 0.0;
   progress.note(fmt::format("{}: v_theory {:.2f} m/s, first peak {:.2f} m/s{}, 10 % pick {:.2f} m/s, front {:.2f} m/s",
                             dir.string(), r.v_theory, r.v_first_peak, r.lobe_jump ? " (picks jump lobes)" : "",
                             r.v_threshold, r.v_front));
@@ -77,26 +80,77 @@ std::vector<double> finite(std::vector<double> v) {
   return v;
 }
 
+// The table (Markdown, CSV) and the figures.
+void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& rows,
+                   const std::vector<fs::path>& figure_cases, Progress& progress);
+
 }  // namespace
 
-std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progress) {
+std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progress, const Communicator* comm_in) {
+  const Communicator single_process;
+  const Communicator& comm = comm_in ? *comm_in : single_process;
   if (settings.seeds < 1) throw Error(fmt::format("--seeds {}: give at least 1 realisation", settings.seeds));
-  prepare_output_folder(settings.out, {"table.md", "table.csv"}, settings.force);
-  std::vector<PaperRow> rows;
+  on_root(comm, [&] { prepare_output_folder(settings.out, {"table.md", "table.csv"}, settings.force); });
+
+  // Every realisation of every case, in table order; task t runs on rank t % ranks.
+  struct Task {
+    std::size_t case_index;
+    int seed;
+  };
+  const std::vector<Config> references = reference_cases();
+  std::vector<Task> tasks;
   std::vector<fs::path> figure_cases;
-  for (const Config& reference : reference_cases()) {
+  for (std::size_t c = 0; c < references.size(); ++c) {
+    const int realisations = references[c].packing.polydispersity > 0.0 ? settings.seeds : 1;
+    for (int s = 1; s <= realisations; ++s) tasks.push_back({c, s});
+    figure_cases.push_back(settings.out / references[c].name / "seed-1");
+  }
+  std::vector<double> mine;  // (task, values...) of this rank's realisations
+  std::string failure;
+  try {
+  for (std::size_t t = static_cast<std::size_t>(comm.rank()); t < tasks.size(); t += static_cast<std::size_t>(comm.size())) {
+    Config config = references[tasks[t].case_index];
+    config.packing.seed = tasks[t].seed;
+    const fs::path dir = settings.out / config.name / fmt::format("seed-{}", tasks[t].seed);
     const auto start = std::chrono::steady_clock::now();
+    Realisation r = run_realisation(config, dir, settings.force, progress);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_first_peak, r.v_threshold,
+                             r.v_front, r.lobe_jump ? 1.0 : 0.0, r.seconds});
+  }
+  } catch (const Error& e) {
+    if (!comm.distributed()) throw;
+    failure = e.what();
+    fmt::print(stderr, "granwave: error on rank {}: {}\n", comm.rank(), failure);
+  }
+  // A realisation that failed on one rank stops every rank (no rank waits for it forever).
+  const int failed_rank = comm.max(failure.empty() ? -1 : comm.rank());
+  if (failed_rank >= 0) {
+    if (!failure.empty() && comm.rank() == failed_rank) throw Error(failure);
+    throw Error(fmt::format("paper: a realisation failed on rank {} (its message is printed above)", failed_rank));
+  }
+  const std::vector<double> all = comm.all_gather(mine);
+  std::vector<Realisation> done(tasks.size());
+  std::vector<bool> seen(tasks.size(), false);
+  for (std::size_t k = 0; k + kRealisationValues + 1 <= all.size(); k += kRealisationValues + 1) {
+    const auto t = static_cast<std::size_t>(all[k]);
+    done[t] = {all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6] != 0.0, all[k + 7]};
+    seen[t] = true;
+  }
+  if (std::find(seen.begin(), seen.end(), false) != seen.end()) {
+    throw Error("paper: a realisation is missing from the gathered results (internal error)");
+  }
+
+  std::vector<PaperRow> rows;
+  for (std::size_t c = 0; c < references.size(); ++c) {
+    const Config& reference = references[c];
     PaperRow row;
     row.name = reference.name;
     row.polydispersity = reference.packing.polydispersity;
-    const int realisations = reference.packing.polydispersity > 0.0 ? settings.seeds : 1;
     std::vector<double> z, vt, vp, vth, vf, dp, dth;
-    for (int s = 1; s <= realisations; ++s) {
-      Config config = reference;
-      config.packing.seed = s;
-      const fs::path dir = settings.out / reference.name / fmt::format("seed-{}", s);
-      if (s == 1) figure_cases.push_back(dir);
-      const Realisation r = run_realisation(config, dir, settings.force, progress);
+    for (std::size_t t = 0; t < tasks.size(); ++t) {
+      if (tasks[t].case_index != c) continue;
+      const Realisation& r = done[t];
       z.push_back(r.coordination);
       vt.push_back(r.v_theory);
       vp.push_back(r.v_first_peak);
@@ -105,6 +159,7 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
       dp.push_back(100.0 * (r.v_first_peak - r.v_theory) / r.v_theory);
       dth.push_back(100.0 * (r.v_threshold - r.v_theory) / r.v_theory);
       row.lobe_jumps += r.lobe_jump ? 1 : 0;
+      row.seconds += r.seconds;
     }
     row.coordination = statistic(z);
     row.v_theory = statistic(vt);
@@ -113,9 +168,16 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     row.v_front = statistic(finite(vf));
     row.discrepancy_first_peak = statistic(finite(dp));
     row.discrepancy_threshold = statistic(finite(dth));
-    row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rows.push_back(row);
   }
+  on_root(comm, [&] { write_outputs(settings, rows, figure_cases, progress); });
+  return rows;
+}
+
+namespace {
+
+void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& rows,
+                   const std::vector<fs::path>& figure_cases, Progress& progress) {
   write_text_atomically(settings.out / "table.md", paper_table_markdown(rows));
   write_text_atomically(settings.out / "table.csv", paper_table_csv(rows));
 
@@ -151,8 +213,9 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
       }
     }
   }
-  return rows;
 }
+
+}  // namespace
 
 std::string paper_table_markdown(const std::vector<PaperRow>& rows) {
   std::string out =

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "granwave/parallel/communicator.hpp"
+
 #include "granwave/core/progress.hpp"
 
 namespace granwave {
@@ -36,7 +38,10 @@ struct PaperRow {
   double seconds = 0.0;          // wall time of the case (all realisations)
 };
 
-std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progress);
+// With `comm` of several MPI ranks, the realisations are shared out round-robin (each rank runs
+// whole realisations, with its OpenMP threads) and gathered in order: the same table on the
+// root as in one process (every rank returns it); the root writes the table and figures.
+std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progress, const Communicator* comm = nullptr);
 
 // The table as Markdown and CSV.
 std::string paper_table_markdown(const std::vector<PaperRow>& rows);

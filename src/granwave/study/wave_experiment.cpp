@@ -3,10 +3,12 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <optional>
 
 #include "granwave/core/error.hpp"
 #include "granwave/engine/integrator.hpp"
 #include "granwave/study/case_setup.hpp"
+#include "granwave/parallel/slab_domain.hpp"
 #include "granwave/study/checkpoint.hpp"
 
 namespace granwave {
@@ -106,22 +108,68 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     write();
     output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  auto write_checkpoint = [&](std::int64_t step) {
-    timed([&] { save_checkpoint(options.checkpoint, system, recorder.recording(), step, config_toml, options.packing_file); });
-  };
-
   // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
   VtkRecorder vtk(options.vtk, dt, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny));
   if (!options.resume) vtk.at_step(system, 0);  // the state just after the kick
 
+  // With several MPI ranks, each steps its slab from here on and the whole system is let go.
+  const Communicator single_process;
+  const Communicator& comm = options.comm ? *options.comm : single_process;
+  const std::size_t total_particles = system.particles.size();
+  std::optional<SlabDomain> domain;
+  if (comm.distributed()) {
+    if (vtk.enabled()) {
+      throw Error("--vtk-times/--vtk-every/--vtk-contacts: VTK frames are written by single-process runs only; "
+                  "run without mpirun, or without the VTK options");
+    }
+    domain.emplace(comm, system);
+    system = System{};
+  }
+  result.ranks = comm.size();
+  LayerSums sums;
+
+  auto write_checkpoint = [&](std::int64_t step) {
+    timed([&] {
+      if (!domain) {
+        save_checkpoint(options.checkpoint, system, recorder.recording(), step, config_toml, options.packing_file);
+        return;
+      }
+      // the same file as one process writes: the whole state in global order, from the root
+      SlabDomain::State state = domain->gather();
+      on_root(comm, [&] {
+        Checkpoint c;
+        c.config_toml = config_toml;
+        c.packing_file = options.packing_file;
+        c.step = step;
+        c.position = std::move(state.position);
+        c.velocity = std::move(state.velocity);
+        c.force = std::move(state.force);
+        c.recording = recorder.recording();
+        save_checkpoint(options.checkpoint, c);
+      });
+    });
+  };
+
   const double runaway = result.elastic_energy0 + 1e3 * std::max(result.injected_energy, 1e-30) + 1e-30;
   progress.begin(fmt::format("wave {}", config.name), steps, "steps");
   const auto start = std::chrono::steady_clock::now();
+  const double communication_before = comm.communication_seconds();
   for (std::int64_t step = first_step; step <= steps; ++step) {
     const bool sampling = step % every == 0;
-    velocity_verlet_step(system, dt, sampling ? &sample : nullptr);
+    const bool stop_here = options.stop && options.stop->load(std::memory_order_relaxed);
+    bool stop = stop_here;
+    if (domain) {
+      stop = domain->step(dt, sampling ? &sample : nullptr, stop_here);  // any rank's request stops all
+    } else {
+      velocity_verlet_step(system, dt, sampling ? &sample : nullptr);
+    }
     if (sampling) {
-      recorder.sample(system, sample, step * dt);
+      if (domain) {
+        domain->layer_sums(sample, geometry.layers, sums);
+        recorder.append(sums, step * dt);
+      } else {
+        recorder.sample(system, sample, step * dt);
+      }
       const auto& r = recorder.recording();
       const double total = r.kinetic.back() + r.elastic.back();
       if (!std::isfinite(total) || total > runaway) {
@@ -129,7 +177,8 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
             "the wave run of '{}' blew up at t = {:.6g} s (step {}): total energy {:.4g} J against {:.4g} J at rest plus "
             "{:.4g} J injected; worst at {}. Likely cause: wave.time_step = {:.3g} s is too large for k = {:.3g} N/m "
             "(try {:.3g} s), or the packing was not relaxed with this contact law",
-            config.name, step * dt, step, total, result.elastic_energy0, result.injected_energy, locate_blow_up(p), dt,
+            config.name, step * dt, step, total, result.elastic_energy0, result.injected_energy,
+            locate_blow_up(domain ? domain->system().particles : p), dt,
             config.contact.stiffness, contact_duration(config) / 50.0));
       }
     }
@@ -137,7 +186,7 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     if (step % 256 == 0) progress.update(step);
     const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
     if (checkpointing && step % checkpoint_every == 0 && step < steps) write_checkpoint(step);
-    if (options.stop && options.stop->load(std::memory_order_relaxed)) {
+    if (stop) {
       if (!options.checkpoint.empty()) write_checkpoint(step);
       throw Interrupted(fmt::format("stopped by a signal at step {} of {} (t = {:.6g} s){}", step, steps, step * dt,
                                     options.checkpoint.empty() ? ""
@@ -149,10 +198,11 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   result.output_seconds = output_seconds;
   result.stepping_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - output_seconds;
-  result.neighbour_builds = system.neighbours.builds();
+  result.communication_seconds = comm.communication_seconds() - communication_before;
+  result.neighbour_builds = domain ? domain->system().neighbours.builds() : system.neighbours.builds();
   result.recording = std::move(recorder.recording());
   progress.end(fmt::format("{} steps, {} samples, {:.3g} ns per particle-step", steps, result.recording.samples(),
-                           1e9 * result.stepping_seconds / (static_cast<double>(steps) * p.size())));
+                           1e9 * result.stepping_seconds / (static_cast<double>(steps) * total_particles)));
   return result;
 }
 

@@ -10,6 +10,7 @@
 #include "granwave/core/progress.hpp"
 #include "granwave/io/config.hpp"
 #include "granwave/io/vtk_writer.hpp"
+#include "granwave/parallel/communicator.hpp"
 #include "granwave/packing/fcc_lattice.hpp"
 #include "granwave/probe/contact_network.hpp"
 #include "granwave/probe/recorder.hpp"
@@ -32,6 +33,8 @@ struct WaveResult {
   std::size_t neighbour_builds = 0;
   double stepping_seconds = 0.0;           // wall time of the stepping loop, output excluded
   double output_seconds = 0.0;             // wall time of checkpoints and VTK frames in the loop
+  double communication_seconds = 0.0;      // of the stepping: time inside MPI calls (this rank)
+  int ranks = 1;                           // MPI ranks that stepped the packing
   ContactNetwork network;                  // of the relaxed packing
 };
 
@@ -43,6 +46,10 @@ struct WaveOptions {
   std::string packing_file;             // recorded in checkpoints: where the packing at rest is
   const std::atomic<bool>* stop = nullptr;  // set (by a signal handler): checkpoint, then Interrupted
   VtkOptions vtk;                       // VTK frames for ParaView (io/vtk_writer.hpp); none by default
+  // MPI ranks (parallel/communicator.hpp): with more than one, the stepping is decomposed into
+  // slabs along z (parallel/slab_domain.hpp); every rank calls run_wave with the same arguments,
+  // gets the same result, and only the root writes checkpoints.
+  const Communicator* comm = nullptr;
 };
 
 // Throws InstabilityError if the run blows up (NaN or runaway energy), Error on bad input.

@@ -1,0 +1,287 @@
+#include "granwave/parallel/slab_domain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <numeric>
+
+#include "granwave/core/error.hpp"
+#include "granwave/engine/integrator.hpp"
+
+namespace granwave {
+
+namespace {
+
+// A migrating particle: global id, position, velocity, force, radius, mass, 1/mass, layer, frozen.
+constexpr std::size_t kMigrant = 15;
+// A ghost at a rebuild: global id, position, velocity, radius, mass, 1/mass, layer, frozen.
+constexpr std::size_t kGhost = 12;
+
+void put(std::vector<double>& out, const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); }
+Vec3 take(const double* in) { return {in[0], in[1], in[2]}; }
+
+// Keeps the owned particles listed in `keep` (ascending), in that order, and drops the rest and
+// every ghost.
+void keep_only(System& s, const std::vector<std::uint32_t>& keep) {
+  Particles& p = s.particles;
+  std::size_t k = 0;
+  for (std::uint32_t i : keep) {
+    p.position[k] = p.position[i], p.velocity[k] = p.velocity[i], p.force[k] = p.force[i];
+    p.radius[k] = p.radius[i], p.mass[k] = p.mass[i], p.inv_mass[k] = p.inv_mass[i];
+    p.layer[k] = p.layer[i], p.frozen[k] = p.frozen[i];
+    s.global_id[k] = s.global_id[i];
+    ++k;
+  }
+  p.position.resize(k), p.velocity.resize(k), p.force.resize(k), p.radius.resize(k), p.mass.resize(k);
+  p.inv_mass.resize(k), p.layer.resize(k), p.frozen.resize(k);
+  s.global_id.resize(k);
+  s.ghosts = 0;
+}
+
+// Appends particles from records of `stride` doubles (see kMigrant, kGhost).
+void append(System& s, const std::vector<double>& records, std::size_t stride) {
+  Particles& p = s.particles;
+  for (std::size_t r = 0; r + stride <= records.size(); r += stride) {
+    const double* q = records.data() + r;
+    s.global_id.push_back(static_cast<std::uint32_t>(q[0]));
+    p.position.push_back(take(q + 1));
+    p.velocity.push_back(take(q + 4));
+    const double* rest = q + 7;
+    if (stride == kMigrant) {
+      p.force.push_back(take(q + 7));
+      rest = q + 10;
+    } else {
+      p.force.push_back({});
+    }
+    p.radius.push_back(rest[0]);
+    p.mass.push_back(rest[1]);
+    p.inv_mass.push_back(rest[2]);
+    p.layer.push_back(static_cast<std::int32_t>(rest[3]));
+    p.frozen.push_back(static_cast<std::uint8_t>(rest[4]));
+  }
+}
+
+void pack(const System& s, std::uint32_t i, bool with_force, std::vector<double>& out) {
+  const Particles& p = s.particles;
+  out.push_back(static_cast<double>(s.global_id[i]));
+  put(out, p.position[i]);
+  put(out, p.velocity[i]);
+  if (with_force) put(out, p.force[i]);
+  out.insert(out.end(), {p.radius[i], p.mass[i], p.inv_mass[i], static_cast<double>(p.layer[i]),
+                         static_cast<double>(p.frozen[i])});
+}
+
+// Reorders the owned particles (no ghosts) by global id.
+void sort_by_global_id(System& s) {
+  const std::size_t n = s.particles.size();
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return s.global_id[a] < s.global_id[b]; });
+  auto permute = [&](auto& v) {
+    auto copy = v;
+    for (std::size_t k = 0; k < n; ++k) v[k] = copy[order[k]];
+  };
+  Particles& p = s.particles;
+  permute(p.position), permute(p.velocity), permute(p.force), permute(p.radius), permute(p.mass);
+  permute(p.inv_mass), permute(p.layer), permute(p.frozen), permute(s.global_id);
+}
+
+}  // namespace
+
+SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(comm) {
+  const Particles& p = full.particles;
+  const int ranks = comm.size();
+  total_ = p.size();
+  if (ranks > 1 && full.law.has_tangential()) {
+    throw Error(fmt::format("mpirun -np {}: the tangential contact law (contact.tangential_stiffness > 0) keeps a spring "
+                            "history per contact, which is not carried across ranks yet; run it on one rank "
+                            "(OpenMP threads still work), or set contact.tangential_stiffness = 0",
+                            ranks));
+  }
+  if (ranks > 1 && full.box.periodic[2]) {
+    throw Error(fmt::format("mpirun -np {}: packing.boundary_z = \"periodic\" is not decomposed (slabs along z need "
+                            "bounded ends); run it on one rank, or use boundary_z = \"frozen_layers\" or \"free\"",
+                            ranks));
+  }
+  if (ranks > 1 && p.has_rotations()) {
+    throw Error("slab decomposition: the particles carry a rotational state, which the contact law does not need");
+  }
+  // Layers: mean z of each lattice layer label, shared out in contiguous runs.
+  const auto [lmin_it, lmax_it] = std::minmax_element(p.layer.begin(), p.layer.end());
+  const int lmin = total_ ? *lmin_it : 0, lmax = total_ ? *lmax_it : 0;
+  const int labels = lmax - lmin + 1;
+  std::vector<double> zsum(static_cast<std::size_t>(labels), 0.0);
+  std::vector<long> count(static_cast<std::size_t>(labels), 0);
+  for (std::size_t i = 0; i < total_; ++i) zsum[p.layer[i] - lmin] += p.position[i].z, ++count[p.layer[i] - lmin];
+  if (labels < 2 * ranks) {
+    throw Error(fmt::format("mpirun -np {}: the packing has {} layers (boundary layers included) and each rank needs at "
+                            "least 2; use at most {} ranks",
+                            ranks, labels, std::max(1, labels / 2)));
+  }
+  std::vector<double> bounds(static_cast<std::size_t>(ranks) + 1);
+  bounds.front() = -std::numeric_limits<double>::infinity();
+  bounds.back() = std::numeric_limits<double>::infinity();
+  auto mean_z = [&](int label) {
+    if (count[label] == 0) throw Error(fmt::format("slab decomposition: layer {} holds no particle", label + lmin));
+    return zsum[label] / count[label];
+  };
+  for (int r = 1; r < ranks; ++r) {
+    const int first = static_cast<int>(static_cast<long>(r) * labels / ranks);
+    bounds[r] = 0.5 * (mean_z(first - 1) + mean_z(first));
+  }
+  const double max_radius = total_ ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
+  const double skin = full.neighbours.skin();
+  reach_ = 2.0 * max_radius + skin;
+  for (int r = 1; r + 1 < ranks; ++r) {
+    if (bounds[r + 1] - bounds[r] <= reach_ + skin) {
+      throw Error(fmt::format("mpirun -np {}: the slab of rank {} is {:.4g} m thick, not more than the contact reach "
+                              "{:.4g} m (2 x largest radius + 2 x skin); use fewer ranks",
+                              ranks, r, bounds[r + 1] - bounds[r], reach_ + skin));
+    }
+  }
+  z_lo_ = bounds[comm.rank()];
+  z_hi_ = bounds[comm.rank() + 1];
+  send_velocities_ = full.law.damped();
+
+  local_.box = full.box;
+  local_.law = full.law;
+  local_.neighbours = NeighbourList(skin);
+  Particles& q = local_.particles;
+  for (std::size_t i = 0; i < total_; ++i) {
+    const double z = p.position[i].z;
+    if (z < z_lo_ || z >= z_hi_) continue;
+    local_.global_id.push_back(static_cast<std::uint32_t>(i));
+    q.position.push_back(p.position[i]), q.velocity.push_back(p.velocity[i]), q.force.push_back(p.force[i]);
+    q.radius.push_back(p.radius[i]), q.mass.push_back(p.mass[i]), q.inv_mass.push_back(p.inv_mass[i]);
+    q.layer.push_back(p.layer[i]), q.frozen.push_back(p.frozen[i]);
+  }
+  if (comm.sum(static_cast<long>(q.size())) != static_cast<long>(total_)) {
+    throw Error("slab decomposition: the slabs do not hold every particle once (a particle with a non-finite z?)");
+  }
+  choose_ghosts();
+  local_.rebuild_neighbours();
+}
+
+void SlabDomain::migrate() {
+  System& s = local_;
+  Particles& p = s.particles;
+  const std::size_t owned = s.owned();
+  std::vector<std::uint32_t> keep;
+  keep.reserve(owned);
+  out_down_.clear(), out_up_.clear();
+  for (std::uint32_t i = 0; i < owned; ++i) {
+    const double z = p.position[i].z;
+    if (z < z_lo_) pack(s, i, true, out_down_);
+    else if (z >= z_hi_) pack(s, i, true, out_up_);
+    else keep.push_back(i);
+  }
+  comm_.exchange(out_down_, out_up_, in_down_, in_up_);
+  keep_only(s, keep);
+  const std::size_t arrived = (in_down_.size() + in_up_.size()) / kMigrant;
+  migrations_ += arrived;
+  if (arrived) {
+    append(s, in_down_, kMigrant);
+    append(s, in_up_, kMigrant);
+    sort_by_global_id(s);
+  }
+}
+
+void SlabDomain::choose_ghosts() {
+  System& s = local_;
+  const Particles& p = s.particles;
+  const std::size_t owned = s.owned();
+  send_down_.clear(), send_up_.clear();
+  const bool below = comm_.rank() > 0, above = comm_.rank() + 1 < comm_.size();
+  for (std::uint32_t i = 0; i < owned; ++i) {
+    const double z = p.position[i].z;
+    if (below && z < z_lo_ + reach_) send_down_.push_back(i);
+    if (above && z >= z_hi_ - reach_) send_up_.push_back(i);
+  }
+  out_down_.clear(), out_up_.clear();
+  for (std::uint32_t i : send_down_) pack(s, i, false, out_down_);
+  for (std::uint32_t i : send_up_) pack(s, i, false, out_up_);
+  comm_.exchange(out_down_, out_up_, in_down_, in_up_);
+  from_down_ = in_down_.size() / kGhost;
+  from_up_ = in_up_.size() / kGhost;
+  append(s, in_down_, kGhost);
+  append(s, in_up_, kGhost);
+  s.ghosts = from_down_ + from_up_;
+}
+
+void SlabDomain::refresh_ghosts() {
+  const Particles& p = local_.particles;
+  const std::size_t per = send_velocities_ ? 6 : 3;
+  out_down_.clear(), out_up_.clear();
+  auto fill = [&](const std::vector<std::uint32_t>& list, std::vector<double>& out) {
+    for (std::uint32_t i : list) {
+      put(out, p.position[i]);
+      if (send_velocities_) put(out, p.velocity[i]);
+    }
+  };
+  fill(send_down_, out_down_);
+  fill(send_up_, out_up_);
+  comm_.exchange(out_down_, out_up_, in_down_, in_up_);
+  if (in_down_.size() != per * from_down_ || in_up_.size() != per * from_up_) {
+    throw Error("slab decomposition: a neighbouring rank sent a ghost update of the wrong size (internal error)");
+  }
+  Particles& q = local_.particles;
+  auto store = [&](const std::vector<double>& in, std::size_t first) {
+    for (std::size_t k = 0; k * per < in.size(); ++k) {
+      q.position[first + k] = take(in.data() + per * k);
+      if (send_velocities_) q.velocity[first + k] = take(in.data() + per * k + 3);
+    }
+  };
+  const std::size_t owned = local_.owned();
+  store(in_down_, owned);
+  store(in_up_, owned + from_down_);
+}
+
+void SlabDomain::rebuild() {
+  Particles& p = local_.particles;
+  const std::size_t owned = local_.owned();
+  for (std::size_t i = 0; i < owned; ++i) p.position[i] = local_.box.wrap(p.position[i]);  // as the 1-process build does
+  migrate();
+  choose_ghosts();
+  local_.block_start.clear();
+  local_.rebuild_neighbours();
+}
+
+bool SlabDomain::step(double dt, ForceSample* sample, bool stop) {
+  const bool rebuild_here = open_step(local_, dt);
+  const int flags = comm_.max((rebuild_here ? 1 : 0) | (stop ? 2 : 0));
+  if (flags & 1) rebuild();
+  else refresh_ghosts();
+  close_step(local_, dt, sample);
+  return (flags & 2) != 0;
+}
+
+void SlabDomain::layer_sums(const ForceSample& forces, int layers, LayerSums& out) const {
+  out.fill(local_, forces, layers);
+  comm_.sum(out.values);
+}
+
+SlabDomain::State SlabDomain::gather() const {
+  const Particles& p = local_.particles;
+  std::vector<double> mine;
+  mine.reserve(10 * local_.owned());
+  for (std::size_t i = 0; i < local_.owned(); ++i) {
+    mine.push_back(static_cast<double>(local_.global_id[i]));
+    put(mine, p.position[i]);
+    put(mine, p.velocity[i]);
+    put(mine, p.force[i]);
+  }
+  const std::vector<double> all = comm_.gather(mine);
+  State s;
+  if (!comm_.root()) return s;
+  s.position.resize(total_), s.velocity.resize(total_), s.force.resize(total_);
+  for (std::size_t r = 0; r + 10 <= all.size(); r += 10) {
+    const auto g = static_cast<std::size_t>(all[r]);
+    s.position[g] = take(&all[r + 1]);
+    s.velocity[g] = take(&all[r + 4]);
+    s.force[g] = take(&all[r + 7]);
+  }
+  return s;
+}
+
+}  // namespace granwave

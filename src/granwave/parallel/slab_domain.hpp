@@ -1,0 +1,73 @@
+#pragma once
+// Domain decomposition along z: each MPI rank owns the particles of one slab z_lo <= z < z_hi
+// (slabs cut midway between lattice layers, the layers shared out evenly), plus ghost copies of
+// the particles of the neighbouring slabs that lie within reach (2 x largest radius + skin) of
+// its faces. Every step, after the drift, the ghosts' positions (and velocities, for a damped
+// law) are refreshed from their owners; when some particle has moved more than half the skin
+// (the same test as in one process, decided together), particles that crossed a face migrate to
+// the neighbouring rank, the ghosts are chosen anew and the neighbour lists rebuilt.
+//
+// Same numbers as one process, bit for bit: every owned particle sums the same neighbours in the
+// same order (its list is sorted by global id, System::global_id), and the integration is per
+// particle. The per-layer sums of the recorder add exact zeros across ranks while each layer
+// lies on one rank (always, unless a particle migrates out of its layer's slab).
+//
+// The set-up is not distributed: every rank builds (or reads) and relaxes the whole packing,
+// then keeps its slab. Tangential (history-carrying) laws are refused for more than one rank.
+#include <cstdint>
+#include <vector>
+
+#include "granwave/engine/force_pass.hpp"
+#include "granwave/engine/system.hpp"
+#include "granwave/parallel/communicator.hpp"
+#include "granwave/probe/recorder.hpp"
+
+namespace granwave {
+
+class SlabDomain {
+ public:
+  // Takes this rank's slab of `full` (the same whole system on every rank, with the forces of
+  // its present positions). Throws Error when the slabs would be thinner than the reach.
+  SlabDomain(const Communicator& comm, const System& full);
+
+  const System& system() const { return local_; }
+  double z_lo() const { return z_lo_; }
+  double z_hi() const { return z_hi_; }
+  std::size_t particles_total() const { return total_; }
+
+  // One velocity-Verlet step of the whole packing (every rank calls it). `stop`: this rank's
+  // stop request; returns true when any rank asked to stop (all ranks then stop together).
+  bool step(double dt, ForceSample* sample, bool stop);
+
+  // The layer sums of the last sampled step, over all ranks (every rank gets them).
+  void layer_sums(const ForceSample& forces, int layers, LayerSums& out) const;
+
+  // The state of all particles, in global order, on the root (empty elsewhere): positions,
+  // velocities and forces.
+  struct State {
+    std::vector<Vec3> position, velocity, force;
+  };
+  State gather() const;
+
+  // Particles that changed rank so far (migrations), and rebuilds.
+  std::size_t migrations() const { return migrations_; }
+
+ private:
+  void rebuild();           // migrate, choose ghosts, rebuild the lists
+  void migrate();
+  void choose_ghosts();
+  void refresh_ghosts();
+  int owner_of(double z) const;
+
+  const Communicator& comm_;
+  System local_;
+  std::size_t total_ = 0;
+  double z_lo_ = 0.0, z_hi_ = 0.0, reach_ = 0.0;
+  bool send_velocities_ = false;
+  std::vector<std::uint32_t> send_down_, send_up_;  // owned particles that are ghosts below / above
+  std::size_t from_down_ = 0, from_up_ = 0;         // ghosts received from below / above
+  std::vector<double> out_down_, out_up_, in_down_, in_up_;  // message buffers, reused
+  std::size_t migrations_ = 0;
+};
+
+}  // namespace granwave

@@ -1,0 +1,41 @@
+#pragma once
+// Running granwave (or mpirun) as a child process from a test: no shell, one OpenMP thread,
+// output to a log file or /dev/null; the exit status as a shell reports it (128 + signal).
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace granwave::test {
+
+inline pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log = "/dev/null") {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::setenv("OMP_NUM_THREADS", "1", 1);
+    ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // mpirun in CI containers
+    ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(out, 1);
+    ::dup2(out, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+inline int wait_for(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+
+}  // namespace granwave::test

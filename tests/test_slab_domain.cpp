@@ -1,0 +1,134 @@
+// Slab decomposition (parallel/slab_domain.hpp) against one process, on a hot granular gas that
+// makes the decomposition work: particles cross slab faces (migration), neighbour lists are
+// rebuilt every few steps, ghosts come and go. The whole state after the run must equal the
+// one-process state bit for bit, on any number of ranks.
+//
+// Run as ctest entries under mpirun with 2 and 3 ranks (tests/CMakeLists.txt), and by
+// gtest_discover_tests as one process (where the domain is the whole packing).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "granwave/core/error.hpp"
+#include "granwave/engine/force_pass.hpp"
+#include "granwave/engine/integrator.hpp"
+#include "granwave/parallel/communicator.hpp"
+#include "granwave/parallel/slab_domain.hpp"
+
+using namespace granwave;
+
+namespace {
+
+const Communicator* g_world = nullptr;
+
+// 4 x 4 x 18 spheres of radius 0.5 mm on a 1.5 mm grid (gaps of 0.5 mm), periodic in x and y,
+// free in z, random velocities up to 6 m/s: a gas with collisions, the same on every rank.
+System hot_gas(double damping) {
+  System s;
+  const double spacing = 1.5e-3, r = 0.5e-3;
+  s.box.lo = {0.0, 0.0, 0.0};
+  s.box.hi = {4 * spacing, 4 * spacing, 18 * spacing};
+  s.box.periodic = {true, true, false};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), jitter(-0.1, 0.1);
+  for (int l = 0; l < 18; ++l)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) {
+        s.particles.add({(i + 0.5 + jitter(rng)) * spacing, (j + 0.5 + jitter(rng)) * spacing, (l + 0.5) * spacing},
+                        r * (1.0 + 0.1 * jitter(rng)), 2000.0, l, false);
+        s.particles.velocity.back() = {6.0 * u(rng), 6.0 * u(rng), 6.0 * u(rng)};
+      }
+  s.particles.drop_rotations();
+  s.law.normal.stiffness = 1e5;
+  s.law.damping.coefficient = damping;
+  s.neighbours = NeighbourList(0.05e-3);
+  prepare_forces(s, 1e-7, nullptr, false);
+  return s;
+}
+
+void expect_same_state(const SlabDomain::State& d, const System& reference) {
+  const Particles& p = reference.particles;
+  ASSERT_EQ(d.position.size(), p.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      differing += d.position[i][a] != p.position[i][a];
+      differing += d.velocity[i][a] != p.velocity[i][a];
+      differing += d.force[i][a] != p.force[i][a];
+    }
+  }
+  EXPECT_EQ(differing, 0u) << "components that differ from the one-process run";
+}
+
+void gas_run(double damping) {
+  const Communicator& comm = *g_world;
+  constexpr double dt = 1e-7;
+  constexpr int steps = 10000;
+  System one = hot_gas(damping);
+  SlabDomain domain(comm, one);
+  ForceSample sample_one, sample_many;
+  sample_one.geometry.layers = sample_many.geometry.layers = 18;
+  sample_one.geometry.volume = sample_many.geometry.volume = 1.0;
+  LayerSums sums_one, sums_many;
+  double worst = 0.0;
+  for (int step = 1; step <= steps; ++step) {
+    const bool sampling = step % 100 == 0;
+    velocity_verlet_step(one, dt, sampling ? &sample_one : nullptr);
+    EXPECT_FALSE(domain.step(dt, sampling ? &sample_many : nullptr, false));
+    if (sampling) {
+      sums_one.fill(one, sample_one, 18);
+      domain.layer_sums(sample_many, 18, sums_many);
+      ASSERT_EQ(sums_one.values.size(), sums_many.values.size());
+      double scale = 0.0;
+      for (double v : sums_one.values) scale = std::max(scale, std::abs(v));
+      for (std::size_t k = 0; k < sums_one.values.size(); ++k)
+        worst = std::max(worst, std::abs(sums_one.values[k] - sums_many.values[k]) / scale);
+    }
+  }
+  const SlabDomain::State state = domain.gather();
+  if (comm.root()) expect_same_state(state, one);
+  // layer sums: equal up to the order of additions within a layer split by migration
+  EXPECT_LE(worst, 1e-12);
+  const long migrated = comm.sum(static_cast<long>(domain.migrations()));
+  if (comm.distributed()) EXPECT_GT(migrated, 20) << "the gas must cross slab faces for this test to mean anything";
+  EXPECT_GT(one.neighbours.builds(), 50u);
+  EXPECT_EQ(domain.system().neighbours.builds(), one.neighbours.builds()) << "rebuilds are decided together";
+}
+
+}  // namespace
+
+TEST(SlabDomain, HotGasIsBitIdenticalToOneProcess) { gas_run(0.0); }
+
+TEST(SlabDomain, HotDampedGasIsBitIdenticalToOneProcess) { gas_run(0.05); }
+
+TEST(SlabDomain, TooManyRanksForTheLayersAreRefused) {
+  const Communicator& comm = *g_world;
+  if (!comm.distributed()) GTEST_SKIP() << "needs several ranks";
+  System s = hot_gas(0.0);
+  // keep two layers only: fewer than 2 per rank
+  std::vector<std::uint32_t> keep;
+  Particles small;
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    if (s.particles.layer[i] < 2) small.add(s.particles.position[i], s.particles.radius[i], 2000.0, s.particles.layer[i], false);
+  small.drop_rotations();
+  s.particles = small;
+  s.block_start.clear();
+  prepare_forces(s, 1e-7, nullptr, false);
+  try {
+    SlabDomain d(comm, s);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("use at most"), std::string::npos) << e.what();
+  }
+}
+
+int main(int argc, char** argv) {
+  MpiSession mpi(argc, argv);
+  g_world = &mpi.world();
+  ::testing::InitGoogleTest(&argc, argv);
+  if (!mpi.world().root()) {  // one report, from the root
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  return RUN_ALL_TESTS();
+}
