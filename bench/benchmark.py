@@ -3,6 +3,12 @@
 
     /usr/bin/python3 bench/benchmark.py [--granwave build/granwave] [--rounds 3]
                                         [--sizes paper large] [--work out/benchmark]
+    /usr/bin/python3 bench/benchmark.py --scaling [--rounds 2] [--sizes large million]
+
+--scaling: the MPI table of issue 6 instead: granwave on 1 and 2 ranks (mpirun, one OpenMP
+thread each) on the large case and a 1,000,000-sphere case (50 x 50 x 400, 500 steps), rounds
+interleaved; time per particle-step of the stepping loop and the fraction of it that rank 0
+spends inside MPI calls (results.h5: communication_seconds / stepping_seconds).
 
 The problem (bench/README.md): FCC square layers, a0 = 1 mm, density 2000, delta = 1e-6 m,
 k = 1e5 N/m, dt = 1e-7 s, first and last layers frozen, the next layer kicked with 1e-3 m/s,
@@ -26,7 +32,8 @@ import sys
 import h5py
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-CASES = {"paper": os.path.join(HERE, "cases", "paper.toml"), "large": os.path.join(HERE, "cases", "large.toml")}
+CASES = {"paper": os.path.join(HERE, "cases", "paper.toml"), "large": os.path.join(HERE, "cases", "large.toml"),
+         "million": os.path.join(HERE, "cases", "million.toml")}
 
 
 def run(cmd, log, env=None):
@@ -39,15 +46,16 @@ def run(cmd, log, env=None):
     return text, rss
 
 
-def prepare(name, granwave, work):
+def prepare(name, granwave, work, lammps_data=True):
     d = os.path.join(work, name)
     os.makedirs(d, exist_ok=True)
     subprocess.run([granwave, "relax", CASES[name], "--out", os.path.join(d, "relax"), "--force", "--quiet"],
                    check=True, stdout=subprocess.DEVNULL)
     packing = os.path.join(d, "relax", "packing.h5")
     data = os.path.join(d, "packing.data")
-    subprocess.run(["/usr/bin/python3", os.path.join(HERE, "packing_to_lammps.py"), packing, data], check=True,
-                   stdout=subprocess.DEVNULL)
+    if lammps_data:
+        subprocess.run(["/usr/bin/python3", os.path.join(HERE, "packing_to_lammps.py"), packing, data], check=True,
+                       stdout=subprocess.DEVNULL)
     with h5py.File(packing, "r") as f:
         n, layers = len(f["radius"]), int(f.attrs["layers"])
     import tomllib
@@ -87,6 +95,47 @@ def granwave_run(case, granwave, threads, tag):
         return float(f.attrs["stepping_seconds"]), rss
 
 
+def granwave_mpi_run(case, granwave, ranks, tag):
+    name = [k for k, v in CASES.items() if case["dir"].endswith(k)][0]
+    out = os.path.join(case["dir"], f"granwave-{ranks}ranks-{tag}")
+    os.makedirs(out, exist_ok=True)
+    cmd = ["mpirun", "-np", str(ranks), "--bind-to", "core", granwave, "run", CASES[name], "--packing",
+           case["packing"], "--out", out, "--force", "--quiet", "--threads", "1", "--no-contact-network"]
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    _, rss = run(cmd, os.path.join(out, "..", f"granwave-{ranks}ranks-{tag}.log"), env=env)
+    with h5py.File(os.path.join(out, "results.h5"), "r") as f:
+        return float(f.attrs["stepping_seconds"]), float(f.attrs["communication_seconds"])
+
+
+def mpi_scaling(args, granwave):
+    sizes = [s for s in args.sizes if s != "paper"] or ["large", "million"]
+    cases = {s: prepare(s, granwave, os.path.realpath(args.work), lammps_data=False) for s in sizes}
+    samples = {s: {1: [], 2: [], "comm": []} for s in sizes}
+    for r in range(args.rounds):
+        for s, case in cases.items():
+            ps = case["n"] * case["steps"]
+            for ranks in (1, 2):
+                t, comm = granwave_mpi_run(case, granwave, ranks, r)
+                samples[s][ranks].append(1e9 * t / ps)
+                if ranks == 2:
+                    samples[s]["comm"].append(comm / t)
+            print(f"round {r + 1}/{args.rounds} {s}: 1 rank {samples[s][1][-1]:.1f} ns, 2 ranks {samples[s][2][-1]:.1f} ns "
+                  f"per particle-step, communication {100 * samples[s]['comm'][-1]:.1f} %", flush=True)
+    med = statistics.median
+    print()
+    print("granwave under mpirun, one OpenMP thread per rank; stepping loop only (set-up and I/O excluded),")
+    print("median over", args.rounds, "interleaved rounds; speed-up: median of per-round ratios.")
+    print()
+    print("| size | particles | steps | 1 rank [ns/particle-step] | 2 ranks [ns/particle-step] | speed-up | "
+          "communication (2 ranks, rank 0) |")
+    print("|---|---|---|---|---|---|---|")
+    for s, case in cases.items():
+        x = samples[s]
+        speedup = med([a / b for a, b in zip(x[1], x[2])])
+        print(f"| {s} | {case['n']} | {case['steps']} | {med(x[1]):.1f} | {med(x[2]):.1f} | {speedup:.2f}x | "
+              f"{100 * med(x['comm']):.1f} % |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--granwave", default=os.path.join(HERE, "..", "build", "granwave"))
@@ -94,7 +143,13 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--sizes", nargs="+", default=["paper", "large"], choices=sorted(CASES))
     ap.add_argument("--work", default=os.path.join(HERE, "..", "out", "benchmark"))
+    ap.add_argument("--scaling", action="store_true", help="the MPI scaling table (1 and 2 ranks) instead")
     args = ap.parse_args()
+    if args.scaling:
+        if args.sizes == ["paper", "large"]:
+            args.sizes = ["large", "million"]
+        mpi_scaling(args, os.path.realpath(args.granwave))
+        return
     for exe in (args.granwave, args.lmp):
         if not os.access(exe, os.X_OK):
             sys.exit(f"benchmark: {exe} not found (build granwave; install LAMMPS with scripts/install-deps.sh --bench)")

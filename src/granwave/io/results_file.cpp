@@ -40,6 +40,8 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::attribute(file, "injected_energy", r.injected_energy);
     h5::attribute(file, "stepping_seconds", r.stepping_seconds);
     h5::attribute(file, "output_seconds", r.output_seconds);
+    h5::attribute(file, "mpi_ranks", static_cast<std::int64_t>(r.ranks));
+    h5::attribute(file, "communication_seconds", r.communication_seconds);  // rank 0's, inside the stepping
 
     const auto& rec = r.recording;
     const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);

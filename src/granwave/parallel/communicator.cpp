@@ -129,6 +129,20 @@ void Communicator::exchange(std::span<const double> to_down, std::span<const dou
   MPI_Waitall(4, requests, MPI_STATUSES_IGNORE);
 }
 
+void Communicator::exchange_known(std::span<const double> to_down, std::span<const double> to_up,
+                                  std::span<double> from_down, std::span<double> from_up) const {
+  if (!mpi_) return;
+  Stopwatch w(seconds_);
+  const int down = rank_ > 0 ? rank_ - 1 : MPI_PROC_NULL;
+  const int up = rank_ + 1 < size_ ? rank_ + 1 : MPI_PROC_NULL;
+  MPI_Request requests[4];
+  MPI_Irecv(from_down.data(), static_cast<int>(from_down.size()), MPI_DOUBLE, down, 5, MPI_COMM_WORLD, &requests[0]);
+  MPI_Irecv(from_up.data(), static_cast<int>(from_up.size()), MPI_DOUBLE, up, 4, MPI_COMM_WORLD, &requests[1]);
+  MPI_Isend(to_down.data(), static_cast<int>(to_down.size()), MPI_DOUBLE, down, 4, MPI_COMM_WORLD, &requests[2]);
+  MPI_Isend(to_up.data(), static_cast<int>(to_up.size()), MPI_DOUBLE, up, 5, MPI_COMM_WORLD, &requests[3]);
+  MPI_Waitall(4, requests, MPI_STATUSES_IGNORE);
+}
+
 namespace {
 
 std::vector<double> gather_impl(std::span<const double> mine, int size, bool everyone, bool root) {
@@ -181,6 +195,8 @@ void Communicator::exchange(std::span<const double>, std::span<const double>, st
   from_down.clear();
   from_up.clear();
 }
+void Communicator::exchange_known(std::span<const double>, std::span<const double>, std::span<double>,
+                                  std::span<double>) const {}
 std::vector<double> Communicator::gather(std::span<const double> mine) const { return {mine.begin(), mine.end()}; }
 std::vector<double> Communicator::all_gather(std::span<const double> mine) const { return {mine.begin(), mine.end()}; }
 

@@ -36,6 +36,11 @@ class Communicator {
   void exchange(std::span<const double> to_down, std::span<const double> to_up, std::vector<double>& from_down,
                 std::vector<double>& from_up) const;
 
+  // The same when the sizes are known on both sides (from_down / from_up already sized): one
+  // round of messages instead of two.
+  void exchange_known(std::span<const double> to_down, std::span<const double> to_up, std::span<double> from_down,
+                      std::span<double> from_up) const;
+
   // The concatenation, in rank order, of every rank's `mine`, on the root (empty elsewhere).
   std::vector<double> gather(std::span<const double> mine) const;
   // The concatenation, in rank order, of every rank's `mine`, on every rank.

@@ -221,10 +221,9 @@ void SlabDomain::refresh_ghosts() {
   };
   fill(send_down_, out_down_);
   fill(send_up_, out_up_);
-  comm_.exchange(out_down_, out_up_, in_down_, in_up_);
-  if (in_down_.size() != per * from_down_ || in_up_.size() != per * from_up_) {
-    throw Error("slab decomposition: a neighbouring rank sent a ghost update of the wrong size (internal error)");
-  }
+  in_down_.resize(per * from_down_);  // the sizes are fixed between rebuilds (capacity kept: no allocation)
+  in_up_.resize(per * from_up_);
+  comm_.exchange_known(out_down_, out_up_, in_down_, in_up_);
   Particles& q = local_.particles;
   auto store = [&](const std::vector<double>& in, std::size_t first) {
     for (std::size_t k = 0; k * per < in.size(); ++k) {
