@@ -152,7 +152,7 @@ inline double round_to_integer(double v) {
 // on a given CPU; the last bits may differ from the portable loop and between CPU vendors.
 // With Sampling, also the per-particle stress sums (arm * f_a * n_b: xx yy zz yz xz xy) and
 // elastic energy (a quarter of k overlap^2 from each side of a pair).
-template <bool Sampling, bool PX, bool PY, bool PZ>
+template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
 inline void avx512_slots(const double* __restrict X, const double* __restrict radius, const std::uint32_t* __restrict nbr,
                          std::size_t stride, std::uint32_t slots, const std::uint32_t* __restrict cnt, std::uint32_t m,
                          std::size_t n, const double* xi, const double* yi, const double* zi, const double* ri, double* fx, double* fy,
@@ -205,7 +205,8 @@ inline void avx512_slots(const double* __restrict X, const double* __restrict ra
       const __m512d xj = _mm512_permutex2var_pd(xy03, low, xy47);
       const __m512d yj = _mm512_permutex2var_pd(xy03, high, xy47);
       const __m512d zj = _mm512_permutex2var_pd(z03, low, z47);
-      const __m512d rj = _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
+      // one radius for all (monodisperse packings): no gather
+      const __m512d rj = UniformRadius ? ra : _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
       __m512d dx = _mm512_sub_pd(xa, xj), dy = _mm512_sub_pd(ya, yj), dz = _mm512_sub_pd(za, zj);
       // minimum image, only along periodic axes (d -= L round(d / L), one fused step)
       if constexpr (PX) dx = _mm512_fnmadd_pd(vlx, _mm512_roundscale_pd(_mm512_mul_pd(dx, vilx), kRound), dx);
@@ -301,7 +302,12 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
     {
       double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
       auto run = [&]<bool PX, bool PY, bool PZ>() {
-        avx512_slots<Sampling, PX, PY, PZ>(X, radius, nbr + a0, stride, slots, cnt, m, p.size(), xi, yi, zi, ri, fx, fy, fz, k, lx,
+        if (s.neighbours.uniform_radius()) {
+          avx512_slots<Sampling, PX, PY, PZ, true>(X, radius, nbr + a0, stride, slots, cnt, m, p.size(), xi, yi, zi, ri, fx,
+                                                   fy, fz, k, lx, ilx, ly, ily, lz, ilz, stress, el);
+          return;
+        }
+        avx512_slots<Sampling, PX, PY, PZ, false>(X, radius, nbr + a0, stride, slots, cnt, m, p.size(), xi, yi, zi, ri, fx, fy, fz, k, lx,
                                            ilx, ly, ily, lz, ilz, stress, el);
       };
       // the reference box (periodic x and y, bounded z) first; the others for tests and studies

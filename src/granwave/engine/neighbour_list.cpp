@@ -37,6 +37,7 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
   rows = std::min(rows, n);
   const double max_radius = n ? *std::max_element(particles.radius.begin(), particles.radius.end()) : 0.0;
   cutoff_ = 2.0 * max_radius + skin_;
+  uniform_radius_ = n > 0 && *std::min_element(particles.radius.begin(), particles.radius.end()) == max_radius;
 
   for (int axis = 0; axis < 3; ++axis) {
     if (box.periodic[axis] && box.length(axis) <= 2.0 * cutoff_) {

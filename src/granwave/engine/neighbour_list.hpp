@@ -44,6 +44,8 @@ class NeighbourList {
   const std::vector<Vec3>& reference_positions() const { return reference_position_; }
   double cutoff() const { return cutoff_; }
   std::size_t builds() const { return builds_; }
+  // Every particle (ghosts included) had the same radius at the build: a monodisperse packing.
+  bool uniform_radius() const { return uniform_radius_; }
 
   // Slot-major layout: particle p has count(p) neighbours, neighbour s < count(p) is
   // indices()[s * stride() + p]; entries past a particle's count hold p itself (padding).
@@ -58,6 +60,7 @@ class NeighbourList {
   double skin_;
   double cutoff_ = 0.0;
   std::size_t builds_ = 0;
+  bool uniform_radius_ = false;
   std::size_t slots_ = 0, stride_ = 0;
   std::vector<std::uint32_t> counts_, indices_;
   std::vector<Vec3> reference_position_;
