@@ -5,6 +5,7 @@
 
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/integrator.hpp"
+#include "granwave/probe/recorder.hpp"
 #include "granwave/study/case_setup.hpp"
 
 #ifdef GRANWAVE_HAVE_OPENMP
@@ -72,6 +73,24 @@ void BM_StepSampled(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
 }
 
+// The recorder's share of a sampling step: layer sums of velocities and kinetic energy, and the append.
+void BM_RecorderSample(benchmark::State& state) {
+  threads(state);
+  System s = make(static_cast<int>(state.range(0)), 200);
+  ForceSample sample;
+  sample.geometry.layers = 200;
+  sample.geometry.volume = 1.0;
+  compute_forces(s, 1e-7, 0.0, &sample);
+  Recorder recorder(sample.geometry, 1);
+  for (auto _ : state) {
+    recorder.recording() = Recording{};
+    recorder.recording().layers = 200;
+    recorder.sample(s, sample, 0.0);
+    benchmark::DoNotOptimize(recorder.recording().kinetic.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
+}
+
 }  // namespace
 
 // args: spheres per layer side, threads
@@ -79,4 +98,5 @@ BENCHMARK(BM_ForcePass)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchm
 BENCHMARK(BM_NeighbourBuild)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StepSampled)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RecorderSample)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -5,13 +5,27 @@
 
 namespace granwave {
 
+namespace {
+
+// Room for n values, with its pages already touched: a page fault in the stepping loop costs
+// several microseconds (more in a virtual machine), about as much as the sample itself.
+void reserve_touched(std::vector<double>& v, std::size_t n) {
+  v.reserve(n);
+  v.resize(n);
+  v.clear();  // the capacity, and the touched pages, stay
+}
+
+}  // namespace
+
 Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity) : geometry_(geometry) {
   recording_.layers = geometry.layers;
-  recording_.time.reserve(capacity);
-  recording_.stress.reserve(capacity * geometry.layers * 9);
-  recording_.layer_velocity.reserve(capacity * geometry.layers * 3);
-  recording_.kinetic.reserve(capacity);
-  recording_.elastic.reserve(capacity);
+  const std::size_t layers = static_cast<std::size_t>(geometry.layers);
+  reserve_touched(recording_.time, capacity);
+  reserve_touched(recording_.stress, capacity * layers * 9);
+  reserve_touched(recording_.layer_velocity, capacity * layers * 3);
+  reserve_touched(recording_.kinetic, capacity);
+  reserve_touched(recording_.elastic, capacity);
+  scratch_.values.reserve(9 * layers + 3 * layers + layers + 2 * (layers + 2));
 }
 
 void Recorder::restore(const Recording& earlier) {
