@@ -14,9 +14,17 @@ namespace granwave {
 void velocity_verlet_step(System& system, double dt, ForceSample* sample = nullptr);
 
 // The two halves of a step, for a distributed run that exchanges particles in between:
-// open_step kicks and drifts the owned particles and returns true when the neighbour list must
-// be rebuilt; close_step is the force pass with the closing kick.
-bool open_step(System& system, double dt);
+// open_step kicks and drifts the owned particles and reports what the neighbour-list check
+// needs (a distributed run first takes the maxima over all ranks); needs_rebuild adds this
+// drift to the list's displacement bound and says whether the list must be rebuilt;
+// close_step is the force pass with the closing kick.
+struct DriftReport {
+  double max_speed2 = 0.0;  // largest |v|^2 after the kick [m^2/s^2]
+  bool outside = false;     // some particle left the box along a periodic axis
+  bool unlisted = false;    // the list is not for these particles (never built, or resized)
+};
+DriftReport open_step(System& system, double dt);
+bool needs_rebuild(System& system, const DriftReport& drift, double dt);
 void close_step(System& system, double dt, ForceSample* sample = nullptr);
 
 }  // namespace granwave

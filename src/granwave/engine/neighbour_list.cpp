@@ -166,24 +166,8 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
     }
   }
 
-  reference_position_.assign(particles.position.begin(), particles.position.begin() + static_cast<std::ptrdiff_t>(rows));
+  drift_bound_ = 0.0;
   ++builds_;
-}
-
-bool NeighbourList::needs_rebuild(const Particles& particles, const Box& box) const {
-  const std::size_t n = reference_position_.size();  // the particles with a list
-  if (n > particles.size() || (n == 0 && particles.size() > 0)) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
-  bool moved = false;
-#pragma omp parallel for reduction(|| : moved) schedule(static) if (n > 4096)
-  for (std::size_t p = 0; p < n; ++p) {
-    const Vec3& x = particles.position[p];
-    bool outside = false;
-    for (int axis = 0; axis < 3; ++axis)
-      outside = outside || (box.periodic[axis] && (x[axis] < box.lo[axis] || x[axis] >= box.hi[axis]));
-    moved = moved || outside || norm2(x - reference_position_[p]) > limit2;
-  }
-  return moved;
 }
 
 }  // namespace granwave

@@ -4,8 +4,9 @@
 // pair appears from both sides, the neighbours of a particle are sorted by index, and the list
 // is slot-major (ELL): neighbour s of particle p is entry s * size + p, so that a pass over
 // consecutive particles reads consecutive entries (vectorises across particles). The
-// list is reused until some particle has moved more than half the skin since the build, or has
-// left the box along a periodic axis.
+// list is reused until the particles may have moved more than half the skin since the build
+// (bounded by the sum over steps of dt x the largest speed: no copy of the positions is kept),
+// or one has left the box along a periodic axis.
 //
 // A full list costs two evaluations per pair but lets every particle sum its own forces in a
 // canonical order (by neighbour index): the same numbers whatever the number of threads or
@@ -36,12 +37,16 @@ class NeighbourList {
   void build(Particles& particles, const Box& box, std::vector<Vec3>* history = nullptr,
              std::size_t rows = static_cast<std::size_t>(-1), const std::uint32_t* order = nullptr);
 
-  // Measures the displacement since the build; true when the list must be rebuilt.
-  bool needs_rebuild(const Particles& particles, const Box& box) const;
-
   double skin() const { return skin_; }
-  // Positions at the last build (for the displacement check fused into the integrator).
-  const std::vector<Vec3>& reference_positions() const { return reference_position_; }
+  // A bound on how far any particle has moved since the build: the integrator adds dt x the
+  // largest speed of each drift. True when the list must be rebuilt (bound above skin / 2).
+  bool add_drift(double distance) {
+    drift_bound_ += distance;
+    return drift_bound_ > 0.5 * skin_;
+  }
+  double drift_bound() const { return drift_bound_; }
+  // Particles that have a list (the owned ones; 0 before the first build).
+  std::size_t rows() const { return counts_.size(); }
   double cutoff() const { return cutoff_; }
   std::size_t builds() const { return builds_; }
   // Every particle (ghosts included) had the same radius at the build: a monodisperse packing.
@@ -63,7 +68,7 @@ class NeighbourList {
   bool uniform_radius_ = false;
   std::size_t slots_ = 0, stride_ = 0;
   std::vector<std::uint32_t> counts_, indices_;
-  std::vector<Vec3> reference_position_;
+  double drift_bound_ = 0.0;
   // scratch, kept to avoid allocation at each build
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
 };

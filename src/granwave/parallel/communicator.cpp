@@ -68,6 +68,12 @@ int Communicator::max(int value) const {
   return out;
 }
 
+void Communicator::max(std::span<double> values) const {
+  if (!mpi_ || values.empty()) return;
+  Stopwatch w(seconds_);
+  MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+}
+
 long Communicator::sum(long value) const {
   if (!mpi_) return value;
   Stopwatch w(seconds_);
@@ -185,6 +191,7 @@ MpiSession::MpiSession(int&, char**&) {}
 MpiSession::~MpiSession() = default;
 void MpiSession::abort(int code) const { std::exit(code); }
 int Communicator::max(int value) const { return value; }
+void Communicator::max(std::span<double>) const {}
 long Communicator::sum(long value) const { return value; }
 void Communicator::sum(std::span<double>) const {}
 void Communicator::broadcast(std::string&) const {}

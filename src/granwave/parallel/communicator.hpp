@@ -25,6 +25,7 @@ class Communicator {
   bool distributed() const { return size_ > 1; }
 
   int max(int value) const;                  // over all ranks
+  void max(std::span<double> values) const;  // element-wise, in place, every rank gets the maxima
   long sum(long value) const;                // over all ranks
   void sum(std::span<double> values) const;  // element-wise, in place, every rank gets the sums
   void broadcast(std::string& text) const;   // from the root

@@ -247,12 +247,17 @@ void SlabDomain::rebuild() {
 }
 
 bool SlabDomain::step(double dt, ForceSample* sample, bool stop) {
-  const bool rebuild_here = open_step(local_, dt);
-  const int flags = comm_.max((rebuild_here ? 1 : 0) | (stop ? 2 : 0));
-  if (flags & 1) rebuild();
+  DriftReport drift = open_step(local_, dt);
+  // the maxima over all ranks: the same rebuild decisions as one process
+  double flags[3] = {drift.max_speed2, (drift.outside || drift.unlisted) ? 1.0 : 0.0, stop ? 1.0 : 0.0};
+  comm_.max(flags);
+  drift.max_speed2 = flags[0];
+  drift.outside = flags[1] > 0.0;
+  drift.unlisted = false;
+  if (needs_rebuild(local_, drift, dt)) rebuild();
   else refresh_ghosts();
   close_step(local_, dt, sample);
-  return (flags & 2) != 0;
+  return flags[2] > 0.0;
 }
 
 void SlabDomain::layer_sums(const ForceSample& forces, int layers, LayerSums& out) const {
