@@ -1,5 +1,9 @@
 #include "granwave/study/case_setup.hpp"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include "granwave/packing/polydispersity.hpp"
 
 namespace granwave {
@@ -37,7 +41,14 @@ System make_system(Packing packing, const Config& c) {
   system.particles = std::move(packing.particles);
   system.box = packing.box;
   system.law = contact_law(c);
-  if (!system.law.has_tangential()) system.particles.drop_rotations();  // nothing exerts a torque
+  if (!system.law.has_tangential()) {
+    system.particles.drop_rotations();  // nothing exerts a torque
+#ifdef __GLIBC__
+    // Give the freed pages back now (and those of the packing file's read buffers), before the
+    // neighbour list is allocated: otherwise they stay in the process's peak memory.
+    malloc_trim(0);
+#endif
+  }
   system.neighbours = NeighbourList(c.neighbours.skin * c.packing.radius);
   return system;
 }
