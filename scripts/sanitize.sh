@@ -37,8 +37,10 @@ echo "sanitize: build took $((SECONDS - start)) s"
 # abort_on_error / halt_on_error: the first report ends the process with a non-zero status.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-# OpenMPI keeps some memory until exit on purpose (MPI tests): suppressed by library, see the file.
-export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan-mpi.supp:print_suppressions=0}"
+# The MPI tests run granwave under mpirun with leak detection off: OpenMPI keeps memory until
+# exit in plugins it has unloaded by then (reports without a module to suppress by). The same
+# granwave code is leak-checked by the single-process tests.
+export LSAN_OPTIONS="${LSAN_OPTIONS:-}"
 
 start=$SECONDS
 limit="${SANITIZE_TOTAL_TIMEOUT:-1200}"

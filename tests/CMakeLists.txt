@@ -18,14 +18,15 @@ endforeach()
 
 # MPI: the slab decomposition engine test on 2 and 3 ranks (one process is covered above), and
 # granwave run / paper under mpirun (test_mpi.cpp launches mpirun itself). --oversubscribe: more
-# ranks than cores; run-as-root allowed for CI containers.
+# ranks than cores; run-as-root allowed for CI containers; LeakSanitizer off for the ranks in
+# sanitizer builds (OpenMPI keeps memory until exit, see scripts/sanitize.sh).
 if(GRANWAVE_MPI)
   find_program(GRANWAVE_MPIRUN NAMES mpirun mpiexec REQUIRED)
   foreach(ranks 2 3)
     add_test(NAME mpi.SlabDomain.${ranks}ranks
       COMMAND ${GRANWAVE_MPIRUN} --oversubscribe -np ${ranks} $<TARGET_FILE:test_slab_domain>)
     set_tests_properties(mpi.SlabDomain.${ranks}ranks PROPERTIES TIMEOUT 600 PROCESSORS ${ranks}
-      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endforeach()
   target_compile_definitions(test_mpi PRIVATE GRANWAVE_MPIRUN="${GRANWAVE_MPIRUN}")
 endif()

@@ -21,6 +21,11 @@ inline pid_t spawn(const std::vector<std::string>& args, const std::filesystem::
     ::setenv("OMP_NUM_THREADS", "1", 1);
     ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // mpirun in CI containers
     ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+    if (args[0].ends_with("mpirun") || args[0].ends_with("mpiexec")) {
+      // sanitizer builds: OpenMPI's own allocations outlive MPI_Finalize (scripts/sanitize.sh)
+      const char* asan = std::getenv("ASAN_OPTIONS");
+      ::setenv("ASAN_OPTIONS", (std::string(asan ? asan : "") + ":detect_leaks=0").c_str(), 1);
+    }
     const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(out, 1);
     ::dup2(out, 2);
