@@ -42,11 +42,14 @@ System make_system(Packing packing, const Config& c) {
   system.box = packing.box;
   system.law = contact_law(c);
   if (!system.law.has_tangential()) {
+    const std::size_t freed = 56 * system.particles.size();
     system.particles.drop_rotations();  // nothing exerts a torque
 #ifdef __GLIBC__
-    // Give the freed pages back now (and those of the packing file's read buffers), before the
-    // neighbour list is allocated: otherwise they stay in the process's peak memory.
-    malloc_trim(0);
+    // Large packings: give the freed pages back now (and those of the packing file's read
+    // buffers), before the neighbour list is allocated; otherwise they stay in the process's
+    // peak memory. Small ones keep them: pages handed back are faulted in again later, at a
+    // few microseconds each in a virtual machine.
+    if (freed > (std::size_t{16} << 20)) malloc_trim(0);
 #endif
   }
   system.neighbours = NeighbourList(c.neighbours.skin * c.packing.radius);
