@@ -23,15 +23,14 @@ check passes, 1 otherwise (2 for a usage error); the last line printed is always
 
 import os
 import shutil
-import struct
-import subprocess
 import sys
 import tempfile
+
+from test_harness import check, failed, find_binary, passed, png_size, run
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "packing_figure.py")
 
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 MIN_BYTES = 10_000
 MIN_PIXELS = 300
 
@@ -44,45 +43,6 @@ ny = 4
 layers = 10
 polydispersity = {poly}
 """
-
-passed = 0
-failed = 0
-
-
-def check(condition, message, detail=""):
-    """Count one check; print it, with `detail` (command output) when it fails."""
-    global passed, failed
-    if condition:
-        passed += 1
-        print(f"ok   {message}")
-    else:
-        failed += 1
-        print(f"FAIL {message}")
-        if detail:
-            print("     " + str(detail).strip().replace("\n", "\n     "))
-    return bool(condition)
-
-
-def run(cmd, timeout=240):
-    print("$ " + " ".join(cmd), flush=True)
-    try:
-        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired as e:
-        return subprocess.CompletedProcess(cmd, 124, e.stdout or "", f"timed out after {timeout} s")
-
-
-def png_size(path):
-    """(width, height) from the IHDR chunk, or None when the file does not start like a PNG."""
-    with open(path, "rb") as fh:
-        head = fh.read(33)
-    if len(head) < 33 or head[:8] != PNG_SIGNATURE or head[12:16] != b"IHDR":
-        return None
-    return struct.unpack(">II", head[16:24])
-
-
-def find_binary(arg):
-    return os.path.join(arg, "granwave") if os.path.isdir(arg) else arg
-
 
 def make_packing(binary, tmp, name, poly):
     """granwave relax; the packing.h5 path, or None when it failed."""
@@ -198,14 +158,14 @@ def main():
             check_figure(tmp, list(paths.values()))
             check_refusals(tmp, list(paths.values()))
     finally:
-        if failed:
+        if failed():
             print(f"kept {tmp} for inspection")
         else:
             shutil.rmtree(tmp, ignore_errors=True)
-    return 1 if failed else 0
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":
     status = main()
-    print(f"{passed} passed, {failed} failed")
+    print(f"{passed()} passed, {failed()} failed")
     sys.exit(status)

@@ -106,7 +106,6 @@ TEST(SlabDomain, TooManyRanksForTheLayersAreRefused) {
   if (!comm.distributed()) GTEST_SKIP() << "needs several ranks";
   System s = hot_gas(0.0);
   // keep two layers only: fewer than 2 per rank
-  std::vector<std::uint32_t> keep;
   Particles small;
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     if (s.particles.layer[i] < 2) small.add(s.particles.position[i], s.particles.radius[i], 2000.0, s.particles.layer[i], false);

@@ -44,7 +44,6 @@ class NeighbourList {
     drift_bound_ += distance;
     return drift_bound_ > 0.5 * skin_;
   }
-  double drift_bound() const { return drift_bound_; }
   // Particles that have a list (the owned ones; 0 before the first build).
   std::size_t rows() const { return counts_.size(); }
   double cutoff() const { return cutoff_; }

@@ -97,18 +97,6 @@ void Communicator::broadcast(std::string& text) const {
   if (n) MPI_Bcast(text.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
 }
 
-void Communicator::broadcast(std::span<double> values) const {
-  if (!mpi_ || values.empty()) return;
-  Stopwatch w(seconds_);
-  MPI_Bcast(values.data(), static_cast<int>(values.size()), MPI_DOUBLE, 0, MPI_COMM_WORLD);
-}
-
-void Communicator::barrier() const {
-  if (!mpi_) return;
-  Stopwatch w(seconds_);
-  MPI_Barrier(MPI_COMM_WORLD);
-}
-
 void Communicator::exchange(std::span<const double> to_down, std::span<const double> to_up,
                             std::vector<double>& from_down, std::vector<double>& from_up) const {
   from_down.clear();
@@ -195,8 +183,6 @@ void Communicator::max(std::span<double>) const {}
 long Communicator::sum(long value) const { return value; }
 void Communicator::sum(std::span<double>) const {}
 void Communicator::broadcast(std::string&) const {}
-void Communicator::broadcast(std::span<double>) const {}
-void Communicator::barrier() const {}
 void Communicator::exchange(std::span<const double>, std::span<const double>, std::vector<double>& from_down,
                             std::vector<double>& from_up) const {
   from_down.clear();

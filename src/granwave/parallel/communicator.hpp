@@ -29,8 +29,6 @@ class Communicator {
   long sum(long value) const;                // over all ranks
   void sum(std::span<double> values) const;  // element-wise, in place, every rank gets the sums
   void broadcast(std::string& text) const;   // from the root
-  void broadcast(std::span<double> values) const;  // from the root
-  void barrier() const;
 
   // Sends to_down to rank()-1 and to_up to rank()+1 (none at the ends) and receives what those
   // ranks send back, resizing from_down / from_up to what arrives.

@@ -21,21 +21,17 @@ constexpr std::size_t kGhost = 12;
 void put(std::vector<double>& out, const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); }
 Vec3 take(const double* in) { return {in[0], in[1], in[2]}; }
 
-// Keeps the owned particles listed in `keep` (ascending), in that order, and drops the rest and
-// every ghost.
-void keep_only(System& s, const std::vector<std::uint32_t>& keep) {
+// Rearranges the owned particles (no ghosts) to order[0], order[1], ... (a subset, or a
+// permutation) and drops the ghosts.
+void select(System& s, const std::vector<std::uint32_t>& order) {
+  auto pick = [&](auto& v) {
+    auto copy = v;
+    v.resize(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
+  };
   Particles& p = s.particles;
-  std::size_t k = 0;
-  for (std::uint32_t i : keep) {
-    p.position[k] = p.position[i], p.velocity[k] = p.velocity[i], p.force[k] = p.force[i];
-    p.radius[k] = p.radius[i], p.mass[k] = p.mass[i], p.inv_mass[k] = p.inv_mass[i];
-    p.layer[k] = p.layer[i], p.frozen[k] = p.frozen[i];
-    s.global_id[k] = s.global_id[i];
-    ++k;
-  }
-  p.position.resize(k), p.velocity.resize(k), p.force.resize(k), p.radius.resize(k), p.mass.resize(k);
-  p.inv_mass.resize(k), p.layer.resize(k), p.frozen.resize(k);
-  s.global_id.resize(k);
+  pick(p.position), pick(p.velocity), pick(p.force), pick(p.radius), pick(p.mass);
+  pick(p.inv_mass), pick(p.layer), pick(p.frozen), pick(s.global_id);
   s.ghosts = 0;
 }
 
@@ -62,9 +58,8 @@ void append(System& s, const std::vector<double>& records, std::size_t stride) {
   }
 }
 
-void pack(const System& s, std::uint32_t i, bool with_force, std::vector<double>& out) {
-  const Particles& p = s.particles;
-  out.push_back(static_cast<double>(s.global_id[i]));
+void pack(const Particles& p, std::uint32_t global_id, std::size_t i, bool with_force, std::vector<double>& out) {
+  out.push_back(static_cast<double>(global_id));
   put(out, p.position[i]);
   put(out, p.velocity[i]);
   if (with_force) put(out, p.force[i]);
@@ -72,19 +67,16 @@ void pack(const System& s, std::uint32_t i, bool with_force, std::vector<double>
                          static_cast<double>(p.frozen[i])});
 }
 
+void pack(const System& s, std::uint32_t i, bool with_force, std::vector<double>& out) {
+  pack(s.particles, s.global_id[i], i, with_force, out);
+}
+
 // Reorders the owned particles (no ghosts) by global id.
 void sort_by_global_id(System& s) {
-  const std::size_t n = s.particles.size();
-  std::vector<std::uint32_t> order(n);
+  std::vector<std::uint32_t> order(s.particles.size());
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return s.global_id[a] < s.global_id[b]; });
-  auto permute = [&](auto& v) {
-    auto copy = v;
-    for (std::size_t k = 0; k < n; ++k) v[k] = copy[order[k]];
-  };
-  Particles& p = s.particles;
-  permute(p.position), permute(p.velocity), permute(p.force), permute(p.radius), permute(p.mass);
-  permute(p.inv_mass), permute(p.layer), permute(p.frozen), permute(s.global_id);
+  select(s, order);
 }
 
 }  // namespace
@@ -147,16 +139,15 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   local_.box = full.box;
   local_.law = full.law;
   local_.neighbours = NeighbourList(skin);
-  Particles& q = local_.particles;
+  std::vector<double> record;
   for (std::size_t i = 0; i < total_; ++i) {
     const double z = p.position[i].z;
     if (z < z_lo_ || z >= z_hi_) continue;
-    local_.global_id.push_back(static_cast<std::uint32_t>(i));
-    q.position.push_back(p.position[i]), q.velocity.push_back(p.velocity[i]), q.force.push_back(p.force[i]);
-    q.radius.push_back(p.radius[i]), q.mass.push_back(p.mass[i]), q.inv_mass.push_back(p.inv_mass[i]);
-    q.layer.push_back(p.layer[i]), q.frozen.push_back(p.frozen[i]);
+    record.clear();
+    pack(p, static_cast<std::uint32_t>(i), i, true, record);
+    append(local_, record, kMigrant);
   }
-  if (comm.sum(static_cast<long>(q.size())) != static_cast<long>(total_)) {
+  if (comm.sum(static_cast<long>(local_.particles.size())) != static_cast<long>(total_)) {
     throw Error("slab decomposition: the slabs do not hold every particle once (a particle with a non-finite z?)");
   }
   choose_ghosts();
@@ -177,7 +168,7 @@ void SlabDomain::migrate() {
     else keep.push_back(i);
   }
   comm_.exchange(out_down_, out_up_, in_down_, in_up_);
-  keep_only(s, keep);
+  select(s, keep);
   const std::size_t arrived = (in_down_.size() + in_up_.size()) / kMigrant;
   migrations_ += arrived;
   if (arrived) {

@@ -31,9 +31,6 @@ class SlabDomain {
   SlabDomain(const Communicator& comm, const System& full);
 
   const System& system() const { return local_; }
-  double z_lo() const { return z_lo_; }
-  double z_hi() const { return z_hi_; }
-  std::size_t particles_total() const { return total_; }
 
   // One velocity-Verlet step of the whole packing (every rank calls it). `stop`: this rank's
   // stop request; returns true when any rank asked to stop (all ranks then stop together).
