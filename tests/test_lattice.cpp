@@ -127,3 +127,30 @@ TEST(Polydispersity, RadiiAreUniformInTheBandAndSeeded) {
   EXPECT_NEAR(sum2 / n / (da * da), 1.0 / 3.0, 0.02);       // variance da^2/3 of a uniform law
   EXPECT_THROW(assign_uniform_radii(a, a0, a0, 1), Error);  // radii would reach zero
 }
+
+TEST(NeighbourList, ImageAxesMarkExactlyTheParticlesWithPairsThroughPeriodicFaces) {
+  // 12 x 12 spheres a layer: the force pass skips the image arithmetic for groups of particles
+  // whose pairs all lie inside the box, so the flags must miss no pair that crosses a face.
+  Config config = test::small_case(6);
+  config.packing.nx = config.packing.ny = 12;
+  System s = make_system(build_packing(config), config);
+  prepare_forces(s, 1e-7, nullptr, false);
+  const auto& list = s.neighbours;
+  ASSERT_EQ(list.image_axes().size(), list.rows() + 8);
+  std::size_t flagged[2] = {0, 0};
+  for (std::size_t a = 0; a < list.rows(); ++a) {
+    unsigned crosses = 0;
+    for (std::uint32_t slot = 0; slot < list.count(a); ++slot) {
+      const std::uint32_t b = list.indices()[slot * list.stride() + a];
+      const Vec3 image = s.box.image_offset(s.particles.position[a], s.particles.position[b]);
+      for (int axis = 0; axis < 3; ++axis)
+        if (image[axis] != 0.0) crosses |= 1u << axis;
+    }
+    EXPECT_EQ(list.image_axes()[a], crosses) << "particle " << a;
+    for (int axis = 0; axis < 2; ++axis) flagged[axis] += (list.image_axes()[a] >> axis) & 1u;
+  }
+  // z is bounded; in x (y), the first and last columns (rows) of every layer cross
+  const std::size_t layers = static_cast<std::size_t>(config.packing.layers) + 2;
+  EXPECT_EQ(flagged[0], 2 * 12 * layers);
+  EXPECT_EQ(flagged[1], 2 * 12 * layers);
+}

@@ -193,3 +193,52 @@ TEST(Relaxation, PolydispersePackingEndsBelowItsStopCriterionAndIsSeeded) {
   const RelaxedCase c = relax_case(config, quiet);
   EXPECT_NE(a.packing.particles.radius, c.packing.particles.radius);
 }
+
+// Steps that also do the next step's opening kick (next_step_follows) must give the numbers of
+// plain velocity-Verlet steps, bit for bit, rebuilds of the neighbour list included. A hot,
+// polydisperse gas in a 12 x 12 box: pairs inside the box and through its faces, particles that
+// cross the periodic faces, and a list that is rebuilt many times.
+TEST(Stepping, FusedKicksGiveTheSameNumbersAsPlainSteps) {
+  Config config = test::small_case(12, 2.0);
+  config.packing.nx = config.packing.ny = 12;
+  const Packing packing = build_packing(config);
+  auto hot = [&] {
+    System s = make_system(packing, config);
+    std::mt19937_64 rng(11);
+    // [m/s]: a list rebuild every few steps, and a drift along x that takes the spheres of the
+    // last column (their centres a radius from the face) through it
+    std::uniform_real_distribution<double> u(-20.0, 20.0);
+    for (std::size_t p = 0; p < s.particles.size(); ++p)
+      if (!s.particles.frozen[p]) s.particles.velocity[p] = {30.0 + u(rng), u(rng), u(rng)};
+    prepare_forces(s, 1e-7, nullptr, false);
+    return s;
+  };
+  const double dt = 1e-7;
+  const int steps = 600;
+  System plain = hot(), fused = hot();
+  for (int step = 1; step <= steps; ++step) velocity_verlet_step(plain, dt);
+  for (int step = 1; step <= steps; ++step) {
+    velocity_verlet_step(fused, dt, nullptr, step % 7 != 0 && step < steps);  // synchronised every 7th step
+    if (step % 7 == 0) EXPECT_FALSE(fused.opening_kick_done);
+  }
+  EXPECT_FALSE(fused.opening_kick_done);
+  EXPECT_GT(plain.neighbours.builds(), 5u);
+  EXPECT_EQ(plain.neighbours.builds(), fused.neighbours.builds());
+  ASSERT_EQ(plain.particles.size(), fused.particles.size());
+  auto same = [](const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+  std::size_t differ = 0;
+  for (std::size_t p = 0; p < plain.particles.size(); ++p) {
+    differ += !same(plain.particles.position[p], fused.particles.position[p]);
+    differ += !same(plain.particles.velocity[p], fused.particles.velocity[p]);
+    differ += !same(plain.particles.force[p], fused.particles.force[p]);
+  }
+  EXPECT_EQ(differ, 0u);
+  // and particles crossed the periodic faces (wrapped back: moved by about a box length)
+  const System start = hot();
+  std::size_t wrapped = 0;
+  for (std::size_t p = 0; p < start.particles.size(); ++p) {
+    const Vec3 d = plain.particles.position[p] - start.particles.position[p];
+    wrapped += std::abs(d.x) > 0.5 * plain.box.length(0) || std::abs(d.y) > 0.5 * plain.box.length(1);
+  }
+  EXPECT_GT(wrapped, 0u);
+}

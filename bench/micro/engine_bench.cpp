@@ -63,6 +63,15 @@ void BM_Step(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
 }
 
+// Steps as a wave run takes them between samples: each does the next one's opening kick.
+void BM_StepFused(benchmark::State& state) {
+  threads(state);
+  System s = make(static_cast<int>(state.range(0)), 200);
+  for (auto _ : state) velocity_verlet_step(s, 1e-7, nullptr, true);
+  velocity_verlet_step(s, 1e-7);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
+}
+
 void BM_StepSampled(benchmark::State& state) {
   threads(state);
   System s = make(static_cast<int>(state.range(0)), 200);
@@ -97,6 +106,7 @@ void BM_RecorderSample(benchmark::State& state) {
 BENCHMARK(BM_ForcePass)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NeighbourBuild)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepFused)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StepSampled)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RecorderSample)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

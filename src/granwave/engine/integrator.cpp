@@ -43,6 +43,45 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
   return report;
 }
 
+// x += dt v, when the kick was done by the previous step's force pass, which also found the
+// largest speed (max_speed2). Over the flat x y z arrays, in chunks of eight particles (24
+// doubles: the x y z pattern of the box bounds repeats), so that it vectorises.
+DriftReport drift(Particles& particles, std::size_t n, double dt, double max_speed2, const NeighbourList& neighbours,
+                  const Box& box) {
+  double* __restrict x = &particles.position.data()->x;
+  const double* __restrict v = &particles.velocity.data()->x;
+  DriftReport report;
+  report.unlisted = neighbours.rows() != n;
+  report.max_speed2 = max_speed2;
+  constexpr std::size_t kChunk = 24;
+  double lo[kChunk], hi[kChunk];
+  for (std::size_t c = 0; c < kChunk; ++c) {
+    const int axis = static_cast<int>(c % 3);
+    lo[c] = box.periodic[axis] ? box.lo[axis] : -HUGE_VAL;
+    hi[c] = box.periodic[axis] ? box.hi[axis] : HUGE_VAL;
+  }
+  const std::size_t chunks = 3 * n / kChunk;
+  int outside = 0;
+#pragma omp parallel for schedule(static) reduction(| : outside) if (n > 1024)
+  for (std::size_t k = 0; k < chunks; ++k) {
+    double* __restrict xc = x + kChunk * k;
+    const double* __restrict vc = v + kChunk * k;
+    int out = 0;
+    for (std::size_t c = 0; c < kChunk; ++c) {
+      const double moved = xc[c] + dt * vc[c];
+      xc[c] = moved;
+      out |= static_cast<int>(moved < lo[c]) | static_cast<int>(moved >= hi[c]);
+    }
+    outside |= out;
+  }
+  for (std::size_t c = kChunk * chunks; c < 3 * n; ++c) {
+    x[c] += dt * v[c];
+    outside |= static_cast<int>(x[c] < lo[c % kChunk]) | static_cast<int>(x[c] >= hi[c % kChunk]);
+  }
+  report.outside = outside != 0;
+  return report;
+}
+
 }  // namespace
 
 bool needs_rebuild(System& system, const DriftReport& drift, double dt) {
@@ -52,15 +91,25 @@ bool needs_rebuild(System& system, const DriftReport& drift, double dt) {
 }
 
 DriftReport open_step(System& system, double dt) {
+  if (system.opening_kick_done) {
+    system.opening_kick_done = false;
+    return drift(system.particles, system.owned(), dt, system.kicked_max_speed2, system.neighbours, system.box);
+  }
   return kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.has_tangential(), system.neighbours,
                     system.box);
 }
 
-void close_step(System& system, double dt, ForceSample* sample) { compute_forces(system, dt, 0.5 * dt, sample); }
+void close_step(System& system, double dt, ForceSample* sample, bool next_step_follows) {
+  if (next_step_follows && compute_forces_kicking_twice(system, 0.5 * dt, sample)) {
+    system.opening_kick_done = true;
+    return;
+  }
+  compute_forces(system, dt, 0.5 * dt, sample);
+}
 
-void velocity_verlet_step(System& system, double dt, ForceSample* sample) {
+void velocity_verlet_step(System& system, double dt, ForceSample* sample, bool next_step_follows) {
   if (needs_rebuild(system, open_step(system, dt), dt)) system.rebuild_neighbours();
-  close_step(system, dt, sample);
+  close_step(system, dt, sample, next_step_follows);
 }
 
 }  // namespace granwave

@@ -11,7 +11,12 @@ namespace granwave {
 // One step. The forces in `system` must be those of the current positions (prepare_forces).
 // With `sample`, the force pass of the new positions also records the layer stress and the
 // elastic energy into it.
-void velocity_verlet_step(System& system, double dt, ForceSample* sample = nullptr);
+// next_step_follows: the caller steps again at once and reads nothing of the state in
+// between. For laws whose forces do not depend on velocities the force pass then also does the
+// next step's opening kick (the same numbers: v += dt/2 F/m twice) and does not store F, which
+// saves a pass over velocities and forces; velocity then holds v(n + 1/2) and force is stale
+// until a step without next_step_follows (system.opening_kick_done says which).
+void velocity_verlet_step(System& system, double dt, ForceSample* sample = nullptr, bool next_step_follows = false);
 
 // The two halves of a step, for a distributed run that exchanges particles in between:
 // open_step kicks and drifts the owned particles and reports what the neighbour-list check
@@ -25,6 +30,6 @@ struct DriftReport {
 };
 DriftReport open_step(System& system, double dt);
 bool needs_rebuild(System& system, const DriftReport& drift, double dt);
-void close_step(System& system, double dt, ForceSample* sample = nullptr);
+void close_step(System& system, double dt, ForceSample* sample = nullptr, bool next_step_follows = false);
 
 }  // namespace granwave

@@ -142,10 +142,21 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
   // 8 entries of padding past the end: the vector kernel reads whole groups of 8 (lanes past
   // a block's end are masked out of the arithmetic but their entries are read).
   indices_.assign(slots * rows + 8, 0);
+  image_axes_.assign(rows + 8, 0);
   std::vector<std::uint32_t> mine;
   for (std::size_t a = 0; a < rows; ++a) {
     mine.clear();
     for_each_neighbour(a, [&](std::uint32_t b) { mine.push_back(b); });
+    for (const std::uint32_t b : mine) {
+      // between builds a listed pair's separation changes by at most a skin (half from each side)
+      const Vec3 offset = box.image_offset(particles.position[a], particles.position[b]);
+      const Vec3 d = particles.position[a] - particles.position[b];
+      for (int axis = 0; axis < 3; ++axis) {
+        if (box.periodic[axis] && (offset[axis] != 0.0 || std::abs(d[axis]) + skin_ >= 0.5 * box.length(axis))) {
+          image_axes_[a] |= static_cast<std::uint8_t>(1u << axis);
+        }
+      }
+    }
     if (order) std::sort(mine.begin(), mine.end(), [order](std::uint32_t x, std::uint32_t y) { return order[x] < order[y]; });
     else std::sort(mine.begin(), mine.end());
     for (std::size_t s = 0; s < slots; ++s)

@@ -58,6 +58,11 @@ class NeighbourList {
   std::uint32_t count(std::size_t p) const { return counts_[p]; }
   const std::vector<std::uint32_t>& counts() const { return counts_; }
   const std::vector<std::uint32_t>& indices() const { return indices_; }
+  // Per particle with a list, bit c (c = 0, 1, 2 for x, y, z) set when some listed pair may
+  // need a periodic image along c before the next build (it crosses the box there, or comes
+  // within a skin of half its length); padded with 8 zero bytes. A pair without the bit has a
+  // zero image along c until the list is rebuilt.
+  const std::vector<std::uint8_t>& image_axes() const { return image_axes_; }
   std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 8 more, as padding)
 
  private:
@@ -67,6 +72,7 @@ class NeighbourList {
   bool uniform_radius_ = false;
   std::size_t slots_ = 0, stride_ = 0;
   std::vector<std::uint32_t> counts_, indices_;
+  std::vector<std::uint8_t> image_axes_;
   double drift_bound_ = 0.0;
   // scratch, kept to avoid allocation at each build
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;

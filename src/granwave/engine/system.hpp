@@ -23,6 +23,8 @@ struct System {
   // Work blocks: [block_start[b], block_start[b+1]) hold particles of one layer (at most a
   // fixed number each). Set up by the force pass; particles must be ordered by layer.
   std::vector<std::uint32_t> block_start;
+  // Blocks of up to the same size regardless of layers, for passes that sum nothing per layer.
+  std::vector<std::uint32_t> wide_block_start;
   // Snapshot of the pairs, made by prepare_forces and collect_contacts (not while stepping).
   ContactList contacts;
   // Distributed runs (parallel/slab_domain.hpp): the last `ghosts` particles are copies of
@@ -30,6 +32,11 @@ struct System {
   // integration. global_id (one per particle) orders every particle's neighbours as in one
   // process. Zero and empty in a single-process run.
   std::size_t ghosts = 0;
+  // Set by a step that did the next step's opening kick already (close_step with
+  // next_step_follows): velocity holds v(n + 1/2), force is stale, and the next open_step
+  // only drifts. False between steps otherwise, and whenever anything else reads the state.
+  bool opening_kick_done = false;
+  double kicked_max_speed2 = 0.0;  // with opening_kick_done: the largest |v|^2 after that kick
   std::vector<std::uint32_t> global_id;
   std::size_t owned() const { return particles.size() - ghosts; }
 

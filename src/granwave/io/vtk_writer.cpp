@@ -300,11 +300,16 @@ VtkRecorder::VtkRecorder(VtkOptions options, double dt, double volume_per_partic
   if (options_.contacts_time >= 0.0) contacts_step_ = std::llround(options_.contacts_time / dt_);
 }
 
-void VtkRecorder::at_step(System& system, std::int64_t step) {
-  if (!options_.enabled()) return;
+bool VtkRecorder::due(std::int64_t step) const {
+  if (!options_.enabled()) return false;
   const bool contacts_due = !contacts_done_ && contacts_step_ >= 0 && contacts_step_ <= step;
   const bool frame_due = next_ < steps_.size() && steps_[next_] <= step;
-  if (!contacts_due && !frame_due) return;
+  return contacts_due || frame_due;
+}
+
+void VtkRecorder::at_step(System& system, std::int64_t step) {
+  if (!due(step)) return;
+  const bool contacts_due = !contacts_done_ && contacts_step_ >= 0 && contacts_step_ <= step;
 
   bool frames_changed = false;
   bool snapshot = false;

@@ -81,6 +81,8 @@ class VtkRecorder {
   // listed in the .pvd when their file exists.
   void at_step(System& system, std::int64_t step);
   bool enabled() const { return options_.enabled(); }
+  // at_step(system, step) would write something (it reads the state then).
+  bool due(std::int64_t step) const;
 
   std::size_t frames_written() const { return written_; }
   const std::vector<std::pair<double, std::string>>& frames() const { return frames_; }

@@ -237,7 +237,7 @@ void SlabDomain::rebuild() {
   local_.rebuild_neighbours();
 }
 
-bool SlabDomain::step(double dt, ForceSample* sample, bool stop) {
+bool SlabDomain::step(double dt, ForceSample* sample, bool stop, bool next_step_follows) {
   DriftReport drift = open_step(local_, dt);
   // the maxima over all ranks: the same rebuild decisions as one process
   double flags[3] = {drift.max_speed2, (drift.outside || drift.unlisted) ? 1.0 : 0.0, stop ? 1.0 : 0.0};
@@ -247,8 +247,9 @@ bool SlabDomain::step(double dt, ForceSample* sample, bool stop) {
   drift.unlisted = false;
   if (needs_rebuild(local_, drift, dt)) rebuild();
   else refresh_ghosts();
-  close_step(local_, dt, sample);
-  return flags[2] > 0.0;
+  const bool stopping = flags[2] > 0.0;
+  close_step(local_, dt, sample, next_step_follows && !stopping);
+  return stopping;
 }
 
 void SlabDomain::layer_sums(const ForceSample& forces, int layers, LayerSums& out) const {

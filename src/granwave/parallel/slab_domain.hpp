@@ -34,7 +34,8 @@ class SlabDomain {
 
   // One velocity-Verlet step of the whole packing (every rank calls it). `stop`: this rank's
   // stop request; returns true when any rank asked to stop (all ranks then stop together).
-  bool step(double dt, ForceSample* sample, bool stop);
+  // next_step_follows: as for velocity_verlet_step (ignored when some rank asked to stop).
+  bool step(double dt, ForceSample* sample, bool stop, bool next_step_follows = false);
 
   // The layer sums of the last sampled step, over all ranks (every rank gets them).
   void layer_sums(const ForceSample& forces, int layers, LayerSums& out) const;

@@ -1,5 +1,7 @@
 #include "granwave/probe/recorder.hpp"
 
+#include "granwave/core/error.hpp"
+
 #include <algorithm>
 #include <span>
 
@@ -80,6 +82,9 @@ void Recorder::append(const LayerSums& sums, double time) {
 }
 
 void Recorder::sample(const System& system, const ForceSample& forces, double time) {
+  if (system.opening_kick_done) {
+    throw Error("internal: a sample of a state whose velocities are half a step ahead (step with next_step_follows)");
+  }
   scratch_.fill(system, forces, geometry_.layers);
   append(scratch_, time);
 }

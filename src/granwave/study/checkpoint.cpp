@@ -13,13 +13,6 @@ namespace granwave {
 
 namespace {
 
-std::vector<double> flatten(const std::vector<Vec3>& v) {
-  std::vector<double> out(3 * v.size());
-  for (std::size_t i = 0; i < v.size(); ++i)
-    for (int a = 0; a < 3; ++a) out[3 * i + a] = v[i][a];
-  return out;
-}
-
 std::vector<Vec3> unflatten(const h5::Array<double>& a, std::size_t n, const std::string& name, const std::string& file) {
   if (a.data.size() != 3 * n) throw Error(fmt::format("{}: dataset '{}' has the wrong size; the file is corrupted", file, name));
   std::vector<Vec3> out(n);
@@ -46,6 +39,9 @@ void gather_histories(const System& system, Checkpoint& c) {
 
 Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
                               const std::string& config_toml, const std::string& packing_file) {
+  if (system.opening_kick_done) {
+    throw Error("internal: a checkpoint of a state between steps whose velocities are half a step ahead");
+  }
   Checkpoint c;
   c.config_toml = config_toml;
   c.packing_file = packing_file;

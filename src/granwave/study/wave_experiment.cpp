@@ -158,10 +158,16 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     const bool sampling = step % every == 0;
     const bool stop_here = options.stop && options.stop->load(std::memory_order_relaxed);
     bool stop = stop_here;
+    const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
+    // Nothing reads the state after this step (no sample, frame, checkpoint, stop or end): the
+    // force pass may do the next step's opening kick too (the same numbers, one pass fewer).
+    const bool next_step_follows = step < steps && !sampling && !stop_here && !vtk.due(step) &&
+                                   !(checkpointing && step % checkpoint_every == 0);
     if (domain) {
-      stop = domain->step(dt, sampling ? &sample : nullptr, stop_here);  // any rank's request stops all
+      // any rank's request stops all
+      stop = domain->step(dt, sampling ? &sample : nullptr, stop_here, next_step_follows);
     } else {
-      velocity_verlet_step(system, dt, sampling ? &sample : nullptr);
+      velocity_verlet_step(system, dt, sampling ? &sample : nullptr, next_step_follows);
     }
     if (sampling) {
       if (domain) {
@@ -184,7 +190,6 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     }
     if (vtk.enabled()) timed([&] { vtk.at_step(system, step); });
     if (step % 256 == 0) progress.update(step);
-    const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
     if (checkpointing && step % checkpoint_every == 0 && step < steps) write_checkpoint(step);
     if (stop) {
       if (!options.checkpoint.empty()) write_checkpoint(step);
