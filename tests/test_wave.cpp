@@ -195,7 +195,8 @@ TEST(Relaxation, PolydispersePackingEndsBelowItsStopCriterionAndIsSeeded) {
 }
 
 // Steps that also do the next step's opening kick (next_step_follows) must give the numbers of
-// plain velocity-Verlet steps, bit for bit, rebuilds of the neighbour list included. A hot,
+// plain velocity-Verlet steps, bit for bit, rebuilds of the neighbour list included, in one
+// thread or two. A hot,
 // polydisperse gas in a 12 x 12 box: pairs inside the box and through its faces, particles that
 // cross the periodic faces, and a list that is rebuilt many times.
 TEST(Stepping, FusedKicksGiveTheSameNumbersAsPlainSteps) {
@@ -216,11 +217,21 @@ TEST(Stepping, FusedKicksGiveTheSameNumbersAsPlainSteps) {
   const double dt = 1e-7;
   const int steps = 600;
   System plain = hot(), fused = hot();
+#ifdef GRANWAVE_HAVE_OPENMP
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);  // plain steps in one thread, fused ones in two
+#endif
   for (int step = 1; step <= steps; ++step) velocity_verlet_step(plain, dt);
+#ifdef GRANWAVE_HAVE_OPENMP
+  omp_set_num_threads(2);
+#endif
   for (int step = 1; step <= steps; ++step) {
     velocity_verlet_step(fused, dt, nullptr, step % 7 != 0 && step < steps);  // synchronised every 7th step
     if (step % 7 == 0) EXPECT_FALSE(fused.opening_kick_done);
   }
+#ifdef GRANWAVE_HAVE_OPENMP
+  omp_set_num_threads(saved);
+#endif
   EXPECT_FALSE(fused.opening_kick_done);
   EXPECT_GT(plain.neighbours.builds(), 5u);
   EXPECT_EQ(plain.neighbours.builds(), fused.neighbours.builds());

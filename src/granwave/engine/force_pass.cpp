@@ -259,8 +259,9 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
       ay = _mm512_mask3_fmadd_pd(c, dy, ay, touching);
       az = _mm512_mask3_fmadd_pd(c, dz, az, touching);
       if constexpr (Sampling) {
-        const __m512d arm = _mm512_fnmadd_pd(half, overlap, ra);  // r_i - overlap / 2
-        const __m512d w = _mm512_maskz_mul_pd(touching, _mm512_mul_pd(arm, c), y);
+        // arm c / r, arm = r_i - overlap / 2: a half of r when the radii are equal (the half
+        // is applied to the sums)
+        const __m512d w = UniformRadius ? c : _mm512_maskz_mul_pd(touching, _mm512_mul_pd(_mm512_fnmadd_pd(half, overlap, ra), c), y);
         const __m512d wx = _mm512_mul_pd(w, dx), wy = _mm512_mul_pd(w, dy), wz = _mm512_mul_pd(w, dz);
         sxx = _mm512_fmadd_pd(wx, dx, sxx);
         syy = _mm512_fmadd_pd(wy, dy, syy);
@@ -268,17 +269,21 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
         syz = _mm512_fmadd_pd(wy, dz, syz);
         sxz = _mm512_fmadd_pd(wx, dz, sxz);
         sxy = _mm512_fmadd_pd(wx, dy, sxy);
-        energy = _mm512_mask3_fmadd_pd(_mm512_mul_pd(quarter_k, overlap), overlap, energy, touching);
+        energy = _mm512_mask3_fmadd_pd(overlap, overlap, energy, touching);  // times k/4 after the slots
       }
     }
     if constexpr (Sampling) {
+      if constexpr (UniformRadius) {
+        sxx = _mm512_mul_pd(half, sxx), syy = _mm512_mul_pd(half, syy), szz = _mm512_mul_pd(half, szz);
+        syz = _mm512_mul_pd(half, syz), sxz = _mm512_mul_pd(half, sxz), sxy = _mm512_mul_pd(half, sxy);
+      }
       _mm512_mask_storeu_pd(stress[0] + t, lanes, sxx);
       _mm512_mask_storeu_pd(stress[1] + t, lanes, syy);
       _mm512_mask_storeu_pd(stress[2] + t, lanes, szz);
       _mm512_mask_storeu_pd(stress[3] + t, lanes, syz);
       _mm512_mask_storeu_pd(stress[4] + t, lanes, sxz);
       _mm512_mask_storeu_pd(stress[5] + t, lanes, sxy);
-      _mm512_mask_storeu_pd(el + t, lanes, energy);
+      _mm512_mask_storeu_pd(el + t, lanes, _mm512_mul_pd(quarter_k, energy));
     }
     _mm512_mask_storeu_pd(fx + t, lanes, ax);
     _mm512_mask_storeu_pd(fy + t, lanes, ay);
