@@ -208,8 +208,12 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
       if (!valid) continue;
       const std::uint32_t* __restrict jj = nbr + slot * stride + t;  // valid indices in every lane (list padding)
       // the list is slot-major: as many streams as slots, more than the hardware prefetcher
-      // follows on its own (large packings: 15 % faster with this hint)
+      // follows on its own (large packings: 15 % faster with this hint); and the positions of
+      // this slot's neighbours two groups ahead (first and last lane; mostly neighbours of
+      // consecutive particles; 3-10 % faster)
       _mm_prefetch(reinterpret_cast<const char*>(jj + 128), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(X + 3 * jj[16]), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(X + 3 * jj[23]), _MM_HINT_T0);
       const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jj));
       const __m512d zero = _mm512_setzero_pd();
       // Neighbour positions: eight 3-double loads and a transpose, cheaper than three gathers.

@@ -139,9 +139,10 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
   }
   slots_ = slots;
   stride_ = rows;
-  // 8 entries of padding past the end: the vector kernel reads whole groups of 8 (lanes past
-  // a block's end are masked out of the arithmetic but their entries are read).
-  indices_.assign(slots * rows + 8, 0);
+  // 24 entries of padding past the end: the vector kernel reads whole groups of 8 (lanes past
+  // a block's end are masked out of the arithmetic but their entries are read), and the
+  // entries of the group two ahead, to prefetch their positions.
+  indices_.assign(slots * rows + 24, 0);
   image_axes_.assign(rows + 8, 0);
   std::vector<std::uint32_t> mine;
   for (std::size_t a = 0; a < rows; ++a) {

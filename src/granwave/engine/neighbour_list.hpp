@@ -63,7 +63,7 @@ class NeighbourList {
   // within a skin of half its length); padded with 8 zero bytes. A pair without the bit has a
   // zero image along c until the list is rebuilt.
   const std::vector<std::uint8_t>& image_axes() const { return image_axes_; }
-  std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 8 more, as padding)
+  std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 24 more, as padding)
 
  private:
   double skin_;
