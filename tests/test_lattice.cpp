@@ -154,3 +154,37 @@ TEST(NeighbourList, ImageAxesMarkExactlyTheParticlesWithPairsThroughPeriodicFace
   EXPECT_EQ(flagged[0], 2 * 12 * layers);
   EXPECT_EQ(flagged[1], 2 * 12 * layers);
 }
+
+TEST(NeighbourList, WindowsHoldEveryNeighbourOfTheirGroupAndSlot) {
+  // The force pass loads a group's neighbours of one slot from a window of 16 consecutive
+  // particles when the list says they all lie in it: a wrong window gives wrong forces.
+  for (const int side : {4, 12}) {
+    Config config = test::small_case(6, 1.0);
+    config.packing.nx = config.packing.ny = side;
+    System s = make_system(build_packing(config), config);
+    prepare_forces(s, 1e-7, nullptr, false);
+    const auto& list = s.neighbours;
+    const std::size_t groups = (list.rows() + 7) / 8;
+    ASSERT_EQ(list.windows().size(), groups * list.slots());
+    std::size_t with_window = 0, with_neighbours = 0;
+    for (std::size_t g = 0; g < groups; ++g) {
+      for (std::size_t slot = 0; slot < list.slots(); ++slot) {
+        const std::int16_t w = list.windows()[g * list.slots() + slot];
+        bool any = false, inside = true;
+        for (std::size_t a = 8 * g; a < std::min(list.rows(), 8 * g + 8); ++a) {
+          if (slot >= list.count(a)) continue;
+          any = true;
+          const long j = list.indices()[slot * list.stride() + a];
+          const long first = static_cast<long>(8 * g) + w;
+          inside = inside && j >= first && j < first + 16;
+        }
+        with_neighbours += any;
+        if (w == NeighbourList::kNoWindow) continue;
+        ++with_window;
+        EXPECT_TRUE(any && inside) << "side " << side << " group " << g << " slot " << slot;
+      }
+    }
+    // 4 x 4 layers: every slot's neighbours of a group lie in one layer of 16; 12 x 12: most
+    EXPECT_GT(with_window, side == 4 ? with_neighbours - 1 : with_neighbours / 2) << "side " << side;
+  }
+}

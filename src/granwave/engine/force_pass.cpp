@@ -17,6 +17,8 @@ namespace granwave {
 namespace {
 
 constexpr std::uint32_t kMaxBlock = 256;
+// Packings of at most this many particles (ghosts included) keep the lane copy of the positions.
+constexpr std::size_t kLaneParticles = 8192;
 
 // Runs of particles of equal layer, cut into blocks of at most kMaxBlock.
 void ensure_blocks(System& s) {
@@ -171,6 +173,9 @@ struct BlockSlots {
   double k, lx, ilx, ly, ily, lz, ilz;
   double* const* stress;
   double* el;
+  std::uint32_t first;  // the block's first particle
+  const double *lane_x, *lane_y, *lane_z;  // LanePositions
+  const std::int16_t* windows;             // the block's first group's (groups aligned to 8), or null
 };
 
 // The group of eight particles from t of a block. PX, PY, PZ: take the minimum image along
@@ -219,6 +224,16 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
       // Neighbour positions: eight 3-double loads and a transpose, cheaper than three gathers.
       // Whole 4-double loads (x, y, z and the next particle's x, unused); the last particle
       // has no next one, so groups that hold it take 3-double masked loads.
+      __m512d xj, yj, zj;
+      const std::int16_t window = in.windows ? in.windows[(t / 8) * slots + slot] : NeighbourList::kNoWindow;
+      if (window != NeighbourList::kNoWindow) [[likely]] {
+        // all eight in [w, w + 16): two loads and a permutation a coordinate
+        const std::uint32_t w = static_cast<std::uint32_t>(static_cast<long>(in.first + t) + window);
+        const __m512i pick = _mm512_cvtepu32_epi64(_mm256_sub_epi32(j, _mm256_set1_epi32(static_cast<int>(w))));
+        xj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_x + w), pick, _mm512_loadu_pd(in.lane_x + w + 8));
+        yj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_y + w), pick, _mm512_loadu_pd(in.lane_y + w + 8));
+        zj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_z + w), pick, _mm512_loadu_pd(in.lane_z + w + 8));
+      } else {
       __m512d a01, a23, a45, a67;
       if (!_mm256_cmpeq_epi32_mask(j, last_particle)) [[likely]] {
         a01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[0])), _mm256_loadu_pd(X + 3 * jj[1]), 1);
@@ -241,9 +256,10 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
       const __m512i high = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
       const __m512d xy03 = _mm512_permutex2var_pd(a01, pick_xy, a23), xy47 = _mm512_permutex2var_pd(a45, pick_xy, a67);
       const __m512d z03 = _mm512_permutex2var_pd(a01, pick_z, a23), z47 = _mm512_permutex2var_pd(a45, pick_z, a67);
-      const __m512d xj = _mm512_permutex2var_pd(xy03, low, xy47);
-      const __m512d yj = _mm512_permutex2var_pd(xy03, high, xy47);
-      const __m512d zj = _mm512_permutex2var_pd(z03, low, z47);
+      xj = _mm512_permutex2var_pd(xy03, low, xy47);
+      yj = _mm512_permutex2var_pd(xy03, high, xy47);
+      zj = _mm512_permutex2var_pd(z03, low, z47);
+      }
       // one radius for all (monodisperse packings): no gather
       const __m512d rj = UniformRadius ? ra : _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
       __m512d dx = _mm512_sub_pd(xa, xj), dy = _mm512_sub_pd(ya, yj), dz = _mm512_sub_pd(za, zj);
@@ -350,6 +366,16 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
   const std::uint8_t* images = s.neighbours.image_axes().data();
   const unsigned periodic = (s.box.periodic[0] ? 1u : 0u) | (s.box.periodic[1] ? 2u : 0u) | (s.box.periodic[2] ? 4u : 0u);
   const bool uniform = s.neighbours.uniform_radius();
+#ifdef GRANWAVE_AVX512
+  // The lane copy pays while a packing's data stay in the caches; beyond, the traffic of a
+  // second copy of the positions costs more than the loads it saves. Measured (1 thread, a
+  // whole step): 3,232 particles 8 % faster, 51,200 8 % slower, 323,200 16 % slower.
+  const bool use_lanes = p.size() <= kLaneParticles;
+  if (!use_lanes && !s.lanes.x.empty()) s.lanes.release();
+  if (use_lanes && !s.lanes.current) s.lanes.refresh(p.position);
+  s.lanes.current = false;  // until something that moves the particles writes it again
+  const double *lane_x = s.lanes.x.data(), *lane_y = s.lanes.y.data(), *lane_z = s.lanes.z.data();
+#endif
   (void)images, (void)periodic, (void)uniform;
 
   double speed2 = 0.0;
@@ -374,8 +400,10 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
 #ifdef GRANWAVE_AVX512
     {
       double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
+      const std::int16_t* windows =
+          use_lanes && a0 % 8 == 0 ? s.neighbours.windows().data() + (a0 / 8) * slots : nullptr;
       const BlockSlots in{X, radius, nbr + a0, stride, slots, cnt, m, p.size(), xi, yi, zi, ri, fx, fy, fz,
-                          k, lx, ilx, ly, ily, lz, ilz, stress, el};
+                          k, lx, ilx, ly, ily, lz, ilz, stress, el, a0, lane_x, lane_y, lane_z, windows};
       if (uniform) avx512_slots<Sampling, true>(in, images + a0, periodic);
       else avx512_slots<Sampling, false>(in, images + a0, periodic);
     }

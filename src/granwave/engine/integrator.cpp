@@ -9,8 +9,12 @@ namespace {
 
 // v += h F/m (and omega += h T/I), then x += dt v, with what the neighbour-list check needs
 // (the largest speed, whether a particle left the box along a periodic axis): one pass.
+// lanes: if given, the drifted positions are copied there too.
 DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt, bool rotations,
-                       const NeighbourList& neighbours, const Box& box) {
+                       const NeighbourList& neighbours, const Box& box, LanePositions* lanes) {
+  double* __restrict lane_x = lanes ? lanes->x.data() : nullptr;
+  double* __restrict lane_y = lanes ? lanes->y.data() : nullptr;
+  double* __restrict lane_z = lanes ? lanes->z.data() : nullptr;
   Vec3* __restrict x = particles.position.data();
   Vec3* __restrict v = particles.velocity.data();
   const Vec3* __restrict f = particles.force.data();
@@ -27,6 +31,7 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
   for (std::size_t p = 0; p < n; ++p) {
     v[p] += (h * inv_m[p]) * f[p];
     x[p] += dt * v[p];
+    if (lane_x) lane_x[p] = x[p].x, lane_y[p] = x[p].y, lane_z[p] = x[p].z;
     speed2 = std::max(speed2, norm2(v[p]));
     outside = outside || x[p].x < lo[0] || x[p].x >= hi[0] || x[p].y < lo[1] || x[p].y >= hi[1] || x[p].z < lo[2] ||
               x[p].z >= hi[2];
@@ -47,7 +52,10 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
 // largest speed (max_speed2). Over the flat x y z arrays, in chunks of eight particles (24
 // doubles: the x y z pattern of the box bounds repeats), so that it vectorises.
 DriftReport drift(Particles& particles, std::size_t n, double dt, double max_speed2, const NeighbourList& neighbours,
-                  const Box& box) {
+                  const Box& box, LanePositions* lanes) {
+  double* __restrict lane_x = lanes ? lanes->x.data() : nullptr;
+  double* __restrict lane_y = lanes ? lanes->y.data() : nullptr;
+  double* __restrict lane_z = lanes ? lanes->z.data() : nullptr;
   double* __restrict x = &particles.position.data()->x;
   const double* __restrict v = &particles.velocity.data()->x;
   DriftReport report;
@@ -67,16 +75,28 @@ DriftReport drift(Particles& particles, std::size_t n, double dt, double max_spe
     double* __restrict xc = x + kChunk * k;
     const double* __restrict vc = v + kChunk * k;
     int out = 0;
+    double moved[kChunk];
     for (std::size_t c = 0; c < kChunk; ++c) {
-      const double moved = xc[c] + dt * vc[c];
-      xc[c] = moved;
-      out |= static_cast<int>(moved < lo[c]) | static_cast<int>(moved >= hi[c]);
+      moved[c] = xc[c] + dt * vc[c];
+      xc[c] = moved[c];
+      out |= static_cast<int>(moved[c] < lo[c]) | static_cast<int>(moved[c] >= hi[c]);
+    }
+    if (lane_x) {
+      for (std::size_t q = 0; q < kChunk / 3; ++q) {
+        lane_x[kChunk / 3 * k + q] = moved[3 * q];
+        lane_y[kChunk / 3 * k + q] = moved[3 * q + 1];
+        lane_z[kChunk / 3 * k + q] = moved[3 * q + 2];
+      }
     }
     outside |= out;
   }
   for (std::size_t c = kChunk * chunks; c < 3 * n; ++c) {
     x[c] += dt * v[c];
     outside |= static_cast<int>(x[c] < lo[c % kChunk]) | static_cast<int>(x[c] >= hi[c % kChunk]);
+  }
+  if (lane_x) {
+    for (std::size_t p = kChunk / 3 * chunks; p < n; ++p)
+      lane_x[p] = x[3 * p], lane_y[p] = x[3 * p + 1], lane_z[p] = x[3 * p + 2];
   }
   report.outside = outside != 0;
   return report;
@@ -91,12 +111,19 @@ bool needs_rebuild(System& system, const DriftReport& drift, double dt) {
 }
 
 DriftReport open_step(System& system, double dt) {
+  // the lane copy of the positions, if the force pass keeps one: written along (complete, and
+  // so current, when there are no ghosts; a distributed run refreshes the ghosts' part)
+  LanePositions* lanes = system.lanes.fits(system.particles.size()) ? &system.lanes : nullptr;
+  DriftReport report;
   if (system.opening_kick_done) {
     system.opening_kick_done = false;
-    return drift(system.particles, system.owned(), dt, system.kicked_max_speed2, system.neighbours, system.box);
+    report = drift(system.particles, system.owned(), dt, system.kicked_max_speed2, system.neighbours, system.box, lanes);
+  } else {
+    report = kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.has_tangential(), system.neighbours,
+                        system.box, lanes);
   }
-  return kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.has_tangential(), system.neighbours,
-                    system.box);
+  system.lanes.current = lanes && system.ghosts == 0;
+  return report;
 }
 
 void close_step(System& system, double dt, ForceSample* sample, bool next_step_follows) {

@@ -164,6 +164,23 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
       indices_[s * rows + a] = s < mine.size() ? mine[s] : static_cast<std::uint32_t>(a);
   }
 
+  const std::size_t groups = (rows + 7) / 8;
+  windows_.assign(groups * slots, kNoWindow);
+  for (std::size_t g = 0; g < groups; ++g) {
+    for (std::size_t s = 0; s < slots; ++s) {
+      std::uint32_t lo = UINT32_MAX, hi = 0;
+      for (std::size_t a = 8 * g; a < std::min(rows, 8 * g + 8); ++a) {
+        if (s >= counts_[a]) continue;
+        lo = std::min(lo, indices_[s * rows + a]);
+        hi = std::max(hi, indices_[s * rows + a]);
+      }
+      const long offset = static_cast<long>(lo) - static_cast<long>(8 * g);
+      if (lo <= hi && hi - lo < 16 && offset > INT16_MIN && offset <= INT16_MAX) {
+        windows_[g * slots + s] = static_cast<std::int16_t>(offset);
+      }
+    }
+  }
+
   if (history) {
     history->assign(slots * rows, Vec3{});
     if (old_counts.size() == rows && !order) {

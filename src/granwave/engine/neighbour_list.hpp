@@ -13,6 +13,7 @@
 // which pairs beyond contact happen to be listed, and Newton's third law holds bit for bit
 // (the two sides compute exactly negated forces).
 #include <cstddef>
+#include <climits>
 #include <cstdint>
 #include <vector>
 
@@ -63,6 +64,11 @@ class NeighbourList {
   // within a skin of half its length); padded with 8 zero bytes. A pair without the bit has a
   // zero image along c until the list is rebuilt.
   const std::vector<std::uint8_t>& image_axes() const { return image_axes_; }
+  // Windows: for the group of eight particles 8g .. 8g + 7 and slot s, entry g * slots() + s
+  // is w - 8g when the listed neighbours of that slot (of the group's particles that have one)
+  // all lie in [w, w + 16), and kNoWindow otherwise.
+  static constexpr std::int16_t kNoWindow = INT16_MIN;
+  const std::vector<std::int16_t>& windows() const { return windows_; }
   std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 24 more, as padding)
 
  private:
@@ -73,6 +79,7 @@ class NeighbourList {
   std::size_t slots_ = 0, stride_ = 0;
   std::vector<std::uint32_t> counts_, indices_;
   std::vector<std::uint8_t> image_axes_;
+  std::vector<std::int16_t> windows_;
   double drift_bound_ = 0.0;
   // scratch, kept to avoid allocation at each build
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;

@@ -10,6 +10,7 @@
 #include "granwave/contact/contact_list.hpp"
 #include "granwave/core/box.hpp"
 #include "granwave/core/particles.hpp"
+#include "granwave/engine/lane_positions.hpp"
 #include "granwave/engine/neighbour_list.hpp"
 
 namespace granwave {
@@ -25,6 +26,8 @@ struct System {
   std::vector<std::uint32_t> block_start;
   // Blocks of up to the same size regardless of layers, for passes that sum nothing per layer.
   std::vector<std::uint32_t> wide_block_start;
+  // The positions as x, y, z arrays, for the vector force pass (lane_positions.hpp).
+  LanePositions lanes;
   // Snapshot of the pairs, made by prepare_forces and collect_contacts (not while stepping).
   ContactList contacts;
   // Distributed runs (parallel/slab_domain.hpp): the last `ghosts` particles are copies of
@@ -44,6 +47,8 @@ struct System {
   void rebuild_neighbours() {
     neighbours.build(particles, box, law.has_tangential() ? &tangential_history : nullptr, owned(),
                      global_id.empty() ? nullptr : global_id.data());
+    if (lanes.fits(particles.size())) lanes.refresh(particles.position);  // the build wraps positions
+    else lanes.current = false;
   }
 };
 

@@ -225,6 +225,11 @@ void SlabDomain::refresh_ghosts() {
   const std::size_t owned = local_.owned();
   store(in_down_, owned);
   store(in_up_, owned + from_down_);
+  // the drift wrote the owned part of the lane copy (if there is one)
+  if (local_.lanes.fits(q.size())) {
+    local_.lanes.copy(q.position, owned, q.size());
+    local_.lanes.current = true;
+  }
 }
 
 void SlabDomain::rebuild() {
