@@ -392,7 +392,7 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       xi[t] = X[3 * (a0 + t)];
       yi[t] = X[3 * (a0 + t) + 1];
       zi[t] = X[3 * (a0 + t) + 2];
-      ri[t] = radius[a0 + t];
+      ri[t] = uniform ? radius[0] : radius[a0 + t];  // (monodisperse: one stream less)
       fx[t] = fy[t] = fz[t] = 0.0;
       if constexpr (Sampling) sxx[t] = syy[t] = szz[t] = syz[t] = sxz[t] = sxy[t] = el[t] = 0.0;
     }
