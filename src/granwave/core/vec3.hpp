@@ -27,4 +27,22 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 
+// a b + c with one rounding where the CPU has fused multiply-adds (an instruction, not a
+// library call), two otherwise. The integrator's kicks and drifts are written with it (and
+// not as a * b + c, which the compiler may or may not contract, pass by pass), so that a kick
+// done in the force pass and one done in the opening pass give the same bits.
+inline double multiply_add(double a, double b, double c) {
+#ifdef __FMA__
+  return std::fma(a, b, c);
+#else
+  return a * b + c;  // no FMA instruction to contract into
+#endif
+}
+// v += a f, component by component, as multiply_add
+inline void add_scaled(Vec3& v, double a, const Vec3& f) {
+  v.x = multiply_add(a, f.x, v.x), v.y = multiply_add(a, f.y, v.y), v.z = multiply_add(a, f.z, v.z);
+}
+// |v|^2 with a fixed rounding (as multiply_add): the largest speed decides list rebuilds
+inline double speed2(const Vec3& v) { return multiply_add(v.z, v.z, multiply_add(v.y, v.y, v.x * v.x)); }
+
 }  // namespace granwave

@@ -378,8 +378,8 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
 #endif
   (void)images, (void)periodic, (void)uniform;
 
-  double speed2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : speed2) if (blocks > 1 && p.size() > 1024)
+  double max_speed2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_speed2) if (blocks > 1 && p.size() > 1024)
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::uint32_t a0 = block_start[b];
     const std::uint32_t m = block_start[b + 1] - a0;
@@ -444,15 +444,12 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       if constexpr (KickTwice) {
         // this step's closing kick and the next step's opening kick, each as on its own
         const double h = half_kick * inv_m[a];
+        const Vec3 f{fx[t], fy[t], fz[t]};
         Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
-        u.x += h * fx[t];
-        u.y += h * fy[t];
-        u.z += h * fz[t];
-        u.x += h * fx[t];
-        u.y += h * fy[t];
-        u.z += h * fz[t];
+        add_scaled(u, h, f);
+        add_scaled(u, h, f);
         V[3 * a] = u.x, V[3 * a + 1] = u.y, V[3 * a + 2] = u.z;
-        speed2 = std::max(speed2, norm2(u));  // as kick_drift finds it
+        max_speed2 = std::max(max_speed2, speed2(u));  // as kick_drift finds it
         continue;
       }
       F[3 * a] = fx[t];
@@ -460,9 +457,9 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       F[3 * a + 2] = fz[t];
       if (half_kick > 0.0) {
         const double h = half_kick * inv_m[a];
-        V[3 * a] += h * fx[t];
-        V[3 * a + 1] += h * fy[t];
-        V[3 * a + 2] += h * fz[t];
+        V[3 * a] = multiply_add(h, fx[t], V[3 * a]);
+        V[3 * a + 1] = multiply_add(h, fy[t], V[3 * a + 1]);
+        V[3 * a + 2] = multiply_add(h, fz[t], V[3 * a + 2]);
       }
     }
     if constexpr (Sampling) {
@@ -487,7 +484,7 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       out[9] = block_elastic;
     }
   }
-  if constexpr (KickTwice) s.kicked_max_speed2 = speed2;
+  if constexpr (KickTwice) s.kicked_max_speed2 = max_speed2;
 }
 
 template <bool Sampling>
@@ -510,8 +507,8 @@ void dispatch(System& s, double dt, double half_kick, ForceSample* sample) {
 void kick(Particles& p, std::size_t n, double h, bool rotations) {
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (std::size_t a = 0; a < n; ++a) {
-    p.velocity[a] += (h * p.inv_mass[a]) * p.force[a];
-    if (rotations) p.angular_velocity[a] += (h * p.inv_inertia[a]) * p.torque[a];
+    add_scaled(p.velocity[a], h * p.inv_mass[a], p.force[a]);
+    if (rotations) add_scaled(p.angular_velocity[a], h * p.inv_inertia[a], p.torque[a]);
   }
 }
 

@@ -25,14 +25,14 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
                         box.periodic[2] ? box.lo.z : -HUGE_VAL};
   const double hi[3] = {box.periodic[0] ? box.hi.x : HUGE_VAL, box.periodic[1] ? box.hi.y : HUGE_VAL,
                         box.periodic[2] ? box.hi.z : HUGE_VAL};
-  double speed2 = 0.0;
+  double max_speed2 = 0.0;
   bool outside = false;
-#pragma omp parallel for schedule(static) reduction(max : speed2) reduction(|| : outside) if (n > 1024)
+#pragma omp parallel for schedule(static) reduction(max : max_speed2) reduction(|| : outside) if (n > 1024)
   for (std::size_t p = 0; p < n; ++p) {
-    v[p] += (h * inv_m[p]) * f[p];
-    x[p] += dt * v[p];
+    add_scaled(v[p], h * inv_m[p], f[p]);
+    add_scaled(x[p], dt, v[p]);
     if (lane_x) lane_x[p] = x[p].x, lane_y[p] = x[p].y, lane_z[p] = x[p].z;
-    speed2 = std::max(speed2, norm2(v[p]));
+    max_speed2 = std::max(max_speed2, speed2(v[p]));
     outside = outside || x[p].x < lo[0] || x[p].x >= hi[0] || x[p].y < lo[1] || x[p].y >= hi[1] || x[p].z < lo[2] ||
               x[p].z >= hi[2];
   }
@@ -41,9 +41,9 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
     const Vec3* __restrict t = particles.torque.data();
     const double* __restrict inv_i = particles.inv_inertia.data();
 #pragma omp parallel for schedule(static) if (n > 1024)
-    for (std::size_t p = 0; p < n; ++p) w[p] += (h * inv_i[p]) * t[p];
+    for (std::size_t p = 0; p < n; ++p) add_scaled(w[p], h * inv_i[p], t[p]);
   }
-  report.max_speed2 = speed2;
+  report.max_speed2 = max_speed2;
   report.outside = outside;
   return report;
 }
@@ -77,7 +77,7 @@ DriftReport drift(Particles& particles, std::size_t n, double dt, double max_spe
     int out = 0;
     double moved[kChunk];
     for (std::size_t c = 0; c < kChunk; ++c) {
-      moved[c] = xc[c] + dt * vc[c];
+      moved[c] = multiply_add(dt, vc[c], xc[c]);
       xc[c] = moved[c];
       out |= static_cast<int>(moved[c] < lo[c]) | static_cast<int>(moved[c] >= hi[c]);
     }
@@ -91,7 +91,7 @@ DriftReport drift(Particles& particles, std::size_t n, double dt, double max_spe
     outside |= out;
   }
   for (std::size_t c = kChunk * chunks; c < 3 * n; ++c) {
-    x[c] += dt * v[c];
+    x[c] = multiply_add(dt, v[c], x[c]);
     outside |= static_cast<int>(x[c] < lo[c % kChunk]) | static_cast<int>(x[c] >= hi[c % kChunk]);
   }
   if (lane_x) {
