@@ -441,26 +441,20 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
     }
     for (std::uint32_t t = 0; t < m; ++t) {
       const std::uint32_t a = a0 + t;
+      const Vec3 f{fx[t], fy[t], fz[t]};
+      if constexpr (!KickTwice) {
+        F[3 * a] = f.x, F[3 * a + 1] = f.y, F[3 * a + 2] = f.z;
+        if (half_kick <= 0.0) continue;
+      }
+      // the closing kick; with KickTwice also the next step's opening kick, as on its own
+      const double h = half_kick * inv_m[a];
+      Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
+      add_scaled(u, h, f);
       if constexpr (KickTwice) {
-        // this step's closing kick and the next step's opening kick, each as on its own
-        const double h = half_kick * inv_m[a];
-        const Vec3 f{fx[t], fy[t], fz[t]};
-        Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
         add_scaled(u, h, f);
-        add_scaled(u, h, f);
-        V[3 * a] = u.x, V[3 * a + 1] = u.y, V[3 * a + 2] = u.z;
         max_speed2 = std::max(max_speed2, speed2(u));  // as kick_drift finds it
-        continue;
       }
-      F[3 * a] = fx[t];
-      F[3 * a + 1] = fy[t];
-      F[3 * a + 2] = fz[t];
-      if (half_kick > 0.0) {
-        const double h = half_kick * inv_m[a];
-        V[3 * a] = multiply_add(h, fx[t], V[3 * a]);
-        V[3 * a + 1] = multiply_add(h, fy[t], V[3 * a + 1]);
-        V[3 * a + 2] = multiply_add(h, fz[t], V[3 * a + 2]);
-      }
+      V[3 * a] = u.x, V[3 * a + 1] = u.y, V[3 * a + 2] = u.z;
     }
     if constexpr (Sampling) {
       double block_stress[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz yz xz xy

@@ -7,6 +7,10 @@ namespace granwave {
 
 namespace {
 
+// The bounds a drift checks positions against: the box along periodic axes, none along bounded ones.
+double bound_lo(const Box& box, int axis) { return box.periodic[axis] ? box.lo[axis] : -HUGE_VAL; }
+double bound_hi(const Box& box, int axis) { return box.periodic[axis] ? box.hi[axis] : HUGE_VAL; }
+
 // v += h F/m (and omega += h T/I), then x += dt v, with what the neighbour-list check needs
 // (the largest speed, whether a particle left the box along a periodic axis): one pass.
 // lanes: if given, the drifted positions are copied there too.
@@ -21,10 +25,8 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
   const double* __restrict inv_m = particles.inv_mass.data();
   DriftReport report;
   report.unlisted = neighbours.rows() != n;
-  const double lo[3] = {box.periodic[0] ? box.lo.x : -HUGE_VAL, box.periodic[1] ? box.lo.y : -HUGE_VAL,
-                        box.periodic[2] ? box.lo.z : -HUGE_VAL};
-  const double hi[3] = {box.periodic[0] ? box.hi.x : HUGE_VAL, box.periodic[1] ? box.hi.y : HUGE_VAL,
-                        box.periodic[2] ? box.hi.z : HUGE_VAL};
+  const double lo[3] = {bound_lo(box, 0), bound_lo(box, 1), bound_lo(box, 2)};
+  const double hi[3] = {bound_hi(box, 0), bound_hi(box, 1), bound_hi(box, 2)};
   double max_speed2 = 0.0;
   bool outside = false;
 #pragma omp parallel for schedule(static) reduction(max : max_speed2) reduction(|| : outside) if (n > 1024)
@@ -64,9 +66,8 @@ DriftReport drift(Particles& particles, std::size_t n, double dt, double max_spe
   constexpr std::size_t kChunk = 24;
   double lo[kChunk], hi[kChunk];
   for (std::size_t c = 0; c < kChunk; ++c) {
-    const int axis = static_cast<int>(c % 3);
-    lo[c] = box.periodic[axis] ? box.lo[axis] : -HUGE_VAL;
-    hi[c] = box.periodic[axis] ? box.hi[axis] : HUGE_VAL;
+    lo[c] = bound_lo(box, static_cast<int>(c % 3));
+    hi[c] = bound_hi(box, static_cast<int>(c % 3));
   }
   const std::size_t chunks = 3 * n / kChunk;
   int outside = 0;
