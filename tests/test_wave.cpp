@@ -6,7 +6,10 @@
 #include <random>
 
 #include "granwave/core/progress.hpp"
+#include "granwave/engine/force_pass.hpp"
+#include "granwave/engine/integrator.hpp"
 #include "granwave/probe/layer_probes.hpp"
+#include "granwave/probe/recorder.hpp"
 #include "granwave/study/case_setup.hpp"
 #include "granwave/study/relax_case.hpp"
 #include "granwave/study/wave_experiment.hpp"
@@ -199,21 +202,32 @@ TEST(Relaxation, PolydispersePackingEndsBelowItsStopCriterionAndIsSeeded) {
 // thread or two. A hot,
 // polydisperse gas in a 12 x 12 box: pairs inside the box and through its faces, particles that
 // cross the periodic faces, and a list that is rebuilt many times.
-TEST(Stepping, FusedKicksGiveTheSameNumbersAsPlainSteps) {
+namespace {
+
+// A gas of the 12 x 12 lattice: a list rebuild every few steps, and a drift along x that takes
+// the spheres of the last column (their centres a radius from the face) through it.
+System hot_gas(const Packing& packing, const Config& config) {
+  System s = make_system(packing, config);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-20.0, 20.0);  // [m/s]
+  for (std::size_t p = 0; p < s.particles.size(); ++p)
+    if (!s.particles.frozen[p]) s.particles.velocity[p] = {30.0 + u(rng), u(rng), u(rng)};
+  prepare_forces(s, 1e-7, nullptr, false);
+  return s;
+}
+
+Config hot_gas_case() {
   Config config = test::small_case(12, 2.0);
   config.packing.nx = config.packing.ny = 12;
+  return config;
+}
+
+}  // namespace
+
+TEST(Stepping, FusedKicksGiveTheSameNumbersAsPlainSteps) {
+  const Config config = hot_gas_case();
   const Packing packing = build_packing(config);
-  auto hot = [&] {
-    System s = make_system(packing, config);
-    std::mt19937_64 rng(11);
-    // [m/s]: a list rebuild every few steps, and a drift along x that takes the spheres of the
-    // last column (their centres a radius from the face) through it
-    std::uniform_real_distribution<double> u(-20.0, 20.0);
-    for (std::size_t p = 0; p < s.particles.size(); ++p)
-      if (!s.particles.frozen[p]) s.particles.velocity[p] = {30.0 + u(rng), u(rng), u(rng)};
-    prepare_forces(s, 1e-7, nullptr, false);
-    return s;
-  };
+  auto hot = [&] { return hot_gas(packing, config); };
   const double dt = 1e-7;
   const int steps = 600;
   System plain = hot(), fused = hot();
@@ -252,4 +266,50 @@ TEST(Stepping, FusedKicksGiveTheSameNumbersAsPlainSteps) {
     wrapped += std::abs(d.x) > 0.5 * plain.box.length(0) || std::abs(d.y) > 0.5 * plain.box.length(1);
   }
   EXPECT_GT(wrapped, 0u);
+}
+
+// At a sample, the pass that closes the step sums the layer velocities and the kinetic energy
+// (before it does the next step's opening kick, when fused): the same numbers, bit for bit, as
+// a plain step's sample and as summing the particles' velocities afterwards; and they are the
+// closed step's mean layer velocities and kinetic energy.
+TEST(Stepping, FusedStepsRecordTheVelocitiesOfTheClosedStep) {
+  const Config config = hot_gas_case();
+  const Packing packing = build_packing(config);
+  const LayerGeometry geometry = layer_geometry(packing);
+  const int layers = geometry.layers;
+  System plain = hot_gas(packing, config), fused = hot_gas(packing, config);
+  ForceSample sample_plain, sample_fused;
+  sample_plain.geometry = sample_fused.geometry = geometry;
+  Recorder record_plain(geometry, 100), record_fused(geometry, 100);
+  const double dt = 1e-7;
+  const int steps = 300;
+  int fused_samples = 0;
+  for (int step = 1; step <= steps; ++step) {
+    const bool sampling = step % 5 == 0;
+    velocity_verlet_step(plain, dt, sampling ? &sample_plain : nullptr);
+    velocity_verlet_step(fused, dt, sampling ? &sample_fused : nullptr, step % 7 != 0 && step < steps);
+    if (!sampling) continue;
+    ASSERT_TRUE(sample_plain.has_motion);
+    ASSERT_TRUE(sample_fused.has_motion);
+    fused_samples += fused.opening_kick_done;
+    EXPECT_EQ(sample_plain.layer_motion, sample_fused.layer_motion) << "step " << step;
+    std::vector<double> after(motion_values(layers));
+    motion_sums(plain, layers, after);
+    EXPECT_EQ(after, sample_plain.layer_motion) << "step " << step;
+    record_plain.sample(plain, sample_plain, step * dt);
+    record_fused.sample(fused, sample_fused, step * dt);  // velocities half a step on: from the pass
+    // the physics: the closed step's kinetic energy and mean layer velocities
+    const Recording& r = record_plain.recording();
+    EXPECT_NEAR(r.kinetic.back(), kinetic_energy(plain.particles), 1e-12 * kinetic_energy(plain.particles));
+    std::vector<double> mean(3 * static_cast<std::size_t>(layers));
+    layer_velocity(plain.particles, geometry, mean);
+    for (std::size_t k = 0; k < mean.size(); ++k)
+      EXPECT_NEAR(r.layer_velocity[r.layer_velocity.size() - mean.size() + k], mean[k], 1e-12 * 50.0);
+  }
+  EXPECT_GT(fused_samples, 30) << "samples of fused steps";
+  EXPECT_GT(plain.neighbours.builds(), 5u);
+  EXPECT_EQ(record_plain.recording().kinetic, record_fused.recording().kinetic);
+  EXPECT_EQ(record_plain.recording().layer_velocity, record_fused.recording().layer_velocity);
+  EXPECT_EQ(record_plain.recording().stress, record_fused.recording().stress);
+  EXPECT_EQ(record_plain.recording().elastic, record_fused.recording().elastic);
 }

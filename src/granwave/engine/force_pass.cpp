@@ -20,12 +20,10 @@ constexpr std::uint32_t kMaxBlock = 256;
 // Packings of at most this many particles (ghosts included) keep the lane copy of the positions.
 constexpr std::size_t kLaneParticles = 8192;
 
-// Runs of particles of equal layer, cut into blocks of at most kMaxBlock.
-void ensure_blocks(System& s) {
-  const auto& layer = s.particles.layer;
-  const std::uint32_t n = static_cast<std::uint32_t>(s.owned());  // ghosts get no forces
-  if (!s.block_start.empty() && s.block_start.back() == n) return;
-  s.block_start.clear();
+// Runs of particles of equal layer, cut into blocks of at most kMaxBlock (cut from each run's
+// start: the same blocks however the layers are shared out between processes).
+void layer_blocks(const std::vector<std::int32_t>& layer, std::uint32_t n, std::vector<std::uint32_t>& starts) {
+  starts.clear();
   std::uint32_t start = 0;
   while (start < n) {
     std::uint32_t end = start + 1;
@@ -34,13 +32,47 @@ void ensure_blocks(System& s) {
       throw Error(fmt::format("particles must be ordered by layer (particle {} of layer {} follows layer {}); "
                               "packings built or saved by granwave are", end, layer[end], layer[start]));
     }
-    s.block_start.push_back(start);
+    starts.push_back(start);
     start = end;
   }
-  s.block_start.push_back(n);
+  starts.push_back(n);
+}
+
+void ensure_blocks(System& s) {
+  const std::uint32_t n = static_cast<std::uint32_t>(s.owned());  // ghosts get no forces
+  if (!s.block_start.empty() && s.block_start.back() == n) return;
+  layer_blocks(s.particles.layer, n, s.block_start);
   s.wide_block_start.clear();
   for (std::uint32_t a = 0; a < n; a += kMaxBlock) s.wide_block_start.push_back(a);
   s.wide_block_start.push_back(n);
+}
+
+// What the recorder needs of the motion, summed over one layer block in particle order.
+struct BlockMotion {
+  double velocity[3] = {0.0, 0.0, 0.0};  // mobile particles of a recorded layer
+  double count = 0.0;
+  double kinetic = 0.0;  // mobile particles
+  // particle a of layer `layer`, moving with velocity u (translation; rotation as stored)
+  void add(const Particles& p, std::size_t a, const Vec3& u, int layer, int layers, bool rotations) {
+    if (p.frozen[a]) return;
+    const double translation = 0.5 * p.mass[a] * speed2(u);
+    kinetic += rotations ? translation + 0.5 * p.inertia(a) * speed2(p.angular_velocity[a]) : translation;
+    if (layer < 0 || layer >= layers) return;
+    velocity[0] += u.x, velocity[1] += u.y, velocity[2] += u.z;
+    count += 1.0;
+  }
+  void store(double* out) const {
+    out[0] = velocity[0], out[1] = velocity[1], out[2] = velocity[2], out[3] = count, out[4] = kinetic;
+  }
+};
+
+// Adds a block's motion sums (as BlockMotion::store wrote them) to the layer_motion sums.
+void add_block_motion(const double* block, int layer, int layers, std::span<double> out) {
+  const std::size_t L = static_cast<std::size_t>(layers);
+  out[3 * L + L + static_cast<std::size_t>(std::clamp(layer + 1, 0, layers + 1))] += block[4];
+  if (layer < 0 || layer >= layers) return;
+  for (int c = 0; c < 3; ++c) out[3 * static_cast<std::size_t>(layer) + c] += block[c];
+  out[3 * L + static_cast<std::size_t>(layer)] += block[3];
 }
 
 // Minimum-image separation along the periodic axes (exactly antisymmetric in i, j).
@@ -136,11 +168,11 @@ void force_kernel(System& s, double dt, double half_kick, ForceSample* sample) {
         const int l = p.layer[a];
         if (p.frozen[a] || l < 0 || l >= sample->geometry.layers)
           for (double& c : stress) c = 0.0;
-        for (int c = 0; c < 9; ++c) block_values[10 * b + c] += stress[c];
+        for (int c = 0; c < 9; ++c) block_values[kBlockValues * b + c] += stress[c];
         for (double& c : stress) c = 0.0;
       }
     }
-    if constexpr (Sampling) block_values[10 * b + 9] = elastic;
+    if constexpr (Sampling) block_values[kBlockValues * b + 9] = elastic;
   }
 }
 
@@ -363,6 +395,9 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
   const std::uint32_t* block_start = starts.data();
   double* block_values = Sampling ? sample->block_values.data() : nullptr;
   const int recorded_layers = Sampling ? sample->geometry.layers : 0;
+  const bool rotations = p.has_rotations();
+  // the pass closes the step: its velocities are the ones the sample records
+  if constexpr (Sampling) sample->has_motion = KickTwice || half_kick > 0.0;
   const std::uint8_t* images = s.neighbours.image_axes().data();
   const unsigned periodic = (s.box.periodic[0] ? 1u : 0u) | (s.box.periodic[1] ? 2u : 0u) | (s.box.periodic[2] ? 4u : 0u);
   const bool uniform = s.neighbours.uniform_radius();
@@ -439,6 +474,8 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
         }
       }
     }
+    BlockMotion motion;  // (Sampling) the velocities at the end of this step
+    const int block_layer = Sampling ? p.layer[a0] : 0;
     for (std::uint32_t t = 0; t < m; ++t) {
       const std::uint32_t a = a0 + t;
       const Vec3 f{fx[t], fy[t], fz[t]};
@@ -450,6 +487,7 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       const double h = half_kick * inv_m[a];
       Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
       add_scaled(u, h, f);
+      if constexpr (Sampling) motion.add(p, a, u, block_layer, recorded_layers, rotations);
       if constexpr (KickTwice) {
         add_scaled(u, h, f);
         max_speed2 = std::max(max_speed2, speed2(u));  // as kick_drift finds it
@@ -471,11 +509,12 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
         block_stress[4] += sxz[t];
         block_stress[5] += sxy[t];
       }
-      double* out = block_values + 10 * b;
+      double* out = block_values + kBlockValues * b;
       out[0] = block_stress[0], out[1] = block_stress[5], out[2] = block_stress[4];
       out[3] = block_stress[5], out[4] = block_stress[1], out[5] = block_stress[3];
       out[6] = block_stress[4], out[7] = block_stress[3], out[8] = block_stress[2];
       out[9] = block_elastic;
+      motion.store(out + 10);
     }
   }
   if constexpr (KickTwice) s.kicked_max_speed2 = max_speed2;
@@ -512,12 +551,15 @@ void finish_sample(const System& s, ForceSample& sample) {
   const int layers = sample.geometry.layers;
   sample.layer_stress.assign(9 * static_cast<std::size_t>(layers), 0.0);
   sample.layer_elastic.assign(static_cast<std::size_t>(layers) + 2, 0.0);
+  sample.layer_motion.assign(sample.has_motion ? motion_values(layers) : 0, 0.0);
   const double inv_volume = 1.0 / sample.geometry.volume;
   for (std::size_t b = 0; b < blocks; ++b) {
     const int l = s.particles.layer[s.block_start[b]];
-    sample.layer_elastic[static_cast<std::size_t>(std::clamp(l + 1, 0, layers + 1))] += sample.block_values[10 * b + 9];
+    const double* values = sample.block_values.data() + kBlockValues * b;
+    sample.layer_elastic[static_cast<std::size_t>(std::clamp(l + 1, 0, layers + 1))] += values[9];
+    if (sample.has_motion) add_block_motion(values + 10, l, layers, sample.layer_motion);
     if (l < 0 || l >= layers) continue;
-    for (int c = 0; c < 9; ++c) sample.layer_stress[9 * l + c] += sample.block_values[10 * b + c];
+    for (int c = 0; c < 9; ++c) sample.layer_stress[9 * l + c] += values[c];
   }
   for (double& c : sample.layer_stress) c *= inv_volume;
   sample.elastic_energy = 0.0;  // in layer order: the same sum however the layers are shared out
@@ -529,7 +571,10 @@ void prepare_pass(System& s, ForceSample* sample) {
   if (s.law.has_tangential() && s.tangential_history.size() != s.neighbours.entries()) {
     s.tangential_history.assign(s.neighbours.entries(), Vec3{});
   }
-  if (sample) sample->block_values.assign(10 * (s.block_start.size() - 1), 0.0);
+  if (sample) {
+    sample->block_values.assign(kBlockValues * (s.block_start.size() - 1), 0.0);
+    sample->has_motion = false;  // unless the pass closes the step
+  }
 }
 
 }  // namespace
@@ -561,6 +606,25 @@ bool compute_forces_kicking_twice(System& s, double half_kick, ForceSample* samp
   normal_spring_kernel<true, true>(s, half_kick, sample);
   finish_sample(s, *sample);
   return true;
+}
+
+void motion_sums(const System& s, int layers, std::span<double> out) {
+  std::fill(out.begin(), out.end(), 0.0);
+  const std::uint32_t n = static_cast<std::uint32_t>(s.owned());
+  std::vector<std::uint32_t> own;
+  const bool current = !s.block_start.empty() && s.block_start.back() == n;
+  if (!current) layer_blocks(s.particles.layer, n, own);
+  const auto& starts = current ? s.block_start : own;
+  const Particles& p = s.particles;
+  const bool rotations = p.has_rotations();
+  for (std::size_t b = 0; b + 1 < starts.size(); ++b) {
+    const int l = p.layer[starts[b]];
+    BlockMotion motion;
+    for (std::uint32_t a = starts[b]; a < starts[b + 1]; ++a) motion.add(p, a, p.velocity[a], l, layers, rotations);
+    double values[5];
+    motion.store(values);
+    add_block_motion(values, l, layers, out);
+  }
 }
 
 void collect_contacts(System& s) {

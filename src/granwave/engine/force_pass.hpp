@@ -2,7 +2,10 @@
 // The force pass: every particle sums the forces of its neighbours (full list, canonical
 // order) and, when asked, applies the closing half kick of velocity Verlet at once (fused).
 // At sampling steps it also sums, per layer, the Love-Weber stress (compression positive) and
-// the elastic energy, from the same pair evaluations: recording costs no extra pass over pairs.
+// the elastic energy, from the same pair evaluations: recording costs no extra pass over pairs;
+// and, where the pass also closes the step (fused kick), the layer velocities and kinetic
+// energy of the closed step: recording then costs no extra pass over the particles either.
+#include <span>
 #include <vector>
 
 #include "granwave/core/layers.hpp"
@@ -15,8 +18,24 @@ struct ForceSample {
   std::vector<double> layer_stress;  // [layers][9] row-major [Pa], written by the pass
   std::vector<double> layer_elastic;  // [layers + 2]: per layer -1 .. layers (boundary layers at the ends) [J]
   double elastic_energy = 0.0;       // normal + tangential springs [J]: the sum of layer_elastic in order
-  std::vector<double> block_values;  // scratch: per block 9 stress sums + energy
+  // The motion at the end of the pass, if the pass summed it (has_motion; see motion_sums):
+  // [layers][3] velocity sums and [layers] counts of the recorded layers' mobile particles,
+  // [layers + 2] kinetic energy per layer -1 .. layers [J].
+  bool has_motion = false;
+  std::vector<double> layer_motion;
+  std::vector<double> block_values;  // scratch: per block kBlockValues sums
 };
+
+// Values per layer block in ForceSample::block_values: 9 stress sums, elastic energy, then
+// the motion: 3 velocity sums, count, kinetic energy.
+inline constexpr int kBlockValues = 15;
+
+// The size of ForceSample::layer_motion (and of that part of the recorder's layer sums).
+inline std::size_t motion_values(int layers) { return 3 * static_cast<std::size_t>(layers) + layers + layers + 2; }
+
+// The motion sums of layer_motion from the particles' present velocities, summed as the force
+// pass sums them (per layer block in particle order, then block by block): the same numbers.
+void motion_sums(const System& system, int layers, std::span<double> out);
 
 // dt: the step over which the tangential history advances. half_kick: if > 0, v += half_kick
 // F/m (and omega) right after each particle's force is known. sample: if given, also fill it.

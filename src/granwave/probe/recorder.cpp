@@ -27,7 +27,7 @@ Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity) : geomet
   reserve_touched(recording_.layer_velocity, capacity * layers * 3);
   reserve_touched(recording_.kinetic, capacity);
   reserve_touched(recording_.elastic, capacity);
-  scratch_.values.reserve(9 * layers + 3 * layers + layers + 2 * (layers + 2));
+  scratch_.values.reserve(9 * layers + motion_values(geometry.layers) + layers + 2);
 }
 
 void Recorder::restore(const Recording& earlier) {
@@ -41,26 +41,21 @@ void Recorder::restore(const Recording& earlier) {
 
 void LayerSums::fill(const System& system, const ForceSample& forces, int layers) {
   const std::size_t L = static_cast<std::size_t>(layers);
-  values.assign(9 * L + 3 * L + L + 2 * (L + 2), 0.0);
+  values.assign(9 * L + motion_values(layers) + (L + 2), 0.0);
   double* stress = values.data();
-  double* velocity = stress + 9 * L;
-  double* count = velocity + 3 * L;
-  double* kinetic = count + L;
-  double* elastic = kinetic + (L + 2);
+  double* motion = stress + 9 * L;  // [L][3] velocity sums, [L] counts, [L + 2] kinetic
+  double* elastic = motion + motion_values(layers);
   std::copy(forces.layer_stress.begin(), forces.layer_stress.begin() + 9 * L, stress);
   std::copy(forces.layer_elastic.begin(), forces.layer_elastic.end(), elastic);
-  const Particles& p = system.particles;
-  const bool rotations = p.has_rotations();
-  for (std::size_t i = 0; i < system.owned(); ++i) {
-    if (p.frozen[i]) continue;
-    const int l = p.layer[i];
-    const double translation = 0.5 * p.mass[i] * norm2(p.velocity[i]);
-    kinetic[std::clamp(l + 1, 0, layers + 1)] +=
-        rotations ? translation + 0.5 * p.inertia(i) * norm2(p.angular_velocity[i]) : translation;
-    if (l < 0 || l >= layers) continue;
-    for (int a = 0; a < 3; ++a) velocity[3 * l + a] += p.velocity[i][a];
-    count[l] += 1.0;
+  if (forces.has_motion) {
+    // summed by the pass that closed the step (its velocities may be half a step on by now)
+    std::copy(forces.layer_motion.begin(), forces.layer_motion.end(), motion);
+    return;
   }
+  if (system.opening_kick_done) {
+    throw Error("internal: a sample of a state whose velocities are half a step ahead (step with next_step_follows)");
+  }
+  motion_sums(system, layers, std::span<double>(motion, motion_values(layers)));
 }
 
 void Recorder::append(const LayerSums& sums, double time) {
@@ -82,9 +77,6 @@ void Recorder::append(const LayerSums& sums, double time) {
 }
 
 void Recorder::sample(const System& system, const ForceSample& forces, double time) {
-  if (system.opening_kick_done) {
-    throw Error("internal: a sample of a state whose velocities are half a step ahead (step with next_step_follows)");
-  }
   scratch_.fill(system, forces, geometry_.layers);
   append(scratch_, time);
 }

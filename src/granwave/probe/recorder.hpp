@@ -36,8 +36,8 @@ class Recorder {
  public:
   Recorder(const LayerGeometry& geometry, std::size_t capacity);
   // Appends one sample: the layer stress and elastic energy that the force pass of this state
-  // summed into `forces`, and the velocities and kinetic energy of `system` (no allocation
-  // while within capacity).
+  // summed into `forces`, and the layer velocities and kinetic energy that it summed too if it
+  // closed the step, else those of `system` (no allocation while within capacity).
   void sample(const System& system, const ForceSample& forces, double time);
   // Appends one sample from (all ranks') layer sums.
   void append(const LayerSums& sums, double time);

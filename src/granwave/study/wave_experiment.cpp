@@ -159,9 +159,10 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     const bool stop_here = options.stop && options.stop->load(std::memory_order_relaxed);
     bool stop = stop_here;
     const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
-    // Nothing reads the state after this step (no sample, frame, checkpoint, stop or end): the
-    // force pass may do the next step's opening kick too (the same numbers, one pass fewer).
-    const bool next_step_follows = step < steps && !sampling && !stop_here && !vtk.due(step) &&
+    // Nothing reads the state after this step (no frame, checkpoint, stop or end): the force
+    // pass may do the next step's opening kick too (the same numbers, one pass fewer). A sample
+    // takes the closed step's velocities from that pass, which sums them before the second kick.
+    const bool next_step_follows = step < steps && !stop_here && !vtk.due(step) &&
                                    !(checkpointing && step % checkpoint_every == 0);
     if (domain) {
       // any rank's request stops all
