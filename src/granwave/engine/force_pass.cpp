@@ -45,6 +45,14 @@ void ensure_blocks(System& s) {
   s.wide_block_start.clear();
   for (std::uint32_t a = 0; a < n; a += kMaxBlock) s.wide_block_start.push_back(a);
   s.wide_block_start.push_back(n);
+  // thin layers (the reference packing's 16 spheres) share a work block: fewer, longer loops
+  s.layer_block_groups.clear();
+  const std::uint32_t layer_blocks = static_cast<std::uint32_t>(s.block_start.size() - 1);
+  for (std::uint32_t b = 0; b < layer_blocks; ++b) {
+    if (s.layer_block_groups.empty() || s.block_start[b + 1] - s.block_start[s.layer_block_groups.back()] > kMaxBlock)
+      s.layer_block_groups.push_back(b);
+  }
+  s.layer_block_groups.push_back(layer_blocks);
 }
 
 // What the recorder needs of the motion, summed over one layer block in particle order.
@@ -388,11 +396,13 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
   const double lx = s.box.periodic[0] ? s.box.length(0) : 0.0, ilx = s.box.periodic[0] ? 1.0 / lx : 0.0;
   const double ly = s.box.periodic[1] ? s.box.length(1) : 0.0, ily = s.box.periodic[1] ? 1.0 / ly : 0.0;
   const double lz = s.box.periodic[2] ? s.box.length(2) : 0.0, ilz = s.box.periodic[2] ? 1.0 / lz : 0.0;
-  // layer blocks when sampling (per-layer sums); otherwise the fewer wide blocks (the forces
-  // are the same: each particle sums its own neighbours in slot order, whatever the blocks)
-  const auto& starts = Sampling ? s.block_start : s.wide_block_start;
-  const std::size_t blocks = starts.size() - 1;
-  const std::uint32_t* block_start = starts.data();
+  // Work blocks: when sampling, groups of whole layer blocks (the sums are per layer block);
+  // otherwise the wide blocks (the forces are the same: each particle sums its own neighbours
+  // in slot order, whatever the blocks).
+  const std::uint32_t* layer_block_start = s.block_start.data();
+  const std::uint32_t* groups = s.layer_block_groups.data();
+  const std::size_t blocks = Sampling ? s.layer_block_groups.size() - 1 : s.wide_block_start.size() - 1;
+  const std::uint32_t* wide_start = s.wide_block_start.data();
   double* block_values = Sampling ? sample->block_values.data() : nullptr;
   const int recorded_layers = Sampling ? sample->geometry.layers : 0;
   const bool rotations = p.has_rotations();
@@ -416,8 +426,8 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
   double max_speed2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_speed2) if (blocks > 1 && p.size() > 1024)
   for (std::size_t b = 0; b < blocks; ++b) {
-    const std::uint32_t a0 = block_start[b];
-    const std::uint32_t m = block_start[b + 1] - a0;
+    const std::uint32_t a0 = Sampling ? layer_block_start[groups[b]] : wide_start[b];
+    const std::uint32_t m = (Sampling ? layer_block_start[groups[b + 1]] : wide_start[b + 1]) - a0;
     alignas(64) double xi[kMaxBlock], yi[kMaxBlock], zi[kMaxBlock], ri[kMaxBlock];
     alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock];
     alignas(64) double sxx[Sampling ? kMaxBlock : 1], syy[Sampling ? kMaxBlock : 1], szz[Sampling ? kMaxBlock : 1];
@@ -474,47 +484,52 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
         }
       }
     }
-    BlockMotion motion;  // (Sampling) the velocities at the end of this step
-    const int block_layer = Sampling ? p.layer[a0] : 0;
-    for (std::uint32_t t = 0; t < m; ++t) {
-      const std::uint32_t a = a0 + t;
-      const Vec3 f{fx[t], fy[t], fz[t]};
-      if constexpr (!KickTwice) {
-        F[3 * a] = f.x, F[3 * a + 1] = f.y, F[3 * a + 2] = f.z;
-        if (half_kick <= 0.0) continue;
-      }
-      // the closing kick; with KickTwice also the next step's opening kick, as on its own
-      const double h = half_kick * inv_m[a];
-      Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
-      add_scaled(u, h, f);
-      if constexpr (Sampling) motion.add(p, a, u, block_layer, recorded_layers, rotations);
-      if constexpr (KickTwice) {
-        add_scaled(u, h, f);
-        max_speed2 = std::max(max_speed2, speed2(u));  // as kick_drift finds it
-      }
-      V[3 * a] = u.x, V[3 * a + 1] = u.y, V[3 * a + 2] = u.z;
-    }
-    if constexpr (Sampling) {
-      double block_stress[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz yz xz xy
-      double block_elastic = 0.0;
-      for (std::uint32_t t = 0; t < m; ++t) {
+    // the kicks; when sampling, each layer block's sums, over its particles in order
+    const std::uint32_t first_layer_block = Sampling ? groups[b] : 0, end_layer_block = Sampling ? groups[b + 1] : 1;
+    for (std::uint32_t lb = first_layer_block; lb < end_layer_block; ++lb) {
+      const std::uint32_t t0 = Sampling ? layer_block_start[lb] - a0 : 0;
+      const std::uint32_t t1 = Sampling ? layer_block_start[lb + 1] - a0 : m;
+      BlockMotion motion;  // (Sampling) the velocities at the end of this step
+      const int block_layer = Sampling ? p.layer[a0 + t0] : 0;
+      for (std::uint32_t t = t0; t < t1; ++t) {
         const std::uint32_t a = a0 + t;
-        block_elastic += el[t];
-        const int l = p.layer[a];
-        if (p.frozen[a] || l < 0 || l >= recorded_layers) continue;
-        block_stress[0] += sxx[t];
-        block_stress[1] += syy[t];
-        block_stress[2] += szz[t];
-        block_stress[3] += syz[t];
-        block_stress[4] += sxz[t];
-        block_stress[5] += sxy[t];
+        const Vec3 f{fx[t], fy[t], fz[t]};
+        if constexpr (!KickTwice) {
+          F[3 * a] = f.x, F[3 * a + 1] = f.y, F[3 * a + 2] = f.z;
+          if (half_kick <= 0.0) continue;
+        }
+        // the closing kick; with KickTwice also the next step's opening kick, as on its own
+        const double h = half_kick * inv_m[a];
+        Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
+        add_scaled(u, h, f);
+        if constexpr (Sampling) motion.add(p, a, u, block_layer, recorded_layers, rotations);
+        if constexpr (KickTwice) {
+          add_scaled(u, h, f);
+          max_speed2 = std::max(max_speed2, speed2(u));  // as kick_drift finds it
+        }
+        V[3 * a] = u.x, V[3 * a + 1] = u.y, V[3 * a + 2] = u.z;
       }
-      double* out = block_values + kBlockValues * b;
-      out[0] = block_stress[0], out[1] = block_stress[5], out[2] = block_stress[4];
-      out[3] = block_stress[5], out[4] = block_stress[1], out[5] = block_stress[3];
-      out[6] = block_stress[4], out[7] = block_stress[3], out[8] = block_stress[2];
-      out[9] = block_elastic;
-      motion.store(out + 10);
+      if constexpr (Sampling) {
+        double block_stress[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz yz xz xy
+        double block_elastic = 0.0;
+        for (std::uint32_t t = t0; t < t1; ++t) {
+          const std::uint32_t a = a0 + t;
+          block_elastic += el[t];
+          if (p.frozen[a] || block_layer < 0 || block_layer >= recorded_layers) continue;
+          block_stress[0] += sxx[t];
+          block_stress[1] += syy[t];
+          block_stress[2] += szz[t];
+          block_stress[3] += syz[t];
+          block_stress[4] += sxz[t];
+          block_stress[5] += sxy[t];
+        }
+        double* out = block_values + kBlockValues * lb;
+        out[0] = block_stress[0], out[1] = block_stress[5], out[2] = block_stress[4];
+        out[3] = block_stress[5], out[4] = block_stress[1], out[5] = block_stress[3];
+        out[6] = block_stress[4], out[7] = block_stress[3], out[8] = block_stress[2];
+        out[9] = block_elastic;
+        motion.store(out + 10);
+      }
     }
   }
   if constexpr (KickTwice) s.kicked_max_speed2 = max_speed2;

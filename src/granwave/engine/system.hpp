@@ -26,6 +26,9 @@ struct System {
   std::vector<std::uint32_t> block_start;
   // Blocks of up to the same size regardless of layers, for passes that sum nothing per layer.
   std::vector<std::uint32_t> wide_block_start;
+  // Whole layer blocks grouped into work blocks of up to the same size, for passes that sum
+  // per layer block: work block g holds layer blocks [layer_block_groups[g], [g + 1]).
+  std::vector<std::uint32_t> layer_block_groups;
   // The positions as x, y, z arrays, for the vector force pass (lane_positions.hpp).
   LanePositions lanes;
   // Snapshot of the pairs, made by prepare_forces and collect_contacts (not while stepping).
