@@ -208,7 +208,6 @@ struct BlockSlots {
   const std::uint32_t* __restrict cnt;  // the block's neighbour counts
   std::uint32_t m;                      // particles in the block
   std::size_t n;                        // particles in all
-  const double *xi, *yi, *zi, *ri;
   double *fx, *fy, *fz;
   double k, lx, ilx, ly, ily, lz, ilz;
   double* const* stress;
@@ -216,20 +215,63 @@ struct BlockSlots {
   std::uint32_t first;  // the block's first particle
   const double *lane_x, *lane_y, *lane_z;  // LanePositions
   const std::int16_t* windows;             // the block's first group's (groups aligned to 8), or null
+  double* __restrict V;                    // (Kick) all velocities, x y z interleaved
+  const double* __restrict inv_m;          // (Kick) all inverse masses
+  double half_kick;                        // (Kick)
 };
+
+// Eight particles' x y z, 24 interleaved doubles from p (3 count of them if count < 8: the
+// rest read as zero), as three vectors of eight: three loads and six permutations.
+[[gnu::always_inline]] inline void load_xyz(const double* p, std::uint32_t count, __m512d& x, __m512d& y, __m512d& z) {
+  __m512d a, b, c;
+  if (count >= 8) [[likely]] {
+    a = _mm512_loadu_pd(p), b = _mm512_loadu_pd(p + 8), c = _mm512_loadu_pd(p + 16);
+  } else {
+    const unsigned n = 3 * count;  // < 24
+    a = _mm512_maskz_loadu_pd(static_cast<__mmask8>(n >= 8 ? 0xFFu : (1u << n) - 1u), p);
+    b = _mm512_maskz_loadu_pd(static_cast<__mmask8>(n >= 16 ? 0xFFu : n > 8 ? (1u << (n - 8)) - 1u : 0u), p + 8);
+    c = _mm512_maskz_loadu_pd(static_cast<__mmask8>(n > 16 ? (1u << (n - 16)) - 1u : 0u), p + 16);
+  }
+  // a = x0 y0 z0 x1 y1 z1 x2 y2, b = z2 x3 y3 z3 x4 y4 z4 x5, c = y5 z5 x6 y6 z6 x7 y7 z7
+  x = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), b),
+                             _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13), c);
+  y = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), b),
+                             _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14), c);
+  z = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), b),
+                             _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15), c);
+}
+
+// The inverse of load_xyz: x y z of eight particles (count of them) stored interleaved at p.
+[[gnu::always_inline]] inline void store_xyz(double* p, std::uint32_t count, __m512d x, __m512d y, __m512d z) {
+  const __m512d a = _mm512_permutex2var_pd(_mm512_permutex2var_pd(x, _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10), y),
+                                           _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7), z);
+  const __m512d b = _mm512_permutex2var_pd(_mm512_permutex2var_pd(x, _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5), y),
+                                           _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), z);
+  const __m512d c = _mm512_permutex2var_pd(_mm512_permutex2var_pd(x, _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0), y),
+                                           _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), z);
+  if (count >= 8) [[likely]] {
+    _mm512_storeu_pd(p, a), _mm512_storeu_pd(p + 8, b), _mm512_storeu_pd(p + 16, c);
+    return;
+  }
+  const unsigned n = 3 * count;
+  _mm512_mask_storeu_pd(p, static_cast<__mmask8>(n >= 8 ? 0xFFu : (1u << n) - 1u), a);
+  _mm512_mask_storeu_pd(p + 8, static_cast<__mmask8>(n >= 16 ? 0xFFu : n > 8 ? (1u << (n - 8)) - 1u : 0u), b);
+  _mm512_mask_storeu_pd(p + 16, static_cast<__mmask8>(n > 16 ? (1u << (n - 16)) - 1u : 0u), c);
+}
 
 // The group of eight particles from t of a block. PX, PY, PZ: take the minimum image along
 // that axis (skipped for groups whose pairs all lie within the box along it: then the image
-// is exactly zero and skipping it changes no bit).
-template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
-[[gnu::always_inline]] inline void avx512_group(const BlockSlots& in, std::uint32_t t) {
+// is exactly zero and skipping it changes no bit). Kick: instead of storing the forces, apply
+// them to the velocities as two half kicks (this step's closing, the next one's opening: the
+// same arithmetic as the scalar kicks) and keep the largest |v|^2 in max_speed2.
+template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kick>
+[[gnu::always_inline]] inline void avx512_group(const BlockSlots& in, std::uint32_t t, __m512d& max_speed2) {
   const double* __restrict X = in.X;
   const double* __restrict radius = in.radius;
   const std::uint32_t* __restrict nbr = in.nbr;
   const std::size_t stride = in.stride;
   const std::uint32_t slots = in.slots, m = in.m;
   const std::size_t n = in.n;
-  const double *xi = in.xi, *yi = in.yi, *zi = in.zi, *ri = in.ri;
   double *fx = in.fx, *fy = in.fy, *fz = in.fz;
   double* const* stress = in.stress;
   double* el = in.el;
@@ -242,8 +284,9 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
   {
     const __mmask8 lanes = m - t >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << (m - t)) - 1u);
     const __m256i count = _mm256_maskz_loadu_epi32(lanes, cnt + t);
-    const __m512d xa = _mm512_maskz_loadu_pd(lanes, xi + t), ya = _mm512_maskz_loadu_pd(lanes, yi + t),
-                  za = _mm512_maskz_loadu_pd(lanes, zi + t), ra = _mm512_maskz_loadu_pd(lanes, ri + t);
+    __m512d xa, ya, za;
+    load_xyz(X + 3 * (static_cast<std::size_t>(in.first) + t), m - t, xa, ya, za);
+    const __m512d ra = UniformRadius ? _mm512_set1_pd(radius[0]) : _mm512_maskz_loadu_pd(lanes, radius + in.first + t);
     __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
     __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, syz = sxx, sxz = sxx, sxy = sxx, energy = sxx;
     const __m512d quarter_k = _mm512_set1_pd(0.25 * k);
@@ -345,31 +388,47 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius>
       _mm512_mask_storeu_pd(stress[5] + t, lanes, sxy);
       _mm512_mask_storeu_pd(el + t, lanes, _mm512_mul_pd(quarter_k, energy));
     }
-    _mm512_mask_storeu_pd(fx + t, lanes, ax);
-    _mm512_mask_storeu_pd(fy + t, lanes, ay);
-    _mm512_mask_storeu_pd(fz + t, lanes, az);
+    if constexpr (Kick) {
+      double* v = in.V + 3 * (static_cast<std::size_t>(in.first) + t);
+      __m512d vx, vy, vz;
+      load_xyz(v, m - t, vx, vy, vz);
+      const __m512d h = _mm512_mul_pd(_mm512_set1_pd(in.half_kick), _mm512_maskz_loadu_pd(lanes, in.inv_m + in.first + t));
+      for (int kick = 0; kick < 2; ++kick) {
+        vx = _mm512_fmadd_pd(h, ax, vx), vy = _mm512_fmadd_pd(h, ay, vy), vz = _mm512_fmadd_pd(h, az, vz);
+      }
+      const __m512d v2 = _mm512_fmadd_pd(vz, vz, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vx, vx)));  // as speed2
+      max_speed2 = _mm512_mask_max_pd(max_speed2, lanes, max_speed2, v2);
+      store_xyz(v, m - t, vx, vy, vz);
+    } else {
+      _mm512_mask_storeu_pd(fx + t, lanes, ax);
+      _mm512_mask_storeu_pd(fy + t, lanes, ay);
+      _mm512_mask_storeu_pd(fz + t, lanes, az);
+    }
   }
 }
 
 // The slot loop of a block, group by group. images: per particle of the block, the axes along
 // which some listed pair crosses the box (NeighbourList::image_axes); periodic: the box's.
-template <bool Sampling, bool UniformRadius>
-void avx512_slots(const BlockSlots& in, const std::uint8_t* images, unsigned periodic) {
+// Returns the largest |v|^2 after the kicks (Kick), else 0.
+template <bool Sampling, bool UniformRadius, bool Kick>
+double avx512_slots(const BlockSlots& in, const std::uint8_t* images, unsigned periodic) {
+  __m512d max_speed2 = _mm512_setzero_pd();
   for (std::uint32_t t = 0; t < in.m; t += 8) {
     std::uint64_t g;  // the group's eight flags (the array is padded: a short last group reads past the block)
     std::memcpy(&g, images + t, 8);
     g |= g >> 32, g |= g >> 16, g |= g >> 8;
     switch (static_cast<unsigned>(g) & periodic & 7u) {
-      case 0: avx512_group<Sampling, false, false, false, UniformRadius>(in, t); break;
-      case 1: avx512_group<Sampling, true, false, false, UniformRadius>(in, t); break;
-      case 2: avx512_group<Sampling, false, true, false, UniformRadius>(in, t); break;
-      case 3: avx512_group<Sampling, true, true, false, UniformRadius>(in, t); break;
-      case 4: avx512_group<Sampling, false, false, true, UniformRadius>(in, t); break;
-      case 5: avx512_group<Sampling, true, false, true, UniformRadius>(in, t); break;
-      case 6: avx512_group<Sampling, false, true, true, UniformRadius>(in, t); break;
-      default: avx512_group<Sampling, true, true, true, UniformRadius>(in, t); break;
+      case 0: avx512_group<Sampling, false, false, false, UniformRadius, Kick>(in, t, max_speed2); break;
+      case 1: avx512_group<Sampling, true, false, false, UniformRadius, Kick>(in, t, max_speed2); break;
+      case 2: avx512_group<Sampling, false, true, false, UniformRadius, Kick>(in, t, max_speed2); break;
+      case 3: avx512_group<Sampling, true, true, false, UniformRadius, Kick>(in, t, max_speed2); break;
+      case 4: avx512_group<Sampling, false, false, true, UniformRadius, Kick>(in, t, max_speed2); break;
+      case 5: avx512_group<Sampling, true, false, true, UniformRadius, Kick>(in, t, max_speed2); break;
+      case 6: avx512_group<Sampling, false, true, true, UniformRadius, Kick>(in, t, max_speed2); break;
+      default: avx512_group<Sampling, true, true, true, UniformRadius, Kick>(in, t, max_speed2); break;
     }
   }
+  return _mm512_reduce_max_pd(max_speed2);
 }
 #endif
 
@@ -422,17 +481,43 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
   const double *lane_x = s.lanes.x.data(), *lane_y = s.lanes.y.data(), *lane_z = s.lanes.z.data();
 #endif
   (void)images, (void)periodic, (void)uniform;
+  const bool prefetch_kicks = (KickTwice || half_kick > 0.0) && p.size() > kLaneParticles;
 
   double max_speed2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_speed2) if (blocks > 1 && p.size() > 1024)
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::uint32_t a0 = Sampling ? layer_block_start[groups[b]] : wide_start[b];
     const std::uint32_t m = (Sampling ? layer_block_start[groups[b + 1]] : wide_start[b + 1]) - a0;
-    alignas(64) double xi[kMaxBlock], yi[kMaxBlock], zi[kMaxBlock], ri[kMaxBlock];
     alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock];
     alignas(64) double sxx[Sampling ? kMaxBlock : 1], syy[Sampling ? kMaxBlock : 1], szz[Sampling ? kMaxBlock : 1];
     alignas(64) double syz[Sampling ? kMaxBlock : 1], sxz[Sampling ? kMaxBlock : 1], sxy[Sampling ? kMaxBlock : 1];
     alignas(64) double el[Sampling ? kMaxBlock : 1];
+    const std::uint32_t* __restrict cnt = counts + a0;
+    // The velocities and inverse masses that the kicks after the slot loop read and write:
+    // asked for now (into L2), they arrive while the slots are computed. Large packings only,
+    // whose data come from memory (320,000 spheres: a fused step 13 % faster); in the caches
+    // the hints cost more than they save.
+    if (prefetch_kicks) {
+      for (std::uint32_t q = 0; q < 3 * m; q += 8) __builtin_prefetch(V + 3 * a0 + q, 0, 2);
+      for (std::uint32_t q = 0; q < m; q += 8) __builtin_prefetch(inv_m + a0 + q, 0, 2);
+    }
+    bool kicked = false;  // by the slot loop already
+#ifdef GRANWAVE_AVX512
+    {
+      // the fused step without a sample (nine steps in ten): the kicks too, group by group
+      constexpr bool kick = KickTwice && !Sampling;
+      double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
+      const std::int16_t* windows =
+          use_lanes && a0 % 8 == 0 ? s.neighbours.windows().data() + (a0 / 8) * slots : nullptr;
+      const BlockSlots in{X,  radius, nbr + a0, stride, slots,  cnt,    m,      p.size(), fx,      fy,    fz, k,
+                          lx, ilx,    ly,       ily,    lz,     ilz,    stress, el,     a0,       lane_x,  lane_y,
+                          lane_z, windows, V, inv_m, half_kick};
+      const double v2 = uniform ? avx512_slots<Sampling, true, kick>(in, images + a0, periodic)
+                                : avx512_slots<Sampling, false, kick>(in, images + a0, periodic);
+      if constexpr (kick) max_speed2 = std::max(max_speed2, v2), kicked = true;
+    }
+#else
+    alignas(64) double xi[kMaxBlock], yi[kMaxBlock], zi[kMaxBlock], ri[kMaxBlock];
     for (std::uint32_t t = 0; t < m; ++t) {
       xi[t] = X[3 * (a0 + t)];
       yi[t] = X[3 * (a0 + t) + 1];
@@ -441,19 +526,6 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       fx[t] = fy[t] = fz[t] = 0.0;
       if constexpr (Sampling) sxx[t] = syy[t] = szz[t] = syz[t] = sxz[t] = sxy[t] = el[t] = 0.0;
     }
-    const std::uint32_t* __restrict cnt = counts + a0;
-#ifdef GRANWAVE_AVX512
-    {
-      double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
-      const std::int16_t* windows =
-          use_lanes && a0 % 8 == 0 ? s.neighbours.windows().data() + (a0 / 8) * slots : nullptr;
-      const BlockSlots in{X, radius, nbr + a0, stride, slots, cnt, m, p.size(), xi, yi, zi, ri, fx, fy, fz,
-                          k, lx, ilx, ly, ily, lz, ilz, stress, el, a0, lane_x, lane_y, lane_z, windows};
-      if (uniform) avx512_slots<Sampling, true>(in, images + a0, periodic);
-      else avx512_slots<Sampling, false>(in, images + a0, periodic);
-    }
-    if constexpr (false)
-#endif
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
       const std::uint32_t* __restrict js = nbr + slot * stride + a0;
 #pragma omp simd
@@ -484,8 +556,10 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
         }
       }
     }
+#endif
     // the kicks; when sampling, each layer block's sums, over its particles in order
-    const std::uint32_t first_layer_block = Sampling ? groups[b] : 0, end_layer_block = Sampling ? groups[b + 1] : 1;
+    const std::uint32_t first_layer_block = Sampling ? groups[b] : 0;
+    const std::uint32_t end_layer_block = Sampling ? groups[b + 1] : kicked ? 0 : 1;
     for (std::uint32_t lb = first_layer_block; lb < end_layer_block; ++lb) {
       const std::uint32_t t0 = Sampling ? layer_block_start[lb] - a0 : 0;
       const std::uint32_t t1 = Sampling ? layer_block_start[lb + 1] - a0 : m;
