@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <set>
 #include <tuple>
+#include <vector>
 
 #include "granwave/core/error.hpp"
+#include "granwave/engine/interleaved_xyz.hpp"
 #include "granwave/packing/fcc_lattice.hpp"
 #include "granwave/packing/polydispersity.hpp"
 #include "granwave/probe/layer_probes.hpp"
@@ -187,4 +189,34 @@ TEST(NeighbourList, WindowsHoldEveryNeighbourOfTheirGroupAndSlot) {
     // 4 x 4 layers: every slot's neighbours of a group lie in one layer of 16; 12 x 12: most
     EXPECT_GT(with_window, side == 4 ? with_neighbours - 1 : with_neighbours / 2) << "side " << side;
   }
+}
+
+// The vector force pass moves eight particles' x y z between the interleaved arrays and one
+// vector per coordinate. Every count from 1 to 8, at every offset: the values land in the right
+// lanes (the rest read zero), and a store writes its 3 count doubles and nothing beside them.
+TEST(InterleavedXyz, LoadsAndStoresTheirParticlesAndNothingElse) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  constexpr int kRoom = 40;
+  for (std::uint32_t count = 1; count <= 8; ++count) {
+    for (int offset = 0; offset < 8; ++offset) {
+      std::vector<double> in(kRoom), out(kRoom, -1.0);
+      for (int k = 0; k < kRoom; ++k) in[k] = 1000.0 * (k - offset) + 0.5;  // particle (k - offset) / 3, axis % 3
+      __m512d x, y, z;
+      load_xyz(in.data() + offset, count, x, y, z);
+      alignas(64) double lane[3][8];
+      _mm512_store_pd(lane[0], x), _mm512_store_pd(lane[1], y), _mm512_store_pd(lane[2], z);
+      for (int axis = 0; axis < 3; ++axis)
+        for (std::uint32_t q = 0; q < 8; ++q)
+          EXPECT_EQ(lane[axis][q], q < count ? in[offset + 3 * q + axis] : 0.0)
+              << "count " << count << " offset " << offset << " axis " << axis << " lane " << q;
+      store_xyz(out.data() + offset, count, x, y, z);
+      for (int k = 0; k < kRoom; ++k) {
+        const bool written = k >= offset && k < offset + 3 * static_cast<int>(count);
+        EXPECT_EQ(out[k], written ? in[k] : -1.0) << "count " << count << " offset " << offset << " double " << k;
+      }
+    }
+  }
+#else
+  GTEST_SKIP() << "built without AVX-512";
+#endif
 }

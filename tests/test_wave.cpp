@@ -216,17 +216,24 @@ System hot_gas(const Packing& packing, const Config& config) {
   return s;
 }
 
-Config hot_gas_case() {
+Config hot_gas_case(int nx = 12, int ny = 12) {
   Config config = test::small_case(12, 2.0);
-  config.packing.nx = config.packing.ny = 12;
+  config.packing.nx = nx;
+  config.packing.ny = ny;
   return config;
 }
 
 }  // namespace
 
-TEST(Stepping, FusedKicksGiveTheSameNumbersAsPlainSteps) {
-  const Config config = hot_gas_case();
+// 12 x 12 x 14 = 2,016 spheres, in blocks of 256 (the last of 224); 5 x 3 x 14 = 210, one
+// block whose last group of eight holds two spheres (the vector kicks' short stores).
+class FusedKicks : public ::testing::TestWithParam<std::pair<int, int>> {};
+INSTANTIATE_TEST_SUITE_P(Stepping, FusedKicks, ::testing::Values(std::pair{12, 12}, std::pair{5, 3}));
+
+TEST_P(FusedKicks, GiveTheSameNumbersAsPlainSteps) {
+  const Config config = hot_gas_case(GetParam().first, GetParam().second);
   const Packing packing = build_packing(config);
+  ASSERT_EQ(packing.particles.size(), 14u * GetParam().first * GetParam().second);
   auto hot = [&] { return hot_gas(packing, config); };
   const double dt = 1e-7;
   const int steps = 600;
