@@ -2,11 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
 #include <set>
 #include <tuple>
 #include <vector>
 
 #include "granwave/core/error.hpp"
+#include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/interleaved_xyz.hpp"
 #include "granwave/packing/fcc_lattice.hpp"
 #include "granwave/packing/polydispersity.hpp"
@@ -130,13 +134,24 @@ TEST(Polydispersity, RadiiAreUniformInTheBandAndSeeded) {
   EXPECT_THROW(assign_uniform_radii(a, a0, a0, 1), Error);  // radii would reach zero
 }
 
+namespace {
+
+// Six layers of side x side spheres (radii spread by `polydispersity` overlaps), with their
+// neighbour list and forces.
+System listed_lattice(int side, double polydispersity = 0.0) {
+  Config config = test::small_case(6, polydispersity);
+  config.packing.nx = config.packing.ny = side;
+  System s = make_system(build_packing(config), config);
+  prepare_forces(s, 1e-7, nullptr, false);
+  return s;
+}
+
+}  // namespace
+
 TEST(NeighbourList, ImageAxesMarkExactlyTheParticlesWithPairsThroughPeriodicFaces) {
   // 12 x 12 spheres a layer: the force pass skips the image arithmetic for groups of particles
   // whose pairs all lie inside the box, so the flags must miss no pair that crosses a face.
-  Config config = test::small_case(6);
-  config.packing.nx = config.packing.ny = 12;
-  System s = make_system(build_packing(config), config);
-  prepare_forces(s, 1e-7, nullptr, false);
+  const System s = listed_lattice(12);
   const auto& list = s.neighbours;
   ASSERT_EQ(list.image_axes().size(), list.rows() + 8);
   std::size_t flagged[2] = {0, 0};
@@ -152,7 +167,7 @@ TEST(NeighbourList, ImageAxesMarkExactlyTheParticlesWithPairsThroughPeriodicFace
     for (int axis = 0; axis < 2; ++axis) flagged[axis] += (list.image_axes()[a] >> axis) & 1u;
   }
   // z is bounded; in x (y), the first and last columns (rows) of every layer cross
-  const std::size_t layers = static_cast<std::size_t>(config.packing.layers) + 2;
+  const std::size_t layers = 6 + 2;  // listed_lattice: six layers and the two boundary ones
   EXPECT_EQ(flagged[0], 2 * 12 * layers);
   EXPECT_EQ(flagged[1], 2 * 12 * layers);
 }
@@ -161,10 +176,7 @@ TEST(NeighbourList, WindowsHoldEveryNeighbourOfTheirGroupAndSlot) {
   // The force pass loads a group's neighbours of one slot from a window of 16 consecutive
   // particles when the list says they all lie in it: a wrong window gives wrong forces.
   for (const int side : {4, 12}) {
-    Config config = test::small_case(6, 1.0);
-    config.packing.nx = config.packing.ny = side;
-    System s = make_system(build_packing(config), config);
-    prepare_forces(s, 1e-7, nullptr, false);
+    const System s = listed_lattice(side, 1.0);
     const auto& list = s.neighbours;
     const std::size_t groups = (list.rows() + 7) / 8;
     ASSERT_EQ(list.windows().size(), groups * list.slots());
@@ -188,6 +200,72 @@ TEST(NeighbourList, WindowsHoldEveryNeighbourOfTheirGroupAndSlot) {
     }
     // 4 x 4 layers: every slot's neighbours of a group lie in one layer of 16; 12 x 12: most
     EXPECT_GT(with_window, side == 4 ? with_neighbours - 1 : with_neighbours / 2) << "side " << side;
+  }
+}
+
+TEST(NeighbourList, ConsecutiveSlotsAreExactlyThoseOfEightConsecutiveNeighbours) {
+  // The force pass loads such a slot's neighbour positions as 24 consecutive doubles: a wrong
+  // mark gives wrong forces.
+  const System s = listed_lattice(24);
+  const auto& list = s.neighbours;
+  const std::size_t groups = (list.rows() + 7) / 8;
+  ASSERT_EQ(list.consecutive_slots().size(), groups);
+  std::size_t marked = 0, group_slots = 0;
+  for (std::size_t g = 0; g < groups; ++g) {
+    for (std::size_t slot = 0; slot < list.slots(); ++slot) {
+      bool consecutive = 8 * g + 8 <= list.rows();
+      for (std::size_t a = 8 * g; consecutive && a < 8 * g + 8; ++a)
+        consecutive = slot < list.count(a) &&
+                      list.indices()[slot * list.stride() + a] == list.indices()[slot * list.stride() + 8 * g] + (a - 8 * g);
+      const bool mark = (list.consecutive_slots()[g] >> slot) & 1u;
+      EXPECT_EQ(mark, consecutive) << "group " << g << " slot " << slot;
+      marked += mark;
+      ++group_slots;
+    }
+  }
+  // rows of 24 in groups of eight: the groups inside a row (one in three) and the slots of the
+  // edge groups that do not cross the periodic x face are consecutive
+  EXPECT_GT(marked, group_slots / 2);
+}
+
+// Each vector path of the force pass (neighbour windows of the lane copy in small packings;
+// consecutive neighbours and eight single loads in large ones) against the pair formula summed
+// in long double. Positions jiggled by a fifth of the overlap so that the forces do not cancel,
+// polydisperse so that radii differ. The separation of a pair through a periodic face rounds
+// differently by the two routes (a few ulp of the box length), so each force may differ by k
+// times a few such ulp (~1e-12 N here, against forces ~k delta = 0.1 N); a wrong neighbour or a
+// coarse 1/r would be off by far more (one Newton step fewer: ~1e-6 N).
+TEST(ForcePass, EveryPathGivesThePairFormulasForces) {
+  for (const int side : {4, 24}) {  // 4 x 4: the lane copy; 24 x 24 x 18 = 10,368 spheres: none
+    Config config = test::small_case(16, 0.5);
+    config.packing.nx = config.packing.ny = side;
+    System s = make_system(build_packing(config), config);
+    std::mt19937_64 rng(5);
+    const double delta = config.packing.overlap_ratio * config.packing.radius;
+    std::uniform_real_distribution<double> jiggle(-0.2 * delta, 0.2 * delta);
+    for (auto& x : s.particles.position) x += Vec3{jiggle(rng), jiggle(rng), jiggle(rng)};
+    prepare_forces(s, 1e-7, nullptr, false);
+    const auto& p = s.particles;
+    const auto& list = s.neighbours;
+    const double k = config.contact.stiffness;
+    double worst = 0.0, extent = 0.0;
+    for (const auto& x : p.position) extent = std::max({extent, std::abs(x.x), std::abs(x.y), std::abs(x.z)});
+    const double tolerance = 8.0 * k * std::numeric_limits<double>::epsilon() * extent;
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      long double f[3] = {0, 0, 0};
+      for (std::uint32_t slot = 0; slot < list.count(a); ++slot) {
+        const std::uint32_t j = list.indices()[slot * list.stride() + a];
+        const Vec3 d = p.position[a] - (p.position[j] + s.box.image_offset(p.position[a], p.position[j]));
+        const long double r = std::sqrt(static_cast<long double>(d.x) * d.x + static_cast<long double>(d.y) * d.y +
+                                        static_cast<long double>(d.z) * d.z);
+        const long double overlap = static_cast<long double>(p.radius[a]) + p.radius[j] - r;
+        if (overlap <= 0) continue;
+        for (int c = 0; c < 3; ++c) f[c] += k * overlap * d[c] / r;
+      }
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(static_cast<double>(f[c] - p.force[a][c])));
+    }
+    EXPECT_LT(worst, tolerance) << "side " << side << ": " << p.size() << " spheres";
+    EXPECT_LT(tolerance, 1e-10 * k * delta);
   }
 }
 

@@ -218,6 +218,7 @@ struct BlockSlots {
   std::uint32_t first;  // the block's first particle
   const double *lane_x, *lane_y, *lane_z;  // LanePositions
   const std::int16_t* windows;             // the block's first group's (groups aligned to 8), or null
+  const std::uint64_t* consecutive;        // NeighbourList::consecutive_slots from the block's first group, or null
   double* __restrict V;                    // (Kick) all velocities, x y z interleaved
   const double* __restrict inv_m;          // (Kick) all inverse masses
   double half_kick;                        // (Kick)
@@ -255,6 +256,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
     __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, syz = sxx, sxz = sxx, sxy = sxx, energy = sxx;
     const __m512d quarter_k = _mm512_set1_pd(0.25 * k);
     const __m256i last_particle = _mm256_set1_epi32(static_cast<int>(n - 1));
+    const std::uint64_t consecutive = in.consecutive ? in.consecutive[t / 8] : 0;
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
       const __mmask8 valid = _mm256_mask_cmpgt_epu32_mask(lanes, count, _mm256_set1_epi32(static_cast<int>(slot)));
       if (!valid) continue;
@@ -280,6 +282,9 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
         xj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_x + w), pick, _mm512_loadu_pd(in.lane_x + w + 8));
         yj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_y + w), pick, _mm512_loadu_pd(in.lane_y + w + 8));
         zj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_z + w), pick, _mm512_loadu_pd(in.lane_z + w + 8));
+      } else if ((consecutive >> slot) & 1u) {
+        // j .. j + 7: 24 consecutive doubles, three loads and six permutations
+        load_xyz(X + 3 * static_cast<std::size_t>(jj[0]), 8, xj, yj, zj);
       } else {
       __m512d a01, a23, a45, a67;
       if (!_mm256_cmpeq_epi32_mask(j, last_particle)) [[likely]] {
@@ -478,9 +483,11 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
       const std::int16_t* windows =
           use_lanes && a0 % 8 == 0 ? s.neighbours.windows().data() + (a0 / 8) * slots : nullptr;
+      const std::uint64_t* consecutive =
+          !use_lanes && a0 % 8 == 0 ? s.neighbours.consecutive_slots().data() + a0 / 8 : nullptr;
       const BlockSlots in{X,  radius, nbr + a0, stride, slots,  cnt,    m,      p.size(), fx,      fy,    fz, k,
                           lx, ilx,    ly,       ily,    lz,     ilz,    stress, el,     a0,       lane_x,  lane_y,
-                          lane_z, windows, V, inv_m, half_kick};
+                          lane_z, windows, consecutive, V, inv_m, half_kick};
       const double v2 = uniform ? avx512_slots<Sampling, true, kick>(in, images + a0, periodic)
                                 : avx512_slots<Sampling, false, kick>(in, images + a0, periodic);
       if constexpr (kick) max_speed2 = std::max(max_speed2, v2), kicked = true;

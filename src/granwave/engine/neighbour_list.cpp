@@ -166,8 +166,13 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
 
   const std::size_t groups = (rows + 7) / 8;
   windows_.assign(groups * slots, kNoWindow);
+  consecutive_.assign(groups, 0);
   for (std::size_t g = 0; g < groups; ++g) {
     for (std::size_t s = 0; s < slots; ++s) {
+      bool consecutive = s < 64 && 8 * g + 8 <= rows;
+      for (std::size_t a = 8 * g; consecutive && a < 8 * g + 8; ++a)
+        consecutive = s < counts_[a] && indices_[s * rows + a] == indices_[s * rows + 8 * g] + (a - 8 * g);
+      if (consecutive) consecutive_[g] |= std::uint64_t{1} << s;
       std::uint32_t lo = UINT32_MAX, hi = 0;
       for (std::size_t a = 8 * g; a < std::min(rows, 8 * g + 8); ++a) {
         if (s >= counts_[a]) continue;

@@ -69,6 +69,11 @@ class NeighbourList {
   // all lie in [w, w + 16), and kNoWindow otherwise.
   static constexpr std::int16_t kNoWindow = INT16_MIN;
   const std::vector<std::int16_t>& windows() const { return windows_; }
+  // Consecutive neighbours: for the group of eight particles 8g .. 8g + 7, bit s of entry g is
+  // set when slot s lists eight consecutive particles j, j + 1, .. j + 7 for them (as lattice
+  // order gives most slots of a large packing: their positions are three vector loads). Slots
+  // from 64 on are never marked.
+  const std::vector<std::uint64_t>& consecutive_slots() const { return consecutive_; }
   std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 24 more, as padding)
 
  private:
@@ -80,6 +85,7 @@ class NeighbourList {
   std::vector<std::uint32_t> counts_, indices_;
   std::vector<std::uint8_t> image_axes_;
   std::vector<std::int16_t> windows_;
+  std::vector<std::uint64_t> consecutive_;
   double drift_bound_ = 0.0;
   // scratch, kept to avoid allocation at each build
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
