@@ -203,7 +203,7 @@ TEST(NeighbourList, WindowsHoldEveryNeighbourOfTheirGroupAndSlot) {
   }
 }
 
-TEST(NeighbourList, ConsecutiveSlotsAreExactlyThoseOfEightConsecutiveNeighbours) {
+TEST(NeighbourList, ConsecutiveSlotsAreExactlyThoseOfEightConsecutiveNeighboursAndPackedSo) {
   // The force pass loads such a slot's neighbour positions as 24 consecutive doubles: a wrong
   // mark gives wrong forces.
   const System s = listed_lattice(24);
@@ -226,6 +226,25 @@ TEST(NeighbourList, ConsecutiveSlotsAreExactlyThoseOfEightConsecutiveNeighbours)
   // rows of 24 in groups of eight: the groups inside a row (one in three) and the slots of the
   // edge groups that do not cross the periodic x face are consecutive
   EXPECT_GT(marked, group_slots / 2);
+  // the packed list decodes to the slot-major one: a run's first entry, or the eight entries
+  ASSERT_EQ(list.packed_start().size(), groups);
+  std::size_t at = 0, wrong = 0;
+  for (std::size_t g = 0; g < groups; ++g) {
+    EXPECT_EQ(list.packed_start()[g], at) << "group " << g;
+    for (std::size_t slot = 0; slot < list.slots(); ++slot) {
+      const bool run = (list.consecutive_slots()[g] >> slot) & 1u;
+      for (std::size_t q = 0; q < 8; ++q) {
+        const std::size_t a = 8 * g + q;
+        if (a >= list.rows() || slot >= list.count(a)) continue;
+        const std::uint32_t j = run ? list.packed_indices()[at] + static_cast<std::uint32_t>(q) : list.packed_indices()[at + q];
+        wrong += j != list.indices()[slot * list.stride() + a];
+      }
+      at += run ? 1 : 8;
+    }
+  }
+  EXPECT_EQ(at, list.packed_indices().size());
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_LT(list.packed_indices().size(), list.rows() * list.slots() / 2) << "runs pack the list";
 }
 
 // Each vector path of the force pass (neighbour windows of the lane copy in small packings;

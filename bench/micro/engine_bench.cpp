@@ -72,17 +72,22 @@ void BM_StepFused(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
 }
 
+// Sampled steps as a wave run takes them: the force pass also sums the layer stress, elastic
+// energy, layer velocities and kinetic energy, and does the next step's opening kick.
 void BM_StepSampled(benchmark::State& state) {
   threads(state);
   System s = make(static_cast<int>(state.range(0)), 200);
   ForceSample sample;
   sample.geometry.layers = 200;
   sample.geometry.volume = 1.0;
-  for (auto _ : state) velocity_verlet_step(s, 1e-7, &sample);
+  for (auto _ : state) velocity_verlet_step(s, 1e-7, &sample, true);
+  velocity_verlet_step(s, 1e-7);
   state.SetItemsProcessed(state.iterations() * static_cast<long>(s.particles.size()));
 }
 
-// The recorder's share of a sampling step: layer sums of velocities and kinetic energy, and the append.
+// The recorder's share of a sample that the force pass did not close (the sample at t = 0, and
+// laws with damping or tangential forces): a pass over the velocities for the layer sums, and
+// the append.
 void BM_RecorderSample(benchmark::State& state) {
   threads(state);
   System s = make(static_cast<int>(state.range(0)), 200);

@@ -219,6 +219,8 @@ struct BlockSlots {
   const double *lane_x, *lane_y, *lane_z;  // LanePositions
   const std::int16_t* windows;             // the block's first group's (groups aligned to 8), or null
   const std::uint64_t* consecutive;        // NeighbourList::consecutive_slots from the block's first group, or null
+  const std::uint32_t* packed;             // NeighbourList::packed_indices, or null: read the slot-major list
+  const std::uint32_t* packed_start;       // NeighbourList::packed_start from the block's first group
   double* __restrict V;                    // (Kick) all velocities, x y z interleaved
   const double* __restrict inv_m;          // (Kick) all inverse masses
   double half_kick;                        // (Kick)
@@ -257,18 +259,30 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
     const __m512d quarter_k = _mm512_set1_pd(0.25 * k);
     const __m256i last_particle = _mm256_set1_epi32(static_cast<int>(n - 1));
     const std::uint64_t consecutive = in.consecutive ? in.consecutive[t / 8] : 0;
+    const std::uint32_t* __restrict packed = in.packed ? in.packed + in.packed_start[t / 8] : nullptr;
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
+      const bool run = (consecutive >> slot) & 1u;  // neighbours j .. j + 7
       const __mmask8 valid = _mm256_mask_cmpgt_epu32_mask(lanes, count, _mm256_set1_epi32(static_cast<int>(slot)));
-      if (!valid) continue;
-      const std::uint32_t* __restrict jj = nbr + slot * stride + t;  // valid indices in every lane (list padding)
-      // the list is slot-major: as many streams as slots, more than the hardware prefetcher
-      // follows on its own (large packings: 15 % faster with this hint); and the positions of
-      // this slot's neighbours two groups ahead (first and last lane; mostly neighbours of
-      // consecutive particles; 3-10 % faster)
-      _mm_prefetch(reinterpret_cast<const char*>(jj + 128), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(X + 3 * jj[16]), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(X + 3 * jj[23]), _MM_HINT_T0);
-      const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jj));
+      // this slot's entries: valid indices in every lane (list padding), or only the first of a run
+      const std::uint32_t* __restrict jj;
+      if (packed) {
+        // one stream, read in order (the hardware prefetcher follows it)
+        jj = packed;
+        packed += run ? 1 : 8;
+        if (!valid) continue;
+      } else {
+        if (!valid) continue;
+        jj = nbr + slot * stride + t;
+        // the list is slot-major: as many streams as slots, more than the hardware prefetcher
+        // follows on its own (15 % faster with this hint); and the positions of this slot's
+        // neighbours two groups ahead (first and last lane; mostly neighbours of consecutive
+        // particles; 3-10 % faster)
+        _mm_prefetch(reinterpret_cast<const char*>(jj + 128), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(X + 3 * jj[16]), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(X + 3 * jj[23]), _MM_HINT_T0);
+      }
+      const __m256i j = run ? _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(jj[0])), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7))
+                            : _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jj));
       const __m512d zero = _mm512_setzero_pd();
       // Neighbour positions: eight 3-double loads and a transpose, cheaper than three gathers.
       // Whole 4-double loads (x, y, z and the next particle's x, unused); the last particle
@@ -282,7 +296,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
         xj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_x + w), pick, _mm512_loadu_pd(in.lane_x + w + 8));
         yj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_y + w), pick, _mm512_loadu_pd(in.lane_y + w + 8));
         zj = _mm512_permutex2var_pd(_mm512_loadu_pd(in.lane_z + w), pick, _mm512_loadu_pd(in.lane_z + w + 8));
-      } else if ((consecutive >> slot) & 1u) {
+      } else if (run) {
         // j .. j + 7: 24 consecutive doubles, three loads and six permutations
         load_xyz(X + 3 * static_cast<std::size_t>(jj[0]), 8, xj, yj, zj);
       } else {
@@ -313,7 +327,9 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
       zj = _mm512_permutex2var_pd(z03, low, z47);
       }
       // one radius for all (monodisperse packings): no gather
-      const __m512d rj = UniformRadius ? ra : _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
+      const __m512d rj = UniformRadius ? ra
+                         : run        ? _mm512_loadu_pd(radius + jj[0])
+                                      : _mm512_mask_i32gather_pd(zero, valid, j, radius, 8);
       __m512d dx = _mm512_sub_pd(xa, xj), dy = _mm512_sub_pd(ya, yj), dz = _mm512_sub_pd(za, zj);
       // minimum image, only along periodic axes (d -= L round(d / L), one fused step)
       if constexpr (PX) dx = _mm512_fnmadd_pd(vlx, _mm512_roundscale_pd(_mm512_mul_pd(dx, vilx), kRound), dx);
@@ -483,11 +499,14 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
       const std::int16_t* windows =
           use_lanes && a0 % 8 == 0 ? s.neighbours.windows().data() + (a0 / 8) * slots : nullptr;
-      const std::uint64_t* consecutive =
-          !use_lanes && a0 % 8 == 0 ? s.neighbours.consecutive_slots().data() + a0 / 8 : nullptr;
+      const bool aligned = !use_lanes && a0 % 8 == 0;  // the block's groups are the list's groups of eight
+      const std::uint64_t* consecutive = aligned ? s.neighbours.consecutive_slots().data() + a0 / 8 : nullptr;
+      const bool packed = aligned && !s.neighbours.packed_indices().empty();
+      const std::uint32_t* packed_indices = packed ? s.neighbours.packed_indices().data() : nullptr;
+      const std::uint32_t* packed_start = packed ? s.neighbours.packed_start().data() + a0 / 8 : nullptr;
       const BlockSlots in{X,  radius, nbr + a0, stride, slots,  cnt,    m,      p.size(), fx,      fy,    fz, k,
                           lx, ilx,    ly,       ily,    lz,     ilz,    stress, el,     a0,       lane_x,  lane_y,
-                          lane_z, windows, consecutive, V, inv_m, half_kick};
+                          lane_z, windows, consecutive, packed_indices, packed_start, V, inv_m, half_kick};
       const double v2 = uniform ? avx512_slots<Sampling, true, kick>(in, images + a0, periodic)
                                 : avx512_slots<Sampling, false, kick>(in, images + a0, periodic);
       if constexpr (kick) max_speed2 = std::max(max_speed2, v2), kicked = true;

@@ -1,6 +1,7 @@
 #include "granwave/engine/neighbour_list.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <array>
 #include <cmath>
 #include <fmt/format.h>
@@ -182,6 +183,24 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
       const long offset = static_cast<long>(lo) - static_cast<long>(8 * g);
       if (lo <= hi && hi - lo < 16 && offset > INT16_MIN && offset <= INT16_MAX) {
         windows_[g * slots + s] = static_cast<std::int16_t>(offset);
+      }
+    }
+  }
+
+  packed_.clear();
+  packed_start_.clear();
+  std::size_t packed_entries = 0;
+  for (std::size_t g = 0; g < groups; ++g)
+    packed_entries += 8 * slots - 7 * static_cast<std::size_t>(std::popcount(consecutive_[g]));
+  if (packed_entries < UINT32_MAX) {
+    packed_.reserve(packed_entries);
+    packed_start_.reserve(groups);
+    for (std::size_t g = 0; g < groups; ++g) {
+      packed_start_.push_back(static_cast<std::uint32_t>(packed_.size()));
+      for (std::size_t s = 0; s < slots; ++s) {
+        const std::uint32_t* entries = indices_.data() + s * rows + 8 * g;  // eight: the list is padded
+        if ((consecutive_[g] >> s) & 1u) packed_.push_back(entries[0]);
+        else packed_.insert(packed_.end(), entries, entries + 8);
       }
     }
   }

@@ -74,6 +74,13 @@ class NeighbourList {
   // order gives most slots of a large packing: their positions are three vector loads). Slots
   // from 64 on are never marked.
   const std::vector<std::uint64_t>& consecutive_slots() const { return consecutive_; }
+  // The same list, packed group by group for streaming (large packings read it instead of the
+  // slot-major one: a sixth of the bytes for lattice order): group g's entries start at
+  // packed_start()[g]; for each slot in order, a consecutive slot (above) holds its first
+  // neighbour only, any other slot the eight slot-major entries of its group (padding
+  // included). Empty if the entries would not fit 32-bit offsets.
+  const std::vector<std::uint32_t>& packed_indices() const { return packed_; }
+  const std::vector<std::uint32_t>& packed_start() const { return packed_start_; }
   std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 24 more, as padding)
 
  private:
@@ -86,6 +93,7 @@ class NeighbourList {
   std::vector<std::uint8_t> image_axes_;
   std::vector<std::int16_t> windows_;
   std::vector<std::uint64_t> consecutive_;
+  std::vector<std::uint32_t> packed_, packed_start_;
   double drift_bound_ = 0.0;
   // scratch, kept to avoid allocation at each build
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
