@@ -224,13 +224,15 @@ struct BlockSlots {
   double* __restrict V;                    // (Kick) all velocities, x y z interleaved
   const double* __restrict inv_m;          // (Kick) all inverse masses
   double half_kick;                        // (Kick)
+  double *ux, *uy, *uz;                    // (Kick and Sampling) the block's velocities after the closing kick
 };
 
 // The group of eight particles from t of a block. PX, PY, PZ: take the minimum image along
 // that axis (skipped for groups whose pairs all lie within the box along it: then the image
 // is exactly zero and skipping it changes no bit). Kick: instead of storing the forces, apply
 // them to the velocities as two half kicks (this step's closing, the next one's opening: the
-// same arithmetic as the scalar kicks) and keep the largest |v|^2 in max_speed2.
+// same arithmetic as the scalar kicks) and keep the largest |v|^2 in max_speed2; with
+// Sampling, also keep the velocities between the two kicks (ux, uy, uz).
 template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kick>
 [[gnu::always_inline]] inline void avx512_group(const BlockSlots& in, std::uint32_t t, __m512d& max_speed2) {
   const double* __restrict X = in.X;
@@ -385,6 +387,11 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
       const __m512d h = _mm512_mul_pd(_mm512_set1_pd(in.half_kick), _mm512_maskz_loadu_pd(lanes, in.inv_m + in.first + t));
       for (int kick = 0; kick < 2; ++kick) {
         vx = _mm512_fmadd_pd(h, ax, vx), vy = _mm512_fmadd_pd(h, ay, vy), vz = _mm512_fmadd_pd(h, az, vz);
+        if (Sampling && kick == 0) {  // the closed step's velocities, for the sample's motion sums
+          _mm512_mask_storeu_pd(in.ux + t, lanes, vx);
+          _mm512_mask_storeu_pd(in.uy + t, lanes, vy);
+          _mm512_mask_storeu_pd(in.uz + t, lanes, vz);
+        }
       }
       const __m512d v2 = _mm512_fmadd_pd(vz, vz, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vx, vx)));  // as speed2
       max_speed2 = _mm512_mask_max_pd(max_speed2, lanes, max_speed2, v2);
@@ -482,6 +489,7 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
     alignas(64) double sxx[Sampling ? kMaxBlock : 1], syy[Sampling ? kMaxBlock : 1], szz[Sampling ? kMaxBlock : 1];
     alignas(64) double syz[Sampling ? kMaxBlock : 1], sxz[Sampling ? kMaxBlock : 1], sxy[Sampling ? kMaxBlock : 1];
     alignas(64) double el[Sampling ? kMaxBlock : 1];
+    alignas(64) double ux[Sampling ? kMaxBlock : 1], uy[Sampling ? kMaxBlock : 1], uz[Sampling ? kMaxBlock : 1];
     const std::uint32_t* __restrict cnt = counts + a0;
     // The velocities and inverse masses that the kicks after the slot loop read and write:
     // asked for now (into L2), they arrive while the slots are computed. Large packings only,
@@ -494,8 +502,8 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
     bool kicked = false;  // by the slot loop already
 #ifdef GRANWAVE_AVX512
     {
-      // the fused step without a sample (nine steps in ten): the kicks too, group by group
-      constexpr bool kick = KickTwice && !Sampling;
+      // the fused step: the kicks too, group by group
+      constexpr bool kick = KickTwice;
       double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
       const std::int16_t* windows =
           use_lanes && a0 % 8 == 0 ? s.neighbours.windows().data() + (a0 / 8) * slots : nullptr;
@@ -506,7 +514,8 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       const std::uint32_t* packed_start = packed ? s.neighbours.packed_start().data() + a0 / 8 : nullptr;
       const BlockSlots in{X,  radius, nbr + a0, stride, slots,  cnt,    m,      p.size(), fx,      fy,    fz, k,
                           lx, ilx,    ly,       ily,    lz,     ilz,    stress, el,     a0,       lane_x,  lane_y,
-                          lane_z, windows, consecutive, packed_indices, packed_start, V, inv_m, half_kick};
+                          lane_z, windows, consecutive, packed_indices, packed_start, V, inv_m, half_kick,
+                          ux, uy, uz};
       const double v2 = uniform ? avx512_slots<Sampling, true, kick>(in, images + a0, periodic)
                                 : avx512_slots<Sampling, false, kick>(in, images + a0, periodic);
       if constexpr (kick) max_speed2 = std::max(max_speed2, v2), kicked = true;
@@ -560,7 +569,13 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       const std::uint32_t t1 = Sampling ? layer_block_start[lb + 1] - a0 : m;
       BlockMotion motion;  // (Sampling) the velocities at the end of this step
       const int block_layer = Sampling ? p.layer[a0 + t0] : 0;
-      for (std::uint32_t t = t0; t < t1; ++t) {
+      if constexpr (Sampling) {
+        if (kicked) {  // by the groups, which kept the velocities of the closed step
+          for (std::uint32_t t = t0; t < t1; ++t)
+            motion.add(p, a0 + t, Vec3{ux[t], uy[t], uz[t]}, block_layer, recorded_layers, rotations);
+        }
+      }
+      for (std::uint32_t t = t0; t < (kicked ? t0 : t1); ++t) {
         const std::uint32_t a = a0 + t;
         const Vec3 f{fx[t], fy[t], fz[t]};
         if constexpr (!KickTwice) {
