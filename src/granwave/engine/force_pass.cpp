@@ -201,7 +201,7 @@ inline double round_to_integer(double v) {
 // and between CPU vendors.
 // With Sampling, also the per-particle stress sums (arm * f_a * n_b: xx yy zz yz xz xy) and
 // elastic energy (a quarter of k overlap^2 from each side of a pair).
-// What the slot loop of one block reads and writes (block-local arrays: xi .. el).
+// What the slot loop of one block reads and writes (block-local arrays: fx .. el, ux .. uz).
 struct BlockSlots {
   const double* __restrict X;  // all positions, x y z interleaved
   const double* __restrict radius;
@@ -502,8 +502,6 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
     bool kicked = false;  // by the slot loop already
 #ifdef GRANWAVE_AVX512
     {
-      // the fused step: the kicks too, group by group
-      constexpr bool kick = KickTwice;
       double* const stress[6] = {sxx, syy, szz, syz, sxz, sxy};
       const std::int16_t* windows =
           use_lanes && a0 % 8 == 0 ? s.neighbours.windows().data() + (a0 / 8) * slots : nullptr;
@@ -516,9 +514,10 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
                           lx, ilx,    ly,       ily,    lz,     ilz,    stress, el,     a0,       lane_x,  lane_y,
                           lane_z, windows, consecutive, packed_indices, packed_start, V, inv_m, half_kick,
                           ux, uy, uz};
-      const double v2 = uniform ? avx512_slots<Sampling, true, kick>(in, images + a0, periodic)
-                                : avx512_slots<Sampling, false, kick>(in, images + a0, periodic);
-      if constexpr (kick) max_speed2 = std::max(max_speed2, v2), kicked = true;
+      // a fused step (KickTwice): the groups do the kicks too
+      const double v2 = uniform ? avx512_slots<Sampling, true, KickTwice>(in, images + a0, periodic)
+                                : avx512_slots<Sampling, false, KickTwice>(in, images + a0, periodic);
+      if constexpr (KickTwice) max_speed2 = std::max(max_speed2, v2), kicked = true;
     }
 #else
     alignas(64) double xi[kMaxBlock], yi[kMaxBlock], zi[kMaxBlock], ri[kMaxBlock];
@@ -569,29 +568,30 @@ void normal_spring_kernel(System& s, double half_kick, ForceSample* sample) {
       const std::uint32_t t1 = Sampling ? layer_block_start[lb + 1] - a0 : m;
       BlockMotion motion;  // (Sampling) the velocities at the end of this step
       const int block_layer = Sampling ? p.layer[a0 + t0] : 0;
-      if constexpr (Sampling) {
-        if (kicked) {  // by the groups, which kept the velocities of the closed step
+      if (kicked) {
+        // by the groups, which kept the velocities of the closed step
+        if constexpr (Sampling)
           for (std::uint32_t t = t0; t < t1; ++t)
             motion.add(p, a0 + t, Vec3{ux[t], uy[t], uz[t]}, block_layer, recorded_layers, rotations);
-        }
-      }
-      for (std::uint32_t t = t0; t < (kicked ? t0 : t1); ++t) {
-        const std::uint32_t a = a0 + t;
-        const Vec3 f{fx[t], fy[t], fz[t]};
-        if constexpr (!KickTwice) {
-          F[3 * a] = f.x, F[3 * a + 1] = f.y, F[3 * a + 2] = f.z;
-          if (half_kick <= 0.0) continue;
-        }
-        // the closing kick; with KickTwice also the next step's opening kick, as on its own
-        const double h = half_kick * inv_m[a];
-        Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
-        add_scaled(u, h, f);
-        if constexpr (Sampling) motion.add(p, a, u, block_layer, recorded_layers, rotations);
-        if constexpr (KickTwice) {
+      } else {
+        for (std::uint32_t t = t0; t < t1; ++t) {
+          const std::uint32_t a = a0 + t;
+          const Vec3 f{fx[t], fy[t], fz[t]};
+          if constexpr (!KickTwice) {
+            F[3 * a] = f.x, F[3 * a + 1] = f.y, F[3 * a + 2] = f.z;
+            if (half_kick <= 0.0) continue;
+          }
+          // the closing kick; with KickTwice also the next step's opening kick, as on its own
+          const double h = half_kick * inv_m[a];
+          Vec3 u{V[3 * a], V[3 * a + 1], V[3 * a + 2]};
           add_scaled(u, h, f);
-          max_speed2 = std::max(max_speed2, speed2(u));  // as kick_drift finds it
+          if constexpr (Sampling) motion.add(p, a, u, block_layer, recorded_layers, rotations);
+          if constexpr (KickTwice) {
+            add_scaled(u, h, f);
+            max_speed2 = std::max(max_speed2, speed2(u));  // as kick_drift finds it
+          }
+          V[3 * a] = u.x, V[3 * a + 1] = u.y, V[3 * a + 2] = u.z;
         }
-        V[3 * a] = u.x, V[3 * a + 1] = u.y, V[3 * a + 2] = u.z;
       }
       if constexpr (Sampling) {
         double block_stress[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz yz xz xy
