@@ -81,6 +81,7 @@ class Results:
     excited_layer: int
     time: np.ndarray             # [nt] s
     sigma_zz: np.ndarray         # [nt][nl] Pa
+    checksum: str = ""           # the file's `checksum` attribute ("" : none)
 
     @property
     def nl(self):
@@ -113,6 +114,7 @@ def read_results(path_or_dir):
             excited_layer=int(a["excited_layer"]),
             time=np.asarray(_need(f, path, "time")[()], dtype=float),
             sigma_zz=np.asarray(_need(f, path, "sigma_zz")[()], dtype=float),
+            checksum=_str(a.get("checksum", "")),
         )
 
 
@@ -163,6 +165,7 @@ class Analysis:
     dispersion_end_time: float                # last time transformed [s]
     ridge_frequency: np.ndarray               # [nq] Hz, NaN where not valid
     ridge: Dict[str, float] = field(default_factory=dict)   # q_min, q_max, points, *_abs_deviation
+    results_checksum: str = ""                # checksum of the results.h5 analysed ("" : not recorded)
 
     @property
     def p_speed(self):
@@ -250,6 +253,7 @@ def read_analysis(path_or_dir):
             dispersion_end_time=float(f["dispersion"].attrs["end_time"]),
             ridge_frequency=ridge,
             ridge=_scalars(f["dispersion/ridge"].attrs),
+            results_checksum=_str(a.get("results_checksum", "")),
         )
 
 
@@ -262,6 +266,9 @@ def check_pair(res, ana):
         problems.append(f"{ana.samples} samples x {ana.layers} layers != {res.nt} x {res.nl}")
     if ana.excited_layer != res.excited_layer:
         problems.append(f"excited layer {ana.excited_layer} != {res.excited_layer}")
+    if ana.results_checksum and ana.results_checksum != res.checksum:
+        problems.append(f"it analysed results with checksum {ana.results_checksum}, "
+                        f"not these ({res.checksum or 'no checksum'}): the results were replaced since")
     if problems:
         folder = os.path.dirname(ana.path) or "."
         raise LayoutError(f"{ana.path} does not match {res.path} ({'; '.join(problems)}); "

@@ -319,25 +319,27 @@ std::vector<Row> rows() {
                with_packing + "p.h5", {"--packing p.h5", "contact.stiffness = 100000 N/m", "Relax again with this case"}});
   t.push_back({"PackingOfAnotherLattice", all(case_file("[packing]\nlayers = 40\n"), with("good/packing.h5", "p.h5")), with_packing + "p.h5",
                {"--packing p.h5", "different [packing] section", "relax this case first"}});
-  // ---- the checkpoint of an interrupted run (granwave run CASE --out DIR --resume reads DIR/checkpoint.h5)
+  // ---- the checkpoint of an interrupted run (granwave run CASE --out DIR --resume reads the one
+  // kept in DIR/.granwave-partial/run/, beside the packing the run relaxed)
   const std::string resume = "run case.toml --out out --quiet --resume";
+  const std::string ckpt = "out/.granwave-partial/run/checkpoint.h5";
   const auto interrupted = [](std::function<void(const fs::path&)> checkpoint) {
-    return all(good_case(), with("good/packing.h5", "out/packing.h5"), checkpoint);
+    return all(good_case(), with("good/packing.h5", "out/.granwave-partial/run/packing.h5"), checkpoint);
   };
-  t.push_back({"CheckpointIsAPng", interrupted([](const fs::path& s) { png(s / "out" / "checkpoint.h5"); }), resume,
-               {"out/checkpoint.h5", "not an HDF5 file (it is a PNG image)", "start the run again without --resume"}});
-  t.push_back({"CheckpointOfAnotherProgram", interrupted([](const fs::path& s) { foreign_hdf5(s / "out" / "checkpoint.h5"); }), resume,
-               {"out/checkpoint.h5", "written by another program", "a checkpoint of `granwave run`"}});
-  t.push_back({"CheckpointIsAPacking", interrupted(with("good/packing.h5", "out/checkpoint.h5")), resume,
-               {"out/checkpoint.h5", "holds a 'granwave-packing', not a 'granwave-checkpoint'"}});
-  t.push_back({"CheckpointTruncated", interrupted(with("good/packing.h5", "out/checkpoint.h5", truncate_half)), resume,
-               {"out/checkpoint.h5", "truncated", "start the run again without --resume"}});
+  t.push_back({"CheckpointIsAPng", interrupted([=](const fs::path& s) { png(s / ckpt); }), resume,
+               {ckpt, "not an HDF5 file (it is a PNG image)", "start the run again without --resume"}});
+  t.push_back({"CheckpointOfAnotherProgram", interrupted([=](const fs::path& s) { foreign_hdf5(s / ckpt); }), resume,
+               {ckpt, "written by another program", "a checkpoint of `granwave run`"}});
+  t.push_back({"CheckpointIsAPacking", interrupted(with("good/packing.h5", ckpt)), resume,
+               {ckpt, "holds a 'granwave-packing', not a 'granwave-checkpoint'"}});
+  t.push_back({"CheckpointTruncated", interrupted(with("good/packing.h5", ckpt, truncate_half)), resume,
+               {ckpt, "truncated", "start the run again without --resume"}});
   t.push_back({"CheckpointOfAnIncompatibleVersion",
-               interrupted(with("good/packing.h5", "out/checkpoint.h5", [](const fs::path& p) {
+               interrupted(with("good/packing.h5", ckpt, [](const fs::path& p) {
                  set_format(p, "granwave-checkpoint");
                  set_format_version(p, 2);
                })),
-               resume, {"out/checkpoint.h5", "format version 2", "incompatible granwave version", "start the run again without --resume"}});
+               resume, {ckpt, "format version 2", "incompatible granwave version", "start the run again without --resume"}});
   // ---- the results file (granwave analyse DIR)
   t.push_back({"AnalyseMissingFolder", nullptr, "analyse nowhere", {"nowhere", "no such folder", "granwave run CASE --out DIR"}});
   t.push_back({"AnalyseFolderWithoutResults", [](const fs::path& s) { fs::create_directories(s / "empty"); }, "analyse empty",
@@ -453,15 +455,22 @@ TEST(BadInputRun, ARunTooShortForTheAnalysisWarnsAndRuns) {
   if (!HasFailure()) fs::remove_all(sandbox);
 }
 
-// --force is the one way to replace results; it leaves no temporary file either.
+// --force is the one way to replace results, granwave's own only; it leaves no temporary file either.
 TEST(BadInputRun, ForceReplacesResultsAndLeavesNoTemporaryFile) {
   const fs::path sandbox = fresh_sandbox("force");
   write_file(sandbox / "case.toml", kGoodCase);
   copy_fixture("good/packing.h5", sandbox / "out" / "packing.h5");
-  write_file(sandbox / "out" / "results.h5", "old results");
+  copy_fixture("good/results.h5", sandbox / "out" / "results.h5");
+  const std::string old_results = read_file(sandbox / "out" / "results.h5");
+  // a results.h5 that granwave did not write is refused even with --force
+  write_file(sandbox / "other" / "results.h5", "old results");
+  const Outcome refused = run_granwave("run case.toml --packing out/packing.h5 --out other --quiet --threads 1 --force", sandbox);
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("other/results.h5 is not a file granwave wrote"), std::string::npos) << refused.err;
+  EXPECT_EQ(read_file(sandbox / "other" / "results.h5"), "old results");
   const Outcome o = run_granwave("run case.toml --packing out/packing.h5 --out out --quiet --threads 1 --force", sandbox);
   EXPECT_EQ(o.code, 0) << o.err;
-  EXPECT_NE(read_file(sandbox / "out" / "results.h5"), "old results");
+  EXPECT_NE(read_file(sandbox / "out" / "results.h5"), old_results);
   EXPECT_EQ(read_file(sandbox / "out" / "packing.h5"), read_file(fixture("good/packing.h5")));  // an input: kept
   for (const auto& entry : fs::recursive_directory_iterator(sandbox))
     EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();

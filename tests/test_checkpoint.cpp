@@ -33,6 +33,18 @@ fs::path case_file() {
   return file;
 }
 
+// Where an interrupted run keeps its checkpoint (study/output_folder.hpp: the staging folder).
+fs::path checkpoint_of(const fs::path& out) { return out / ".granwave-partial" / "run" / "checkpoint.h5"; }
+
+// Every file under `dir` whose name marks a temporary (`NAME.tmp-PID`).
+std::vector<fs::path> temporaries(const fs::path& dir) {
+  std::vector<fs::path> found;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+    if (it->path().filename().string().find(".tmp-") != std::string::npos) found.push_back(it->path());
+  return found;
+}
+
 using test::spawn;
 using test::wait_for;
 
@@ -49,7 +61,7 @@ std::vector<std::string> run_args(const fs::path& out, std::vector<std::string> 
 int interrupt(const fs::path& out, int signal) {
   fs::remove_all(out);
   const pid_t pid = spawn(run_args(out));
-  const fs::path checkpoint = out / "checkpoint.h5";
+  const fs::path checkpoint = checkpoint_of(out);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   fs::file_time_type first{};
   bool seen = false;
@@ -97,7 +109,7 @@ const Datasets& uninterrupted() {
     const fs::path out = workdir() / "uninterrupted";
     fs::remove_all(out);
     EXPECT_EQ(run(run_args(out)), 0);
-    EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));  // removed once the results are complete
+    EXPECT_FALSE(fs::exists(checkpoint_of(out)));  // removed once the results are complete
     return read(out / "results.h5");
   }();
   return d;
@@ -109,19 +121,22 @@ TEST(Checkpoint, KilledRunResumedIsBitIdenticalToAnUninterruptedRun) {
   const Datasets& reference = uninterrupted();
   const fs::path out = workdir() / "killed";
   EXPECT_EQ(interrupt(out, SIGKILL), 128 + SIGKILL);
-  ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << "the run ended before a checkpoint was written";
+  ASSERT_TRUE(fs::exists(checkpoint_of(out))) << "the run ended before a checkpoint was written";
   ASSERT_FALSE(fs::exists(out / "results.h5")) << "the run finished before it was killed: make the case longer";
   for (const auto& entry : fs::directory_iterator(out))  // the kill left no half-written file in place
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
   ASSERT_EQ(run(run_args(out, {"--resume"})), 0);
   expect_identical(read(out / "results.h5"), reference);
+  // the resumed run removed what the killed one left (temporaries, the staging folder)
+  EXPECT_TRUE(temporaries(out).empty()) << temporaries(out).front();
+  EXPECT_FALSE(fs::exists(out / ".granwave-partial"));
 }
 
 TEST(Checkpoint, SigtermWritesACheckpointAndExitsThenResumesIdentically) {
   const Datasets& reference = uninterrupted();
   const fs::path out = workdir() / "terminated";
   EXPECT_EQ(interrupt(out, SIGTERM), 130);
-  ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
+  ASSERT_TRUE(fs::exists(checkpoint_of(out)));
   ASSERT_EQ(run(run_args(out, {"--resume"})), 0);
   expect_identical(read(out / "results.h5"), reference);
 }

@@ -130,7 +130,7 @@ TEST(Mpi, CheckpointOfTwoRanksResumesOnThreeAndThenOnOne) {
   auto interrupted = [&](int ranks, bool resume) {
     std::vector<std::string> args = {"run", c.string(), "--out", out.string(), "--quiet", "--checkpoint-every", "5e-5"};
     if (resume) args.push_back("--resume");
-    const fs::path checkpoint = out / "checkpoint.h5";
+    const fs::path checkpoint = out / ".granwave-partial" / "run" / "checkpoint.h5";
     std::error_code ec;
     const auto before = fs::exists(checkpoint, ec) ? fs::last_write_time(checkpoint, ec) : fs::file_time_type{};
     const pid_t pid = spawn(command(ranks, args), workdir() / "interrupted.log");
@@ -148,10 +148,10 @@ TEST(Mpi, CheckpointOfTwoRanksResumesOnThreeAndThenOnOne) {
     return wait_for(pid);
   };
   EXPECT_NE(interrupted(2, false), 0);
-  ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
+  ASSERT_TRUE(fs::exists(out / ".granwave-partial" / "run" / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
   ASSERT_FALSE(fs::exists(out / "results.h5")) << "the run ended before it could be interrupted";
   EXPECT_NE(interrupted(3, true), 0);
-  ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
+  ASSERT_TRUE(fs::exists(out / ".granwave-partial" / "run" / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
   const fs::path log = workdir() / "finish.log";
   ASSERT_EQ(run(0, {"run", c.string(), "--out", out.string(), "--quiet", "--resume"}, log), 0) << read_text(log);
   expect_identical(one_process(c), out / "results.h5");

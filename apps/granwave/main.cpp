@@ -11,10 +11,12 @@
 #include <filesystem>
 #include <new>
 #include <optional>
+#include <system_error>
 #include <string>
 
 #include "granwave/core/error.hpp"
 #include "granwave/core/progress.hpp"
+#include "granwave/core/stop.hpp"
 #include "granwave/core/version.hpp"
 #include "granwave/io/atomic_file.hpp"
 #include "granwave/io/config.hpp"
@@ -80,25 +82,36 @@ void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("--threads", c.threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
 }
 
-// Every rank relaxes (the same packing, deterministically); the root saves it.
-RelaxedCase relax_and_save(const Config& config, const fs::path& out, Progress& progress, const Communicator& comm) {
+// Every rank relaxes (the same packing, deterministically); the root stages it in `folder`.
+RelaxedCase relax_and_stage(const Config& config, OutputFolder* folder, Progress& progress, const Communicator& comm) {
   RelaxedCase relaxed = relax_case(config, progress);
-  const fs::path file = out / "packing.h5";
-  on_root(comm, [&] { save_packing(file, relaxed.packing, relaxed.info); });
-  progress.note(fmt::format("relaxed packing: coordination number {:.4f}, sigma_zz0 = {:.6g} Pa -> {}",
-                            relaxed.info.coordination_number, relaxed.stress[8], file.string()));
+  on_root(comm, [&] {
+    save_packing(folder->stage("packing.h5"), relaxed.packing, relaxed.info);
+    progress.note(fmt::format("relaxed packing: coordination number {:.4f}, sigma_zz0 = {:.6g} Pa", relaxed.info.coordination_number,
+                              relaxed.stress[8]));
+  });
   return relaxed;
+}
+
+OutputFolder::Settings folder_settings(const std::string& command, bool force) {
+  OutputFolder::Settings s;
+  s.command = command;
+  s.force = force;
+  return s;
 }
 
 int cmd_relax(const Common& c) {
   set_threads(c.threads);
+  install_stop_handlers();
   const Config config = load_config(c.case_file);
-  prepare_output_folder(c.out, {"packing.h5"}, c.force);
+  OutputFolder folder(c.out, {hdf5_output("packing.h5", "granwave-packing")}, folder_settings("relax", c.force));
   Progress progress(c.quiet);
-  const RelaxedCase relaxed = relax_and_save(config, c.out, progress, Communicator{});
+  const RelaxedCase relaxed = relax_and_stage(config, &folder, progress, Communicator{});
+  folder.commit();
   const auto& s = relaxed.stress;
-  fmt::print("case {}: {} FIRE steps, residual {:.3g} x mean contact force, coordination number {:.4f}\n",
-             config.name, relaxed.report.steps, relaxed.report.residual_ratio, relaxed.info.coordination_number);
+  fmt::print("case {}: {} FIRE steps, residual {:.3g} x mean contact force, coordination number {:.4f} -> {}\n",
+             config.name, relaxed.report.steps, relaxed.report.residual_ratio, relaxed.info.coordination_number,
+             (folder.folder() / "packing.h5").string());
   fmt::print("equilibrium stress [Pa] (compression positive):\n");
   for (int a = 0; a < 3; ++a) fmt::print("  {:12.6g} {:12.6g} {:12.6g}\n", s[3 * a], s[3 * a + 1], s[3 * a + 2]);
   return 0;
@@ -112,9 +125,6 @@ void warn_if_too_short_for_analysis(const Config& config) {
   }
 }
 
-std::atomic<bool> g_stop{false};
-extern "C" void request_stop(int) { g_stop.store(true); }
-
 // --vtk-times, --vtk-every, --vtk-contacts of `granwave run`.
 struct VtkRequest {
   std::vector<double> times;
@@ -122,67 +132,94 @@ struct VtkRequest {
   double contacts = -1.0;
 };
 
+// What `granwave run` writes into its folder: the packing when it relaxes one, the results, the
+// resolved case and the VTK frames asked for (an upper bound of their names).
+std::vector<OutputFile> run_outputs(bool relaxes, const VtkOptions& vtk) {
+  std::vector<OutputFile> outputs = {hdf5_output("results.h5", "granwave-results")};
+  for (std::size_t k = 0; k < vtk.times.size(); ++k) outputs.push_back(vtk_output(fmt::format("vtk/particles_{:04d}.vtu", k)));
+  if (!vtk.times.empty()) outputs.push_back(vtk_output("vtk/particles.pvd"));
+  if (vtk.contacts_time >= 0.0) outputs.push_back(vtk_output("vtk/contacts.vtu"));
+  if (relaxes) outputs.push_back(hdf5_output("packing.h5", "granwave-packing"));
+  outputs.push_back(text_output(kResolvedCaseFile, kResolvedCaseHeader));
+  return outputs;
+}
+
 int cmd_run(const Common& c, const Communicator& comm, std::string packing_file, bool resume, double checkpoint_interval,
             const VtkRequest& vtk) {
   set_threads(c.threads);
+  install_stop_handlers();
   const Config config = load_config(c.case_file);
   warn_if_too_short_for_analysis(config);
   VtkOptions vtk_options;  // checked before the output folder is touched
   vtk_options.times = vtk_frame_times(vtk.times, vtk.every, wave_duration(config));
   vtk_options.contacts_time = vtk.contacts;
   check_vtk_options(vtk_options, wave_duration(config));
-  vtk_options.dir = fs::path(c.out) / "vtk";  // created only when a frame is asked for
-  const fs::path checkpoint = fs::path(c.out) / "checkpoint.h5";
-  if (resume) {
-    if (!fs::exists(checkpoint)) {
-      throw Error(fmt::format("--resume: no checkpoint.h5 in {}; run without --resume to start the run", c.out));
-    }
-    // the packing the interrupted run started from
-    if (packing_file.empty()) packing_file = (fs::path(c.out) / "packing.h5").string();
-  }
-  Packing packing;
-  std::string packing_path;
-  if (!packing_file.empty()) {  // inputs first: a bad packing file leaves the output folder alone
-    PackingInfo info;
-    packing = load_packing(packing_file, &info);
-    check_packing_matches(info, config, packing_file);
-    packing_path = packing_file;
-  }
   if (comm.distributed() && (!vtk_options.times.empty() || vtk_options.contacts_time >= 0.0)) {
     throw Error("--vtk-times/--vtk-every/--vtk-contacts: VTK frames are written by single-process runs only; run "
                 "without mpirun, or without the VTK options");
   }
-  // With --packing no packing.h5 is written, so one already in the folder is not in the way.
-  on_root(comm, [&] {
-    prepare_output_folder(c.out, packing_file.empty() ? std::vector<std::string>{"results.h5", "packing.h5"}
-                                                       : std::vector<std::string>{"results.h5"},
-                          c.force || resume);
-  });
-  Progress progress(c.quiet || !comm.root());
-  if (packing_file.empty()) {
-    packing = relax_and_save(config, c.out, progress, comm).packing;
-    packing_path = (fs::path(c.out) / "packing.h5").string();
+  const fs::path out(c.out);
+  std::error_code ec;
+  if (fs::exists(out / kResolvedCaseFile, ec) && fs::equivalent(out / kResolvedCaseFile, c.case_file, ec)) {
+    throw Error(fmt::format("{}: is where `granwave run` writes the resolved case of the run in --out {}; keep your case "
+                            "file under another name, or use another --out", c.case_file, c.out));
   }
+  // The interrupted run's state lives in the folder's staging area (study/output_folder.hpp).
+  const fs::path partial = out / kPartialFolder / "run";
+  const fs::path checkpoint = partial / "checkpoint.h5";
+  // A resumed run continues from the packing the interrupted one relaxed (staged with its
+  // checkpoint), or from the one it was given.
+  const bool relaxes = packing_file.empty() && (!resume || fs::exists(partial / "packing.h5", ec));
+  Packing packing;
+  std::string packing_path;  // the file the packing is read from
+  auto load_input_packing = [&](const std::string& file) {
+    PackingInfo info;
+    packing = load_packing(file, &info);
+    check_packing_matches(info, config, file);
+    packing_path = file;
+  };
+  if (!packing_file.empty()) load_input_packing(packing_file);  // inputs first: a bad packing leaves the folder alone
+
+  OutputFolder::Settings settings = folder_settings("run", c.force);
+  settings.resume = resume;
+  settings.checkpoint = "checkpoint.h5";
+  settings.resumable = {"packing.h5", "vtk/"};
+  settings.stale = {hdf5_output("analysis.h5", "granwave-analysis")};  // of the results replaced
+  std::optional<OutputFolder> folder;
+  on_root(comm, [&] { folder.emplace(out, run_outputs(relaxes, vtk_options), settings); });
+  if (resume && packing_file.empty()) {
+    if (relaxes) {
+      load_input_packing((partial / "packing.h5").string());
+    } else {
+      const H5::H5File file = h5::open_checked(checkpoint.string(), "granwave-checkpoint");
+      load_input_packing(h5::read_string_attribute(file, "packing_file", checkpoint.string()));
+    }
+  }
+  Progress progress(c.quiet || !comm.root());
+  if (relaxes && !resume) {
+    packing = relax_and_stage(config, folder ? &*folder : nullptr, progress, comm).packing;
+    packing_path = (partial / "packing.h5").string();
+  }
+  on_root(comm, [&] { folder->stage("checkpoint.h5"); });  // its folder, before the first checkpoint
   WaveOptions options;
   options.contact_network = !c.no_contact_network;
   options.checkpoint = checkpoint;
   options.resume = resume;
   options.packing_file = packing_path;
-  options.stop = &g_stop;
+  options.stop = &stop_flag();
   options.vtk = vtk_options;
+  options.vtk.dir = partial / "vtk";  // created only when a frame is asked for
   options.comm = &comm;
   // default: four checkpoints a run
   const double every = checkpoint_interval > 0 ? checkpoint_interval : wave_duration(config) / 4.0;
   options.checkpoint_every = checkpoint_interval < 0 ? 0 : std::max<std::int64_t>(1, std::llround(every / config.wave.time_step));
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
   const WaveResult result = run_wave(std::move(packing), config, progress, options);
-  const fs::path file = fs::path(c.out) / "results.h5";
+  const fs::path file = out / "results.h5";
   on_root(comm, [&] {
-    write_results(file, config, result, packing_path);
-    std::error_code ec;
-    fs::remove(checkpoint, ec);  // the results are complete
-    write_text_atomically(fs::path(c.out) / "case.toml", to_toml(config));
+    // the packing as the folder will name it once committed
+    write_results(folder->stage("results.h5"), config, result, relaxes ? (out / "packing.h5").string() : packing_path);
+    write_text_atomically(folder->stage(kResolvedCaseFile), resolved_case_text(config));
+    folder->commit();
   });
   if (!comm.root()) return 0;
   if (comm.distributed()) {
@@ -198,22 +235,25 @@ int cmd_run(const Common& c, const Communicator& comm, std::string packing_file,
   return 0;
 }
 
-int cmd_analyse(const std::string& folder, bool force) {
-  const fs::path results = fs::path(folder) / "results.h5";
-  const fs::path out = fs::path(folder) / "analysis.h5";
+int cmd_analyse(const std::string& folder_name, bool force) {
+  install_stop_handlers();
+  const fs::path results = fs::path(folder_name) / "results.h5";
   std::error_code ec;
-  if (fs::is_regular_file(folder, ec)) {
-    const fs::path parent = fs::path(folder).has_parent_path() ? fs::path(folder).parent_path() : fs::path(".");
-    throw Error(fmt::format("{}: is a file; give the output folder of `granwave run`, e.g. `granwave analyse {}`", folder,
+  if (fs::is_regular_file(folder_name, ec)) {
+    const fs::path parent = fs::path(folder_name).has_parent_path() ? fs::path(folder_name).parent_path() : fs::path(".");
+    throw Error(fmt::format("{}: is a file; give the output folder of `granwave run`, e.g. `granwave analyse {}`", folder_name,
                             parent.string()));
   }
-  if (!fs::is_directory(folder, ec)) {
-    throw Error(fmt::format("{}: no such folder; give the output folder of `granwave run CASE --out DIR`", folder));
+  if (!fs::is_directory(folder_name, ec)) {
+    throw Error(fmt::format("{}: no such folder; give the output folder of `granwave run CASE --out DIR`", folder_name));
   }
-  if (!fs::exists(results)) throw Error(fmt::format("{}: no results.h5 there; run `granwave run CASE --out {}` first", folder, folder));
-  if (fs::exists(out) && !force) {
-    throw Error(fmt::format("{}: already exists; refusing to overwrite it. Use --force to replace it", out.string()));
+  if (!fs::exists(results)) {
+    throw Error(fmt::format("{}: no results.h5 there; run `granwave run CASE --out {}` first", folder_name, folder_name));
   }
+  OutputFolder::Settings settings = folder_settings("analyse", force);
+  settings.option = "";
+  settings.create = false;
+  OutputFolder folder(folder_name, {hdf5_output("analysis.h5", "granwave-analysis")}, settings);
   {
     // The record must reach the layers the speed fit uses (io/config.hpp, Purpose::Analysis).
     H5::H5File file = h5::open_checked(results.string(), "granwave-results");
@@ -223,21 +263,23 @@ int cmd_analyse(const std::string& folder, bool force) {
       validate(recorded, Purpose::Analysis);
     } catch (const Error& e) {
       throw Error(fmt::format("{}: cannot be analysed: {}; run the case again with a long enough wave.duration "
-                              "(granwave run CASE --out {} --force), then analyse", results.string(), e.what(), folder));
+                              "(granwave run CASE --out {} --force), then analyse", results.string(), e.what(), folder_name));
     }
   }
   const AnalysisResult a = analyse_results(results);
-  write_analysis(out, a);
+  write_analysis(folder.stage("analysis.h5"), a);
+  folder.commit();
   auto speed = [](const analysis::SpeedFit& f) { return f.ok ? fmt::format("{:.2f} +- {:.2f} m/s", f.speed, f.speed_error) : std::string("n/a"); };
   fmt::print("case {}: v_theory = sqrt(C_zzzz/rho) = {:.2f} m/s; first peak {}{}; 10 % pick {}; front {}\n", a.data.name,
              a.theory.p_speed_z, speed(a.peak_fit), a.peak_fit.step_detected ? " (the picks jump lobes)" : "",
              speed(a.threshold_fit), speed(a.precursor_fit));
-  fmt::print("analysis -> {}\n", out.string());
+  fmt::print("analysis -> {}\n", (fs::path(folder_name) / "analysis.h5").string());
   return 0;
 }
 
 int cmd_paper(const PaperSettings& settings, bool quiet, int threads, const Communicator& comm) {
   set_threads(threads);
+  install_stop_handlers();
   Progress progress(quiet || !comm.root());
   const auto rows = run_paper(settings, progress, &comm);
   if (!comm.root()) return 0;
@@ -311,7 +353,9 @@ int main(int argc, char** argv) {
   CLI::App* paper = app.add_subcommand("paper", "the reference study: four packings relaxed, excited, recorded, analysed; table + figures");
   paper->add_option("--out,-o", paper_out, "output folder")->capture_default_str();
   paper->add_option("--seeds", paper_settings.seeds, "realisations of each polydisperse packing (mean and std in the table)")->check(CLI::PositiveNumber)->capture_default_str();
-  paper->add_flag("--force", paper_settings.force, "replace an earlier study in the output folder");
+  paper->add_flag("--force", paper_settings.force, "replace an earlier study in the output folder (granwave's own files only)");
+  paper->add_flag("--resume", paper_settings.resume,
+                  "continue an interrupted study: keep its complete, verified realisations, run the rest, then the table and figures");
   paper->add_flag("--no-figures", no_figures, "skip the figures (python)");
   paper->add_option("--python", paper_settings.python, "python interpreter with numpy, h5py, matplotlib")->capture_default_str();
   paper->add_option("--figures-script", paper_settings.figures_script, "figure script (default: python/figures.py of the source tree)");

@@ -57,6 +57,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(file, "granwave_version", std::string(kVersion));
     h5::attribute(file, "name", d.name);
     h5::attribute(file, "results_file", d.source);
+    h5::attribute(file, "results_checksum", d.checksum);  // the results analysed: a stale analysis shows
     h5::attribute(file, "layers", static_cast<i64>(d.layers));
     h5::attribute(file, "samples", static_cast<i64>(d.samples));
     h5::attribute(file, "excited_layer", static_cast<i64>(d.excited_layer));

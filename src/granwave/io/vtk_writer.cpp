@@ -243,6 +243,7 @@ void write_pvd(const fs::path& path, const std::vector<std::pair<double, std::st
   Buffer out;
   fmt::format_to(std::back_inserter(out),
                  "<?xml version=\"1.0\"?>\n"
+                 "<!-- written by granwave (src/granwave/io/vtk_writer.hpp) -->\n"
                  "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
                  "<Collection>\n");
   for (const auto& [t, file] : frames) {

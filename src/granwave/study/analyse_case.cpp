@@ -7,6 +7,7 @@
 #include <span>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/stop.hpp"
 #include "granwave/io/hdf5_util.hpp"
 
 namespace granwave {
@@ -27,6 +28,8 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.polydispersity = h5::read_double_attribute(file, "polydispersity", name);
     d.velocity = h5::read_double_attribute(file, "velocity", name);
     d.sigma_zz0 = h5::read_double_attribute(file, "sigma_zz0", name);
+    // what the analysis file records of the results it analysed (a stale analysis shows)
+    if (h5::has_attribute(file, "checksum")) d.checksum = h5::read_string_attribute(file, "checksum", name);
 
     auto time = h5::read_doubles(file, "time", name);
     auto z = h5::read_doubles(file, "layer_z", name);
@@ -129,6 +132,10 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
     r.t_reflect[l] = path / th.reflection_speed;
   }
 
+  // A stop request ends the analysis between its phases (nothing of it is written).
+  const std::string stopped = fmt::format("the analysis of {}; no analysis.h5 was written", data.source);
+  throw_if_stop_requested(stopped);
+
   // Pre-arrival noise and the picks.
   if (!(settings.noise_multiple >= 0.0)) {
     throw Error(fmt::format("analysis: noise_multiple = {} must be >= 0", settings.noise_multiple));
@@ -169,6 +176,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   r.precursor_fit = analysis::fit_speed(pos, tq, settings.fit);
 
   // Spectra and dispersion.
+  throw_if_stop_requested(stopped);
   r.spectra = analysis::layer_spectra(data.signal, nt, nl, data.sample_interval);
   std::size_t nd = nt;
   if (settings.dispersion_before_reflection) {
@@ -180,6 +188,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
                               data.source, nd, t_first));
     }
   }
+  throw_if_stop_requested(stopped);
   r.dispersion_samples = nd;
   r.dispersion_end_time = data.time[nd - 1];
   r.dispersion = analysis::dispersion_map(std::span<const double>(data.signal).first(nd * nl), nd, nl, data.sample_interval,
@@ -187,6 +196,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   const analysis::LatticeDispersion lattice{data.stiffness, th.particle_mass, d};
   r.analytic_frequency.resize(r.dispersion.wavenumbers);
   for (std::size_t m = 0; m < r.dispersion.wavenumbers; ++m) r.analytic_frequency[m] = lattice.frequency(r.dispersion.wavenumber[m]);
+  throw_if_stop_requested(stopped);
   r.ridge = analysis::extract_ridge(r.dispersion, [&](double q) { return lattice.frequency(q); });
   double qmin = settings.ridge_q_min, qmax = settings.ridge_q_max;
   if (!(qmin > 0.0)) {

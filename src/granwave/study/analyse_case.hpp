@@ -68,6 +68,7 @@ struct AnalysisSettings {
 struct CaseData {
   std::string name;
   std::string source;              // the results file
+  std::string checksum;            // its `checksum` attribute ("" if it has none)
   std::size_t samples = 0;         // nt
   std::size_t layers = 0;          // nl
   std::vector<double> time;        // [nt] [s]

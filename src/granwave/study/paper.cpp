@@ -1,11 +1,21 @@
 #include "granwave/study/paper.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
+#include <cstring>
+#include <optional>
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/stop.hpp"
+#include "granwave/io/hdf5_util.hpp"
 #include "granwave/io/analysis_file.hpp"
 #include "granwave/io/atomic_file.hpp"
 #include "granwave/io/results_file.hpp"
@@ -52,26 +62,80 @@ struct Realisation {
 };
 constexpr std::size_t kRealisationValues = 7;  // as doubles, for the gather
 
-Realisation run_realisation(const Config& config, const fs::path& dir, bool force, Progress& progress) {
-  prepare_output_folder(dir, {"results.h5", "analysis.h5", "packing.h5"}, force);
-  const RelaxedCase relaxed = relax_case(config, progress);
-  save_packing(dir / "packing.h5", relaxed.packing, relaxed.info);
-  const WaveResult wave = run_wave(relaxed.packing, config, progress);  // copy: relaxed stays whole
-  write_results(dir / "results.h5", config, wave, (dir / "packing.h5").string());
-  write_text_atomically(dir / "case.toml", to_toml(config));
-  const AnalysisResult a = analyse_results(dir / "results.h5");
-  write_analysis(dir / "analysis.h5", a);
+Realisation realisation_of(double coordination, const AnalysisResult& a) {
   Realisation r;
-  r.coordination = wave.coordination_number;
+  r.coordination = coordination;
   r.v_theory = a.theory.p_speed_z;
   r.v_first_peak = a.peak_fit.ok ? a.peak_fit.speed : NAN;
   r.v_threshold = a.threshold_fit.ok ? a.threshold_fit.speed : NAN;
   r.v_front = a.precursor_fit.ok ? a.precursor_fit.speed : NAN;
   r.lobe_jump = a.peak_fit.step_detected;
   r.seconds = 0.0;
-  progress.note(fmt::format("{}: v_theory {:.2f} m/s, first peak {:.2f} m/s{}, 10 % pick {:.2f} m/s, front {:.2f} m/s",
-                            dir.string(), r.v_theory, r.v_first_peak, r.lobe_jump ? " (picks jump lobes)" : "",
+  return r;
+}
+
+void report(const fs::path& dir, const Realisation& r, const char* how, Progress& progress) {
+  progress.note(fmt::format("{}{}: v_theory {:.2f} m/s, first peak {:.2f} m/s{}, 10 % pick {:.2f} m/s, front {:.2f} m/s",
+                            dir.string(), how, r.v_theory, r.v_first_peak, r.lobe_jump ? " (picks jump lobes)" : "",
                             r.v_threshold, r.v_front));
+}
+
+// A realisation of an interrupted study that can be kept: its results verify and are of this
+// case, and its analysis verifies and is the analysis of exactly these results. "" if kept,
+// else why not.
+std::string why_not_kept(const Config& config, const fs::path& dir, double* coordination) {
+  const fs::path results = dir / "results.h5", analysis = dir / "analysis.h5";
+  std::error_code ec;
+  if (!fs::exists(results, ec) || !fs::exists(analysis, ec)) return "not complete";
+  try {
+    const H5::H5File r = h5::open_checked(results.string(), "granwave-results");
+    if (h5::read_string_attribute(r, "config", results.string()) != to_toml(config)) return "results of another case";
+    if (!h5::has_attribute(r, "checksum")) return "results without a checksum";
+    const std::string checksum = h5::read_string_attribute(r, "checksum", results.string());
+    *coordination = h5::read_double_attribute(r, "coordination_number", results.string());
+    const H5::H5File a = h5::open_checked(analysis.string(), "granwave-analysis");
+    if (!h5::has_attribute(a, "results_checksum") ||
+        h5::read_string_attribute(a, "results_checksum", analysis.string()) != checksum) {
+      return "its analysis is not of these results";
+    }
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+Realisation run_realisation(const Config& config, const fs::path& dir, const PaperSettings& settings, Progress& progress) {
+  if (settings.resume) {
+    double coordination = 0.0;
+    const std::string why = why_not_kept(config, dir, &coordination);
+    if (why.empty()) {
+      // analysed again (deterministic): the table gets the numbers an uninterrupted study gives
+      const Realisation r = realisation_of(coordination, analyse_results(dir / "results.h5"));
+      report(dir, r, " (kept)", progress);
+      return r;
+    }
+    if (why != "not complete") progress.note(fmt::format("{}: run again ({})", dir.string(), why));
+  }
+  OutputFolder::Settings s;
+  s.command = "paper";
+  s.force = settings.force || settings.resume;
+  OutputFolder folder(dir,
+                      {hdf5_output("packing.h5", "granwave-packing"), hdf5_output("results.h5", "granwave-results"),
+                       hdf5_output("analysis.h5", "granwave-analysis"), text_output(kResolvedCaseFile, kResolvedCaseHeader)},
+                      s);
+  const RelaxedCase relaxed = relax_case(config, progress);
+  save_packing(folder.stage("packing.h5"), relaxed.packing, relaxed.info);
+  const WaveResult wave = run_wave(relaxed.packing, config, progress);  // copy: relaxed stays whole
+  const fs::path results = folder.stage("results.h5");
+  write_results(results, config, wave, (dir / "packing.h5").string());
+  write_text_atomically(folder.stage(kResolvedCaseFile), resolved_case_text(config));
+  CaseData data = read_case_data(results);
+  data.source = (dir / "results.h5").string();  // where it will be
+  const AnalysisResult a = analyse(data);
+  write_analysis(folder.stage("analysis.h5"), a);
+  folder.commit();
+  const Realisation r = realisation_of(wave.coordination_number, a);
+  report(dir, r, "", progress);
   return r;
 }
 
@@ -80,9 +144,62 @@ std::vector<double> finite(std::vector<double> v) {
   return v;
 }
 
-// The table (Markdown, CSV) and the figures.
+// The table (Markdown, CSV) and the figures, staged in `folder` and committed together.
 void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& rows,
-                   const std::vector<fs::path>& figure_cases, Progress& progress);
+                   const std::vector<fs::path>& figure_cases, OutputFolder& folder, Progress& progress);
+
+// The figures python/figures.py and packing_figure.py draw for these cases (file names as
+// figures.py makes them from the case names).
+std::vector<OutputFile> study_outputs(const std::vector<Config>& cases) {
+  std::vector<OutputFile> outputs = {text_output("table.md", "| da/delta |"), text_output("table.csv", "case,da_over_delta,")};
+  for (const char* name : {"signals.png", "arrivals.png", "packing.png"}) outputs.push_back(png_output(fmt::format("figures/{}", name)));
+  for (const auto& c : cases) {
+    std::string tag = c.name;
+    for (char& ch : tag)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.' && ch != '-') ch = '_';
+    outputs.push_back(png_output(fmt::format("figures/freq_space_{}.png", tag)));
+    outputs.push_back(png_output(fmt::format("figures/dispersion_{}.png", tag)));
+  }
+  return outputs;
+}
+
+// Runs a program (no shell) and waits for it; a stop request is passed on to it (SIGTERM), and
+// our own handlers stay in place meanwhile (std::system would ignore SIGINT). The exit status
+// as a shell reports it: 128 + signal for a child killed by one.
+int run_child(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw Error(fmt::format("cannot start {}: {}", args.front(), std::strerror(errno)));
+  if (pid == 0) {
+    ::execvp(argv[0], argv.data());
+    ::_exit(127);
+  }
+  bool passed_on = false;
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) throw Error(fmt::format("waiting for {} failed: {}", args.front(), std::strerror(errno)));
+    if (stop_requested() && !passed_on) {
+      ::kill(pid, SIGTERM);
+      passed_on = true;
+    }
+    ::usleep(20000);
+  }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
+}
+
+std::string shell_words(const std::vector<std::string>& args) {
+  std::string out;
+  for (const auto& a : args) {
+    if (!out.empty()) out += ' ';
+    out += fmt::format("\"{}\"", a);
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -90,7 +207,6 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
   const Communicator single_process;
   const Communicator& comm = comm_in ? *comm_in : single_process;
   if (settings.seeds < 1) throw Error(fmt::format("--seeds {}: give at least 1 realisation", settings.seeds));
-  on_root(comm, [&] { prepare_output_folder(settings.out, {"table.md", "table.csv"}, settings.force); });
 
   // Every realisation of every case, in table order; task t runs on rank t % ranks.
   struct Task {
@@ -105,27 +221,63 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     for (int s = 1; s <= realisations; ++s) tasks.push_back({c, s});
     figure_cases.push_back(settings.out / references[c].name / "seed-1");
   }
+  auto folder_of = [&](const Task& task) {
+    return settings.out / references[task.case_index].name / fmt::format("seed-{}", task.seed);
+  };
+  // The study's own folder: locked for the whole study, its table and figures committed together.
+  std::optional<OutputFolder> folder;
+  on_root(comm, [&] {
+    if (!settings.force && !settings.resume) {
+      for (const auto& task : tasks) {
+        std::error_code ec;
+        const fs::path dir = folder_of(task);
+        if (fs::exists(dir / "results.h5", ec) || fs::exists(dir / kPartialFolder, ec)) {
+          throw Error(fmt::format("--out {}: holds a study already ({}); continue an interrupted one with `granwave paper "
+                                  "--out {} --resume`, or use --force to replace it, or another --out",
+                                  settings.out.string(), dir.string(), settings.out.string()));
+        }
+      }
+    }
+    OutputFolder::Settings s;
+    s.command = "paper";
+    s.force = settings.force || settings.resume;
+    folder.emplace(settings.out, study_outputs(references), s);
+  });
+
   std::vector<double> mine;  // (task, values...) of this rank's realisations
   std::string failure;
+  bool interrupted = false;
   try {
-  for (std::size_t t = static_cast<std::size_t>(comm.rank()); t < tasks.size(); t += static_cast<std::size_t>(comm.size())) {
-    Config config = references[tasks[t].case_index];
-    config.packing.seed = tasks[t].seed;
-    const fs::path dir = settings.out / config.name / fmt::format("seed-{}", tasks[t].seed);
-    const auto start = std::chrono::steady_clock::now();
-    Realisation r = run_realisation(config, dir, settings.force, progress);
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_first_peak, r.v_threshold,
-                             r.v_front, r.lobe_jump ? 1.0 : 0.0, r.seconds});
-  }
+    for (std::size_t t = static_cast<std::size_t>(comm.rank()); t < tasks.size(); t += static_cast<std::size_t>(comm.size())) {
+      Config config = references[tasks[t].case_index];
+      config.packing.seed = tasks[t].seed;
+      const auto start = std::chrono::steady_clock::now();
+      Realisation r = run_realisation(config, folder_of(tasks[t]), settings, progress);
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_first_peak, r.v_threshold,
+                               r.v_front, r.lobe_jump ? 1.0 : 0.0, r.seconds});
+    }
+  } catch (const Interrupted& e) {
+    interrupted = true;
+    failure = fmt::format("{}; the study kept the {} realisation(s) it had finished{}: continue it with `granwave paper "
+                          "--out {} --resume`", e.what(), mine.size() / (kRealisationValues + 1),
+                          comm.distributed() ? " on this rank" : "", settings.out.string());
+    if (!comm.distributed()) throw Interrupted(failure);
   } catch (const Error& e) {
     if (!comm.distributed()) throw;
     failure = e.what();
     fmt::print(stderr, "granwave: error on rank {}: {}\n", comm.rank(), failure);
   }
-  // A realisation that failed on one rank stops every rank (no rank waits for it forever).
+  // A realisation that failed on one rank stops every rank (no rank waits for it forever); a
+  // stop request on any rank stops the study as one.
   const int failed_rank = comm.max(failure.empty() ? -1 : comm.rank());
+  const bool any_interrupted = comm.max(interrupted ? 1 : 0) > 0;
   if (failed_rank >= 0) {
+    if (any_interrupted) {
+      throw Interrupted(interrupted ? failure : fmt::format("stopped by a signal on rank {}; continue the study with "
+                                                            "`granwave paper --out {} --resume`", failed_rank,
+                                                            settings.out.string()));
+    }
     if (!failure.empty() && comm.rank() == failed_rank) throw Error(failure);
     throw Error(fmt::format("paper: a realisation failed on rank {} (its message is printed above)", failed_rank));
   }
@@ -170,49 +322,57 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     row.discrepancy_threshold = statistic(finite(dth));
     rows.push_back(row);
   }
-  on_root(comm, [&] { write_outputs(settings, rows, figure_cases, progress); });
+  on_root(comm, [&] { write_outputs(settings, rows, figure_cases, *folder, progress); });
   return rows;
 }
 
 namespace {
 
 void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& rows,
-                   const std::vector<fs::path>& figure_cases, Progress& progress) {
-  write_text_atomically(settings.out / "table.md", paper_table_markdown(rows));
-  write_text_atomically(settings.out / "table.csv", paper_table_csv(rows));
-
+                   const std::vector<fs::path>& figure_cases, OutputFolder& folder, Progress& progress) {
+  write_text_atomically(folder.stage("table.md"), paper_table_markdown(rows));
+  write_text_atomically(folder.stage("table.csv"), paper_table_csv(rows));
+  // A figure that fails leaves the table committed alone (the realisations are committed already).
+  auto figures_failed = [&](const std::string& why, const fs::path& drop) {
+    std::error_code ec;
+    fs::remove_all(drop, ec);
+    folder.commit();
+    throw Error(why);
+  };
   if (settings.figures) {
     const fs::path script = settings.figures_script.empty() ? fs::path(GRANWAVE_SOURCE_DIR) / "python" / "figures.py"
                                                             : settings.figures_script;
-    if (!fs::exists(script)) {
-      throw Error(fmt::format("figures: {} not found; give --figures-script, or --no-figures", script.string()));
-    }
-    std::string command = fmt::format("\"{}\" \"{}\" --require-analysis --out \"{}\" --cases", settings.python,
-                                      script.string(), (settings.out / "figures").string());
-    for (const auto& c : figure_cases) command += fmt::format(" \"{}\"", c.string());
-    progress.note("figures: " + command);
-    if (std::system(command.c_str()) != 0) {
-      throw Error(fmt::format("figures: the figure script failed (command: {}); the table and results are written. "
-                              "Is python3 with numpy, h5py and matplotlib installed (scripts/install-deps.sh)?",
-                              command));
+    if (!fs::exists(script)) figures_failed(fmt::format("figures: {} not found; give --figures-script, or --no-figures", script.string()), {});
+    const fs::path staged = folder.stage("figures/signals.png").parent_path();
+    std::vector<std::string> command = {settings.python, script.string(), "--require-analysis", "--out", staged.string(), "--cases"};
+    for (const auto& c : figure_cases) command.push_back(c.string());
+    progress.note("figures: " + shell_words(command));
+    const int status = run_child(command);
+    throw_if_stop_requested("the figures (the finished realisations are kept: `granwave paper --resume` makes the table and figures)");
+    if (status != 0) {
+      figures_failed(fmt::format("figures: the figure script failed (exit {}; command: {}); the table and results are written. "
+                                 "Is python3 with numpy, h5py and matplotlib installed (scripts/install-deps.sh)?",
+                                 status, shell_words(command)), staged);
     }
     // The packing itself: contact forces of the middle layers, monodisperse beside the most polydisperse.
     const fs::path packing_script = script.parent_path() / "packing_figure.py";
     if (!fs::exists(packing_script)) {
       progress.note(fmt::format("figures: no {}; packing.png skipped", packing_script.string()));
     } else if (figure_cases.size() >= 2) {
-      const std::string packing_command = fmt::format(
-          "\"{}\" \"{}\" --packings \"{}\" \"{}\" --out \"{}\"", settings.python, packing_script.string(),
-          (figure_cases.front() / "packing.h5").string(), (figure_cases.back() / "packing.h5").string(),
-          (settings.out / "figures" / "packing.png").string());
-      progress.note("figures: " + packing_command);
-      if (std::system(packing_command.c_str()) != 0) {
-        throw Error(fmt::format("figures: the packing figure failed (command: {}); the table, results and other "
-                                "figures are written",
-                                packing_command));
+      const std::vector<std::string> packing_command = {
+          settings.python, packing_script.string(), "--packings", (figure_cases.front() / "packing.h5").string(),
+          (figure_cases.back() / "packing.h5").string(), "--out", folder.stage("figures/packing.png").string()};
+      progress.note("figures: " + shell_words(packing_command));
+      const int packing_status = run_child(packing_command);
+      throw_if_stop_requested("the packing figure (the finished realisations are kept: `granwave paper --resume` makes the table and figures)");
+      if (packing_status != 0) {
+        figures_failed(fmt::format("figures: the packing figure failed (exit {}; command: {}); the table, results and other "
+                                   "figures are written", packing_status, shell_words(packing_command)),
+                       folder.partial() / "figures" / "packing.png");
       }
     }
   }
+  folder.commit();
 }
 
 }  // namespace

@@ -3,8 +3,13 @@
 // seeds > 1, each realisation of the polydisperse ones): relax, excite, record, analyse; then
 // the table (table.md, table.csv) and the figures (python/figures.py).
 //
-// Folder layout under `out`: <case>/seed-<s>/{packing.h5, results.h5, analysis.h5},
+// Folder layout under `out`: <case>/seed-<s>/{packing.h5, results.h5, analysis.h5, resolved.toml},
 // table.md, table.csv, figures/*.png. The monodisperse packing has no randomness and is run once.
+// Each realisation is committed whole (study/output_folder.hpp): an interrupted study keeps the
+// realisations it finished, and `resume` keeps those whose results and analysis verify (checksums,
+// the same case, an analysis of exactly those results) and runs the rest; the table is then the
+// one an uninterrupted study gives (the kept realisations are analysed again, which is
+// deterministic), but for the `seconds` column, which times this invocation.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,7 +23,8 @@ namespace granwave {
 struct PaperSettings {
   std::filesystem::path out = "out/paper";
   int seeds = 1;                 // realisations of each polydisperse packing
-  bool force = false;            // replace an earlier study in `out`
+  bool force = false;            // replace an earlier study in `out` (granwave's own files only)
+  bool resume = false;           // continue an interrupted study: keep its complete, verified realisations
   bool figures = true;
   std::string python = "/usr/bin/python3";
   std::filesystem::path figures_script;  // python/figures.py of the source tree by default

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/stop.hpp"
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/probe/contact_network.hpp"
 #include "granwave/study/case_setup.hpp"
@@ -23,7 +24,11 @@ RelaxedCase relax_case(const Config& config, Progress& progress) {
 
   const bool already_static = config.packing.polydispersity == 0.0;
   progress.begin(fmt::format("relax {}", config.name), settings.max_steps, "steps");
-  result.report = relax_fire(system, settings, [&](std::int64_t step, double) { progress.update(step); });
+  // A stop request ends the relaxation at its next check (every few steps): nothing of it is kept.
+  result.report = relax_fire(system, settings, [&](std::int64_t step, double) {
+    throw_if_stop_requested(fmt::format("the relaxation of '{}' (FIRE step {}); nothing of it was kept", config.name, step));
+    progress.update(step);
+  });
   progress.end(fmt::format("{} after {} FIRE steps, residual {:.3g} x mean contact force, kinetic {:.3g}{}",
                            result.report.converged ? "converged" : "NOT converged", result.report.steps,
                            result.report.residual_ratio, result.report.kinetic_ratio,

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/stop.hpp"
 #include "granwave/engine/integrator.hpp"
 #include "granwave/study/case_setup.hpp"
 #include "granwave/parallel/slab_domain.hpp"
@@ -194,7 +195,7 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     if (checkpointing && step % checkpoint_every == 0 && step < steps) write_checkpoint(step);
     if (stop) {
       if (!options.checkpoint.empty()) write_checkpoint(step);
-      throw Interrupted(fmt::format("stopped by a signal at step {} of {} (t = {:.6g} s){}", step, steps, step * dt,
+      throw Interrupted(fmt::format("stopped by {} at step {} of {} (t = {:.6g} s){}", stop_signal_name(), step, steps, step * dt,
                                     options.checkpoint.empty() ? ""
                                                                : fmt::format("; checkpoint {} written: continue "
                                                                              "with the same command and --resume",
