@@ -119,6 +119,22 @@ def check_refusals(tmp, folder):
     check(r.returncode != 0 and "format_version" in msg,
           f"figures.py refuses analysis.h5 format_version 99 (exit {r.returncode})", msg)
 
+    # an analysis of other results (the results were replaced since): new signals with old picks
+    stale = os.path.join(tmp, "stale-analysis")
+    os.makedirs(stale)
+    for f in ("results.h5", "analysis.h5"):
+        shutil.copy(os.path.join(folder, f), stale)
+    with h5py.File(os.path.join(folder, "analysis.h5"), "r") as f:
+        recorded = f.attrs["results_checksum"]
+    with h5py.File(os.path.join(folder, "results.h5"), "r") as f:
+        check(recorded == f.attrs["checksum"], "analysis.h5 records the checksum of the results it analysed")
+    with h5py.File(os.path.join(stale, "analysis.h5"), "r+") as f:
+        f.attrs["results_checksum"] = "fnv1a64:0123456789abcdef"
+    r = run([sys.executable, FIGURES, "--cases", stale, "--out", os.path.join(tmp, "figs-stale")])
+    msg = r.stdout + r.stderr
+    check(r.returncode != 0 and "results were replaced" in msg and "granwave analyse" in msg,
+          f"figures.py refuses an analysis of replaced results (exit {r.returncode})", msg)
+
 
 def main():
     if len(sys.argv) != 2:
