@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fmt/format.h>
 #include <fstream>
 #include <functional>
@@ -12,6 +13,8 @@
 #include <optional>
 #include <sstream>
 #include <vector>
+
+#include <unistd.h>
 
 #include "granwave/analysis/speed_fit.hpp"
 #include "granwave/core/error.hpp"
@@ -22,6 +25,16 @@ namespace {
 
 enum class Kind { Integer, Real, Text };
 
+// A short form that reads back as the same double: 1000, 1e+15, 1.5e-07, 0.001, 1e-320.
+std::string shortest(double v) {
+  if (std::string plain = fmt::format("{}", v); plain.size() <= 6) return plain;  // 1000, 0.001, 1e-09
+  for (int digits = 1; digits < 17; ++digits) {
+    const std::string s = fmt::format("{:.{}g}", v, digits);
+    if (std::strtod(s.c_str(), nullptr) == v) return s;
+  }
+  return fmt::format("{:.17g}", v);
+}
+
 struct KeySpec {
   std::string section;  // "" for top level
   std::string key;
@@ -30,6 +43,10 @@ struct KeySpec {
   std::string meaning;
   std::optional<double> min, max;
   bool min_exclusive = false;
+  // Real keys: the plausible magnitudes of a non-zero value (zero, where min allows it, means
+  // "off" or "automatic"). A value outside is an absurd magnitude (a typo in the exponent, a
+  // denormal), refused with this range; the hard limits above are what the model allows at all.
+  std::optional<double> plausible_lo, plausible_hi;
   std::vector<std::string> choices;
   std::function<double&(Config&)> real;
   std::function<std::int64_t(const Config&)> get_integer;
@@ -49,7 +66,22 @@ struct KeySpec {
     if (!lo.empty() && !hi.empty()) return lo + " and " + hi;
     return lo + hi;
   }
+  bool zero_allowed() const { return !min || (*min <= 0.0 && !(min_exclusive && *min == 0.0)); }
+  bool signed_values() const { return !min || *min < 0.0; }
+  // "1e-09 .. 10 m", "0 or 1e-15 .. 1 s", "0 or 1e-15 .. 1000 m/s in magnitude"
+  std::string plausible() const {
+    if (!plausible_lo || !plausible_hi) return "";
+    const std::string unit_text = unit.empty() || unit == "1" ? "" : " " + unit;
+    return fmt::format("{}{} .. {}{}{}", zero_allowed() ? "0 or " : "", shortest(*plausible_lo), shortest(*plausible_hi),
+                       unit_text, signed_values() ? " in magnitude" : "");
+  }
 };
+
+KeySpec plausible(KeySpec spec, double lo, double hi) {
+  spec.plausible_lo = lo;
+  spec.plausible_hi = hi;
+  return spec;
+}
 
 KeySpec real_key(std::string section, std::string key, std::string unit, std::string meaning,
                  std::function<double&(Config&)> field, std::optional<double> min, bool exclusive,
@@ -59,10 +91,14 @@ KeySpec real_key(std::string section, std::string key, std::string unit, std::st
   return s;
 }
 
+// Every integer key has a maximum, which must fit its C++ type: the value is range-checked as the
+// 64-bit integer TOML gives, and only then narrowed.
 template <class Int>
 KeySpec integer_key(std::string section, std::string key, std::string meaning, std::function<Int&(Config&)> field,
-                    double min, std::optional<double> max = std::nullopt) {
-  KeySpec s{std::move(section), std::move(key), Kind::Integer, "", std::move(meaning), min, max, false};
+                    std::int64_t min, std::int64_t max) {
+  if (min < static_cast<std::int64_t>(std::numeric_limits<Int>::min()) || max > static_cast<std::int64_t>(std::numeric_limits<Int>::max()) || min > max)
+    throw std::logic_error("integer_key: range does not fit the type of " + section + "." + key);
+  KeySpec s{std::move(section), std::move(key), Kind::Integer, "", std::move(meaning), static_cast<double>(min), static_cast<double>(max), false};
   s.get_integer = [field](const Config& c) { return static_cast<std::int64_t>(field(const_cast<Config&>(c))); };
   s.set_integer = [field](Config& c, std::int64_t v) { field(c) = static_cast<Int>(v); };
   return s;
@@ -80,30 +116,34 @@ const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> keys = [] {
     std::vector<KeySpec> k;
     k.push_back(text_key("", "name", "case name, used in tables and file attributes", [](Config& c) -> std::string& { return c.name; }));
-    k.push_back(integer_key<int>("packing", "nx", "spheres per layer along x (periodic)", [](Config& c) -> int& { return c.packing.nx; }, 3, 100000));
-    k.push_back(integer_key<int>("packing", "ny", "spheres per layer along y (periodic)", [](Config& c) -> int& { return c.packing.ny; }, 3, 100000));
-    k.push_back(integer_key<int>("packing", "layers", "mobile layers stacked along z", [](Config& c) -> int& { return c.packing.layers; }, 2, 1000000));
-    k.push_back(real_key("packing", "radius", "m", "mean sphere radius a0", [](Config& c) -> double& { return c.packing.radius; }, 0.0, true));
-    k.push_back(real_key("packing", "density", "kg/m^3", "particle (material) density", [](Config& c) -> double& { return c.packing.density; }, 0.0, true));
-    k.push_back(real_key("packing", "overlap_ratio", "1", "pre-compression overlap delta / a0 of every lattice contact", [](Config& c) -> double& { return c.packing.overlap_ratio; }, 0.0, true, 0.5));
+    k.push_back(integer_key<int>("packing", "nx", "spheres per layer along x (periodic)", [](Config& c) -> int& { return c.packing.nx; }, 3, 100'000));
+    k.push_back(integer_key<int>("packing", "ny", "spheres per layer along y (periodic)", [](Config& c) -> int& { return c.packing.ny; }, 3, 100'000));
+    k.push_back(integer_key<int>("packing", "layers", "mobile layers stacked along z", [](Config& c) -> int& { return c.packing.layers; }, 2, 1'000'000));
+    // Plausible magnitudes (the third column of `granwave config`): wide enough for any granular
+    // material and any lab or field scale, narrow enough that a typo in an exponent (1e300,
+    // 1e-320) or a denormal is refused before any derived count or size overflows. The density
+    // goes down to 1e-3 kg/m^3 (the light-sphere tests), the stiffness over 18 decades.
+    k.push_back(plausible(real_key("packing", "radius", "m", "mean sphere radius a0", [](Config& c) -> double& { return c.packing.radius; }, 0.0, true), 1e-9, 10.0));
+    k.push_back(plausible(real_key("packing", "density", "kg/m^3", "particle (material) density", [](Config& c) -> double& { return c.packing.density; }, 0.0, true), 1e-3, 1e5));
+    k.push_back(plausible(real_key("packing", "overlap_ratio", "1", "pre-compression overlap delta / a0 of every lattice contact", [](Config& c) -> double& { return c.packing.overlap_ratio; }, 0.0, true, 0.5), 1e-10, 0.5));
     k.back().hint = "the overlap delta = overlap_ratio x radius must stay well below the radius (>= 1: delta >= radius, the spheres sit inside each other)";
-    k.push_back(real_key("packing", "polydispersity", "1", "half width da of the uniform radius distribution, in units of delta", [](Config& c) -> double& { return c.packing.polydispersity; }, 0.0, false));
-    k.push_back(integer_key<std::int64_t>("packing", "seed", "seed of the radius generator", [](Config& c) -> std::int64_t& { return c.packing.seed; }, 0));
+    k.push_back(plausible(real_key("packing", "polydispersity", "1", "half width da of the uniform radius distribution, in units of delta", [](Config& c) -> double& { return c.packing.polydispersity; }, 0.0, false), 1e-6, 1e10));
+    k.push_back(integer_key<std::int64_t>("packing", "seed", "seed of the radius generator (any 31-bit value)", [](Config& c) -> std::int64_t& { return c.packing.seed; }, 0, 2'147'483'647));
     k.push_back(text_key("packing", "boundary_z", "z boundary: one frozen layer at each end, periodic (tests), or free ends", [](Config& c) -> std::string& { return c.packing.boundary_z; }, {"frozen_layers", "periodic", "free"}));
-    k.push_back(real_key("contact", "stiffness", "N/m", "normal spring k", [](Config& c) -> double& { return c.contact.stiffness; }, 0.0, true));
-    k.push_back(real_key("contact", "damping", "kg/s", "normal viscous damping gamma_n (relaxation and wave run)", [](Config& c) -> double& { return c.contact.damping; }, 0.0, false));
-    k.push_back(real_key("contact", "tangential_stiffness", "N/m", "tangential spring k_t (0: frictionless)", [](Config& c) -> double& { return c.contact.tangential_stiffness; }, 0.0, false));
-    k.push_back(real_key("contact", "friction", "1", "Coulomb friction coefficient mu", [](Config& c) -> double& { return c.contact.friction; }, 0.0, false));
-    k.push_back(real_key("relaxation", "force_tolerance", "1", "stop when max |F| <= this x mean contact force", [](Config& c) -> double& { return c.relaxation.force_tolerance; }, 0.0, true, 1.0));
-    k.push_back(real_key("relaxation", "kinetic_tolerance", "1", "and kinetic energy per particle <= this x elastic energy of a mean contact", [](Config& c) -> double& { return c.relaxation.kinetic_tolerance; }, 0.0, true));
-    k.push_back(integer_key<std::int64_t>("relaxation", "max_steps", "give up after this many FIRE steps", [](Config& c) -> std::int64_t& { return c.relaxation.max_steps; }, 1));
-    k.push_back(real_key("relaxation", "time_step", "s", "initial FIRE step (0: auto, 0.03 sqrt(m_min/k)); grows up to 10x", [](Config& c) -> double& { return c.relaxation.time_step; }, 0.0, false));
-    k.push_back(real_key("wave", "velocity", "m/s", "v_z given to every sphere of the excited layer at t = 0", [](Config& c) -> double& { return c.wave.velocity; }, std::nullopt, false));
-    k.push_back(real_key("wave", "duration", "s", "simulated time (0: auto, 1.15 x the travel time over the packing at the theory speed)", [](Config& c) -> double& { return c.wave.duration; }, 0.0, false));
-    k.push_back(real_key("wave", "time_step", "s", "velocity-Verlet step", [](Config& c) -> double& { return c.wave.time_step; }, 0.0, true));
-    k.push_back(real_key("wave", "sample_interval", "s", "interval between recorded samples (a multiple of time_step)", [](Config& c) -> double& { return c.wave.sample_interval; }, 0.0, true));
-    k.push_back(integer_key<int>("wave", "excited_layer", "index of the layer that is kicked (0: the first mobile layer)", [](Config& c) -> int& { return c.wave.excited_layer; }, 0));
-    k.push_back(real_key("neighbours", "skin", "a0", "neighbour-list skin, in units of a0", [](Config& c) -> double& { return c.neighbours.skin; }, 0.0, true, 0.5));
+    k.push_back(plausible(real_key("contact", "stiffness", "N/m", "normal spring k", [](Config& c) -> double& { return c.contact.stiffness; }, 0.0, true), 1e-3, 1e15));
+    k.push_back(plausible(real_key("contact", "damping", "kg/s", "normal viscous damping gamma_n (relaxation and wave run); at most the critical damping 2 sqrt(k m_red) of the lightest pair", [](Config& c) -> double& { return c.contact.damping; }, 0.0, false), 1e-15, 1e9));
+    k.push_back(plausible(real_key("contact", "tangential_stiffness", "N/m", "tangential spring k_t (0: frictionless)", [](Config& c) -> double& { return c.contact.tangential_stiffness; }, 0.0, false), 1e-3, 1e15));
+    k.push_back(plausible(real_key("contact", "friction", "1", "Coulomb friction coefficient mu", [](Config& c) -> double& { return c.contact.friction; }, 0.0, false), 1e-6, 10.0));
+    k.push_back(plausible(real_key("relaxation", "force_tolerance", "1", "stop when max |F| <= this x mean contact force", [](Config& c) -> double& { return c.relaxation.force_tolerance; }, 0.0, true, 1.0), 1e-16, 1.0));
+    k.push_back(plausible(real_key("relaxation", "kinetic_tolerance", "1", "and kinetic energy per particle <= this x elastic energy of a mean contact", [](Config& c) -> double& { return c.relaxation.kinetic_tolerance; }, 0.0, true), 1e-30, 1.0));
+    k.push_back(integer_key<std::int64_t>("relaxation", "max_steps", "give up after this many FIRE steps", [](Config& c) -> std::int64_t& { return c.relaxation.max_steps; }, 1, 1'000'000'000));
+    k.push_back(plausible(real_key("relaxation", "time_step", "s", "initial FIRE step (0: auto, 0.03 sqrt(m_min/k), less with strong damping); grows up to 10x", [](Config& c) -> double& { return c.relaxation.time_step; }, 0.0, false), 1e-15, 1.0));
+    k.push_back(plausible(real_key("wave", "velocity", "m/s", "v_z given to every sphere of the excited layer at t = 0 (0: no kick)", [](Config& c) -> double& { return c.wave.velocity; }, std::nullopt, false), 1e-15, 1e3));
+    k.push_back(plausible(real_key("wave", "duration", "s", "simulated time (0: auto, 1.15 x the travel time over the packing at the theory speed)", [](Config& c) -> double& { return c.wave.duration; }, 0.0, false), 1e-12, 1e3));
+    k.push_back(plausible(real_key("wave", "time_step", "s", "velocity-Verlet step", [](Config& c) -> double& { return c.wave.time_step; }, 0.0, true), 1e-15, 1.0));
+    k.push_back(plausible(real_key("wave", "sample_interval", "s", "interval between recorded samples (a whole multiple of time_step, at most the duration)", [](Config& c) -> double& { return c.wave.sample_interval; }, 0.0, true), 1e-15, 1e3));
+    k.push_back(integer_key<int>("wave", "excited_layer", "index of the layer that is kicked (0: the first mobile layer; below packing.layers)", [](Config& c) -> int& { return c.wave.excited_layer; }, 0, 999'999));
+    k.push_back(plausible(real_key("neighbours", "skin", "a0", "neighbour-list skin, in units of a0", [](Config& c) -> double& { return c.neighbours.skin; }, 0.0, true, 0.5), 1e-6, 0.5));
     return k;
   }();
   return keys;
@@ -168,7 +208,12 @@ std::string example_of(const KeySpec& spec) {
   switch (spec.kind) {
     case Kind::Text: return fmt::format("e.g. {} = \"{}\"", spec.key, spec.text(defaults));
     case Kind::Integer: return fmt::format("e.g. {} = {} (the default)", spec.key, spec.get_integer(defaults));
-    case Kind::Real: return fmt::format("e.g. {} = {} (the default)", spec.key, format_real(spec.real(defaults)));
+    case Kind::Real: {
+      // as short as reads back (1e-07, not 9.9999999999999995e-08), and a float to TOML (100000.0)
+      std::string value = fmt::format("{}", spec.real(defaults));
+      if (value.find_first_of(".eEn") == std::string::npos) value += ".0";
+      return fmt::format("e.g. {} = {} (the default)", spec.key, value);
+    }
   }
   return "";
 }
@@ -202,11 +247,19 @@ void assign(Config& config, const KeySpec& spec, const toml::node& node, const s
       else if (const auto* i = node.as_integer()) value = static_cast<double>(i->get());
       else throw Error(fmt::format("{}: {} must be a number in {} ({}), e.g. {} = {}", at, spec.name(), spec.unit, spec.meaning, spec.key, format_real(spec.real(defaults))));
       if (!std::isfinite(value)) throw Error(fmt::format("{}: {} must be a finite number in {}, {}", at, spec.name(), spec.unit, example_of(spec)));
+      if (value != 0.0 && !std::isnormal(value))
+        throw Error(fmt::format("{}: {} = {} is a subnormal number (smaller in magnitude than {:.3g}, where doubles lose precision), "
+                                "not a meaningful value in {}; plausible: {} ({}); {}",
+                                at, spec.name(), shortest(value), std::numeric_limits<double>::min(), spec.unit, spec.plausible(), spec.meaning,
+                                example_of(spec)));
       const bool below = spec.min && (spec.min_exclusive ? value <= *spec.min : value < *spec.min);
       const bool above = spec.max && value > *spec.max;
       if (below || above)
         throw Error(fmt::format("{}: {} = {} is out of range; allowed: {} [{}] ({}){}; {}", at, spec.name(), value, spec.range(), spec.unit,
                                 spec.meaning, hint, example_of(spec)));
+      if (spec.plausible_lo && value != 0.0 && (std::abs(value) < *spec.plausible_lo || std::abs(value) > *spec.plausible_hi))
+        throw Error(fmt::format("{}: {} = {} {} is outside the plausible range {} ({}); {}", at, spec.name(), shortest(value), spec.unit,
+                                spec.plausible(), spec.meaning, example_of(spec)));
       spec.real(config) = value;
       return;
     }
@@ -225,6 +278,32 @@ bool is_section(const std::string& name) {
   return false;
 }
 
+// The key a line of TOML text assigns (`key = value` under the last [section] line before it),
+// as the schema knows it; nullptr if the line assigns none of the schema's keys.
+const KeySpec* key_on_line(const std::string& text, std::size_t line_number, std::string* literal) {
+  std::istringstream in(text);
+  std::string line, section;
+  auto trim = [](std::string s) {
+    const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t\r");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    const std::string t = trim(line);
+    if (n < line_number) {
+      if (t.size() > 2 && t.front() == '[' && t[1] != '[') section = trim(t.substr(1, t.find(']') - 1));
+      continue;
+    }
+    const auto eq = t.find('=');
+    if (eq == std::string::npos) return nullptr;
+    std::string key = trim(t.substr(0, eq));
+    std::string sect = section;
+    if (const auto dot = key.rfind('.'); dot != std::string::npos) sect = trim(key.substr(0, dot)), key = trim(key.substr(dot + 1));
+    if (literal) *literal = trim(t.substr(eq + 1, t.find('#', eq) == std::string::npos ? std::string::npos : t.find('#', eq) - eq - 1));
+    return find_spec(sect, key);
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 Config parse_config(const std::string& text, const std::string& origin) {
@@ -233,6 +312,20 @@ Config parse_config(const std::string& text, const std::string& origin) {
     table = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     const auto& src = e.source();
+    // A number TOML cannot hold (an integer beyond 64 bits, a float beyond 1.8e308): name the key
+    // the line sets and what it allows.
+    std::string literal;
+    if (const KeySpec* spec = key_on_line(text, src.begin.line, &literal);
+        spec && spec->kind != Kind::Text && (e.description().find("not representable") != std::string_view::npos ||
+                                             e.description().find("could not be interpreted") != std::string_view::npos)) {
+      const bool integer = e.description().find("not representable") != std::string_view::npos;
+      throw Error(fmt::format("{}:{}:{}: TOML syntax error: {}; {} = {} is {}; allowed: {}{}; fix line {}, {}", origin,
+                              src.begin.line, src.begin.column, e.description(), spec->name(), literal,
+                              integer ? "beyond the 64-bit integers of TOML (-2^63 .. 2^63 - 1)" : "beyond the largest double (1.8e308)",
+                              spec->range().empty() ? "any finite number" : spec->range(),
+                              spec->plausible().empty() ? "" : fmt::format(", plausible {}", spec->plausible()), src.begin.line,
+                              example_of(*spec)));
+    }
     throw Error(fmt::format("{}:{}:{}: TOML syntax error: {}; fix line {} (each line is `key = value`, strings in "
                             "double quotes, sections as [packing]; see configs/ for examples)",
                             origin, src.begin.line, src.begin.column, e.description(), src.begin.line));
@@ -302,13 +395,30 @@ double contact_duration(const Config& c) {
 double stability_limit(const Config& c) {
   // Gershgorin bound on the highest angular frequency of 12 springs of stiffness k + k_t on the
   // lightest sphere: omega_max^2 <= 2 * 12 * (k + k_t) / m_min; velocity Verlet needs dt < 2/omega.
-  const double omega = std::sqrt(24.0 * (c.contact.stiffness + c.contact.tangential_stiffness) / smallest_mass(c));
-  return 2.0 / omega;
+  const double omega2 = 24.0 * (c.contact.stiffness + c.contact.tangential_stiffness) / smallest_mass(c);
+  if (!(c.contact.damping > 0.0)) return 2.0 / std::sqrt(omega2);
+  // With the normal dashpots: the same Gershgorin bound on M^-1 C (12 dashpots gamma_n on the
+  // lightest sphere) bounds the damping rate of any mode, x'' + r x' + omega^2 x = 0, by
+  // r_max = 24 gamma_n / m_min. The force pass takes the dashpot force from the velocity it finds,
+  // the half-step one: v+ = v_n + h a_n / 2, x_n+1 = x_n + h v+, a_n+1 = -omega^2 x_n+1 - r v+. In
+  // x alone that is x_n+1 - 2 x_n + x_n-1 = -h^2 omega^2 x_n - r h (x_n - x_n-1), with the
+  // characteristic polynomial z^2 - (2 - h^2 omega^2 - r h) z + (1 - r h); Jury's conditions
+  // (|1 - r h| < 1, and P(-1) = 4 - h^2 omega^2 - 2 r h > 0) give
+  //   h < 2 / (sqrt(omega^2 + r^2 / 4) + r / 2) = (2 / omega) (sqrt(1 + zeta^2) - zeta),  zeta = r / (2 omega),
+  // which shrinks as omega or r grows: the two bounds give a safe limit (and 2/omega at r = 0).
+  const double half_rate = 12.0 * c.contact.damping / smallest_mass(c);
+  return 2.0 / (std::sqrt(omega2 + half_rate * half_rate) + half_rate);
 }
+
+double critical_damping(const Config& c) { return 2.0 * std::sqrt(c.contact.stiffness * 0.5 * smallest_mass(c)); }
 
 double relaxation_time_step(const Config& c) {
   if (c.relaxation.time_step > 0) return c.relaxation.time_step;
-  return 0.03 * std::sqrt(smallest_mass(c) / c.contact.stiffness);
+  const double step = 0.03 * std::sqrt(smallest_mass(c) / c.contact.stiffness);
+  // FIRE grows the step to 10x: where that would pass the stability limit (strong damping, stiff
+  // tangential springs), 9 % of the limit instead (the 0.03 rule is kept wherever it is stable).
+  const double limit = stability_limit(c);
+  return 10.0 * step < limit ? step : 0.09 * limit;
 }
 
 double theory_speed_monodisperse(const Config& c) {
@@ -321,6 +431,82 @@ double wave_duration(const Config& c) {
   if (c.wave.duration > 0) return c.wave.duration;
   const double d = (2.0 * c.packing.radius - c.packing.overlap()) / std::numbers::sqrt2;
   return 1.15 * c.packing.layers * d / theory_speed_monodisperse(c);
+}
+
+namespace {
+
+// A run takes at most this many steps (at the reference case's 50 ns a step, two months) and
+// samples: beyond, a count is a typo in wave.duration or wave.time_step.
+constexpr double kMaxWaveSteps = 1e12;
+// Peak memory of a wave run per particle (measured: 275 B on 320,000 spheres) with a margin [B].
+constexpr double kBytesPerParticle = 320.0;
+
+std::string format_bytes(long double bytes) {
+  if (bytes >= 1e12L) return fmt::format("{:.3g} TB", static_cast<double>(bytes / 1e12L));
+  if (bytes >= 1e9L) return fmt::format("{:.3g} GB", static_cast<double>(bytes / 1e9L));
+  if (bytes >= 1e6L) return fmt::format("{:.3g} MB", static_cast<double>(bytes / 1e6L));
+  return fmt::format("{:.0f} B", static_cast<double>(bytes));
+}
+
+// The run's counts in floating point (no overflow for any inputs).
+double step_ratio(const Config& c) { return wave_duration(c) / c.wave.time_step; }
+double sample_ratio(const Config& c) { return c.wave.sample_interval / c.wave.time_step; }
+long double recording_bytes_exact(const Config& c) {
+  const long double samples = static_cast<long double>(wave_samples(c));
+  return samples * (12.0L * c.packing.layers + 3.0L) * 8.0L;
+}
+long double particle_bytes(const Config& c) { return static_cast<long double>(particle_count(c)) * kBytesPerParticle; }
+std::size_t saturated(long double bytes) {
+  return bytes >= static_cast<long double>(std::numeric_limits<std::size_t>::max()) ? std::numeric_limits<std::size_t>::max()
+                                                                                   : static_cast<std::size_t>(bytes);
+}
+
+}  // namespace
+
+std::int64_t wave_steps(const Config& c) {
+  const double ratio = step_ratio(c);
+  if (!(ratio <= kMaxWaveSteps))  // NaN, inf, or beyond: llround would overflow
+    throw Error(fmt::format("wave.duration / wave.time_step = {:.4g} steps: more than {:.0e}; validate the configuration first", ratio, kMaxWaveSteps));
+  return static_cast<std::int64_t>(std::llround(ratio));
+}
+
+std::int64_t sample_every(const Config& c) {
+  const double ratio = sample_ratio(c);
+  if (!(ratio <= kMaxWaveSteps))
+    throw Error(fmt::format("wave.sample_interval / wave.time_step = {:.4g} steps: more than {:.0e}; validate the configuration first", ratio, kMaxWaveSteps));
+  return std::max<std::int64_t>(1, std::llround(ratio));
+}
+
+std::int64_t wave_samples(const Config& c) { return wave_steps(c) / sample_every(c) + 1; }
+
+std::int64_t particle_count(const Config& c) {
+  const bool frozen = c.packing.boundary_z == "frozen_layers";
+  return static_cast<std::int64_t>(c.packing.nx) * c.packing.ny * (c.packing.layers + (frozen ? 2 : 0));
+}
+
+std::size_t recording_bytes(const Config& c) { return saturated(recording_bytes_exact(c)); }
+
+std::size_t run_memory_bytes(const Config& c) { return saturated(particle_bytes(c) + 2.0L * recording_bytes_exact(c)); }
+
+std::size_t physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 0;
+  return static_cast<std::size_t>(pages) * static_cast<std::size_t>(page);
+}
+
+std::string instability_advice(const Config& c) {
+  const double dt = c.wave.time_step, limit = stability_limit(c);
+  if (dt < 0.5 * limit) {
+    return fmt::format("wave.time_step = {:.3g} s is well below the stability limit ({:.3g} s for k = {:.3g} N/m, "
+                       "k_t = {:.3g} N/m, gamma_n = {:.3g} kg/s), so the time step is probably not the cause: check "
+                       "that the packing was relaxed with this contact law (granwave relax), contact.damping (critical "
+                       "damping {:.3g} kg/s) and the size of wave.velocity",
+                       dt, limit, c.contact.stiffness, c.contact.tangential_stiffness, c.contact.damping, critical_damping(c));
+  }
+  const double safe = std::min({0.5 * dt, 0.5 * limit, contact_duration(c) / 50.0});
+  return fmt::format("Likely cause: wave.time_step = {:.3g} s is too large for k = {:.3g} N/m (stability limit {:.3g} s); "
+                     "try wave.time_step = {:.3g} s, or the packing was not relaxed with this contact law",
+                     dt, c.contact.stiffness, limit, safe);
 }
 
 double minimum_analysed_duration(const Config& c) {
@@ -370,19 +556,93 @@ void validate(const Config& c, Purpose purpose) {
     throw Error(fmt::format("wave.excited_layer = {}: must be below packing.layers = {}; use a layer 0 .. {} (0: the first mobile layer)",
                             c.wave.excited_layer, p.layers, p.layers - 1));
   }
+  // Damping: above the critical damping of a contact, 2 sqrt(k m_red) of the lightest pair, the
+  // contacts are overdamped (no wave crosses them) and the explicit step turns unstable.
+  if (c.contact.damping > critical_damping(c)) {
+    throw Error(fmt::format("contact.damping = {:.4g} kg/s is above the critical damping of a contact, 2 sqrt(k m_red) = {:.4g} kg/s "
+                            "(k = {:.4g} N/m, m_red = {:.4g} kg of the lightest pair): the contacts would be overdamped; use "
+                            "contact.damping <= {:.4g} kg/s, e.g. {:.3g} kg/s (10 % of critical), or 0 (undamped)",
+                            c.contact.damping, critical_damping(c), c.contact.stiffness, 0.5 * smallest_mass(c), critical_damping(c),
+                            0.1 * critical_damping(c)));
+  }
   const double limit = stability_limit(c);
-  const double safe = contact_duration(c) / 50.0;
-  for (const auto& [key, dt] : {std::pair{"wave.time_step", c.wave.time_step}, std::pair{"relaxation.time_step", 10.0 * relaxation_time_step(c)}}) {
+  const WaveConfig& w = c.wave;
+  const double wave_safe = std::min(contact_duration(c) / 50.0, 0.5 * limit);
+  const std::string wave_safe_why = contact_duration(c) / 50.0 <= 0.5 * limit ? "1/50 of the contact duration" : "half the stability limit";
+  const KeySpec& step_spec = *find_spec("wave", "time_step");
+  for (const auto& [key, dt] : {std::pair{"wave.time_step", w.time_step}, std::pair{"relaxation.time_step", 10.0 * relaxation_time_step(c)}}) {
     if (dt >= limit) {
-      throw Error(fmt::format("{} = {:.4g} s is above the stability limit of velocity Verlet ({:.4g} s for k = {:.4g} N/m "
-                              "and the lightest sphere, m = {:.4g} kg){}; a safe value is {:.3g} s (1/50 of the contact duration)",
-                              key, std::string(key) == "wave.time_step" ? dt : dt / 10.0, limit, c.contact.stiffness, smallest_mass(c),
-                              std::string(key) == "wave.time_step" ? "" : " (FIRE grows it to 10x)", safe));
+      const bool wave = std::string(key) == "wave.time_step";
+      const double safe = wave ? wave_safe : 0.09 * limit;
+      const std::string damping = c.contact.damping > 0 ? fmt::format(", gamma_n = {:.4g} kg/s", c.contact.damping) : "";
+      // No stable step in the plausible range: the material, not the step, is to change.
+      const std::string out_of_reach =
+          safe < *step_spec.plausible_lo
+              ? fmt::format(", below the plausible steps (>= {:.0e} s): use softer contacts (contact.stiffness) or heavier "
+                            "spheres (packing.radius, packing.density)", *step_spec.plausible_lo)
+              : "";
+      throw Error(fmt::format("{} = {:.4g} s is above the stability limit of velocity Verlet ({:.4g} s for k = {:.4g} N/m{} "
+                              "and the lightest sphere, m = {:.4g} kg){}; a safe value is {:.3g} s ({}){}",
+                              key, wave ? dt : dt / 10.0, limit, c.contact.stiffness, damping, smallest_mass(c),
+                              wave ? "" : " (FIRE grows it to 10x)", safe,
+                              wave ? wave_safe_why : "9 % of the stability limit", out_of_reach));
     }
   }
-  if (c.wave.sample_interval < c.wave.time_step * (1.0 - 1e-9)) {
+  // The run's length: a whole number of steps, 1 .. kMaxWaveSteps.
+  const double duration = wave_duration(c);
+  const std::string duration_text = w.duration > 0 ? fmt::format("wave.duration = {:.4g} s", duration)
+                                                   : fmt::format("wave.duration = 0 (automatic: {:.4g} s)", duration);
+  const double steps = step_ratio(c);
+  if (!(steps <= kMaxWaveSteps)) {
+    throw Error(fmt::format("{} with wave.time_step = {:.4g} s makes {:.4g} steps, more than the {:.0e} a run may take; "
+                            "use a shorter wave.duration or a larger wave.time_step (a safe one here: {:.3g} s)",
+                            duration_text, w.time_step, steps, kMaxWaveSteps, wave_safe));
+  }
+  if (wave_steps(c) < 1) {
+    throw Error(fmt::format("{} is shorter than half a wave.time_step = {:.4g} s: the run would take no step; use "
+                            "wave.duration >= {:.4g} s, or wave.duration = 0 (automatic)",
+                            duration_text, w.time_step, w.time_step));
+  }
+  if (w.sample_interval < w.time_step * (1.0 - 1e-9)) {
     throw Error(fmt::format("wave.sample_interval = {:.4g} s is shorter than wave.time_step = {:.4g} s; use a multiple of the time step, e.g. {:.4g} s",
-                            c.wave.sample_interval, c.wave.time_step, 10.0 * c.wave.time_step));
+                            w.sample_interval, w.time_step, 10.0 * w.time_step));
+  }
+  // Samples fall on steps: the interval is a whole number of steps (the run would round it).
+  const double every = sample_ratio(c);
+  if (std::abs(every - std::round(every)) > 1e-9 * every) {
+    const double below = std::max(1.0, std::floor(every)), above = std::ceil(every);
+    throw Error(fmt::format("wave.sample_interval = {:.12g} s is not a whole multiple of wave.time_step = {:.12g} s "
+                            "({:.6g} steps); use {:.12g} s or {:.12g} s",
+                            w.sample_interval, w.time_step, every, below * w.time_step, above * w.time_step));
+  }
+  if (every > kMaxWaveSteps || sample_every(c) > wave_steps(c)) {
+    const double fix = std::max<std::int64_t>(1, wave_steps(c) / 100) * w.time_step;
+    throw Error(fmt::format("wave.sample_interval = {:.4g} s is longer than the run ({}): nothing but t = 0 would be "
+                            "recorded; use wave.sample_interval <= {:.4g} s, e.g. {:.4g} s (about 100 samples)",
+                            w.sample_interval, duration_text, static_cast<double>(wave_steps(c)) * w.time_step, fix));
+  }
+  // Sizes: indices, and the memory the run holds (allocated before the first step).
+  const std::int64_t particles = particle_count(c);
+  if (particles > std::numeric_limits<std::uint32_t>::max()) {
+    throw Error(fmt::format("packing.nx x packing.ny x (packing.layers + frozen layers) = {} spheres: more than the "
+                            "{} that 32-bit particle indices allow; use fewer spheres (packing.nx, packing.ny, packing.layers)",
+                            particles, std::numeric_limits<std::uint32_t>::max()));
+  }
+  if (const std::size_t memory = physical_memory_bytes(); memory > 0 && run_memory_bytes(c) > memory) {
+    const long double recording = recording_bytes_exact(c), spheres = particle_bytes(c);
+    std::string fix;
+    if (spheres < 0.5L * memory) {
+      // a sample interval whose recording (twice) fits in the memory the particles leave, halved
+      const long double factor = std::ceil(2.0L * recording / (0.5L * memory - spheres));
+      fix = fmt::format("use a longer wave.sample_interval (e.g. {:.4g} s), a shorter wave.duration, or fewer layers",
+                        static_cast<double>(factor * sample_every(c)) * w.time_step);
+    } else {
+      fix = "use fewer spheres (packing.nx, packing.ny, packing.layers)";
+    }
+    throw Error(fmt::format("the wave run would need about {} of memory ({} spheres: {}; a recording of {} samples x {} "
+                            "layers: {}, held twice) but this machine has {}; {}",
+                            format_bytes(spheres + 2.0L * recording), particles, format_bytes(spheres), wave_samples(c),
+                            c.packing.layers, format_bytes(recording), format_bytes(memory), fix));
   }
   if (purpose == Purpose::Analysis) {
     if (const std::string problem = analysis_duration_problem(c); !problem.empty()) throw Error(problem);
@@ -429,9 +689,16 @@ std::string to_toml(const Config& config) {
   return out;
 }
 
+std::vector<KeyInfo> schema_keys() {
+  std::vector<KeyInfo> keys;
+  for (const auto& s : schema())
+    keys.push_back({s.name(), s.kind == Kind::Integer ? KeyKind::Integer : s.kind == Kind::Real ? KeyKind::Real : KeyKind::Text});
+  return keys;
+}
+
 std::string config_reference() {
   Config defaults;
-  std::string out = "| key | type | unit | default | allowed | meaning |\n|---|---|---|---|---|---|\n";
+  std::string out = "| key | type | unit | default | allowed | plausible | meaning |\n|---|---|---|---|---|---|---|\n";
   for (const auto& s : schema()) {
     std::string type, value;
     switch (s.kind) {
@@ -439,8 +706,10 @@ std::string config_reference() {
       case Kind::Integer: type = "integer"; value = fmt::format("{}", s.get_integer(defaults)); break;
       case Kind::Real: type = "number"; value = fmt::format("{}", s.real(defaults)); break;
     }
-    out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", s.name(), type, s.unit.empty() ? "-" : s.unit, value,
-                       s.range().empty() ? "any" : s.range(), s.meaning);
+    std::string plausible = s.plausible().empty() ? "-" : s.plausible();
+    if (s.kind == Kind::Integer) plausible = "(allowed)";
+    out += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", s.name(), type, s.unit.empty() ? "-" : s.unit, value,
+                       s.range().empty() ? "any" : s.range(), plausible, s.meaning);
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace granwave {
 
@@ -89,5 +90,35 @@ double stability_limit(const Config& config);   // largest stable velocity-Verle
 double relaxation_time_step(const Config& config);
 double theory_speed_monodisperse(const Config& config);  // l sqrt(k/m) [m/s]
 double wave_duration(const Config& config);     // the configured or automatic duration [s]
+// Critical damping of the lightest pair's contact, 2 sqrt(k m_red) with m_red = m_min / 2 [kg/s].
+double critical_damping(const Config& config);
+
+// The wave run's counts, one home for validation and the run (validate() has checked that they
+// fit; called on a configuration it refuses, they throw Error rather than overflow).
+std::int64_t wave_steps(const Config& config);    // llround(duration / time_step)
+std::int64_t sample_every(const Config& config);  // steps between samples, llround(sample_interval / time_step) >= 1
+std::int64_t wave_samples(const Config& config);  // recorded samples: wave_steps / sample_every + 1 (t = 0 included)
+std::int64_t particle_count(const Config& config);  // spheres, frozen layers included
+// Bytes of the wave run's recording: samples x (layers x (9 stress + 3 velocity) + time, kinetic,
+// elastic) doubles.
+std::size_t recording_bytes(const Config& config);
+// Peak memory of a wave run, estimated: the particles, the recording, and a second copy of it
+// (a checkpoint or the results file is written from a copy) [B].
+std::size_t run_memory_bytes(const Config& config);
+// This machine's physical memory [B] (0 if unknown).
+std::size_t physical_memory_bytes();
+
+// What a blow-up of the wave run most likely comes from, and the fix: a smaller wave.time_step
+// (never one above half the step that failed), or, for a step well below the stability limit,
+// that the step is probably not the cause.
+std::string instability_advice(const Config& config);
+
+// The schema's keys, for tools and tests: name ("section.key") and kind.
+enum class KeyKind { Integer, Real, Text };
+struct KeyInfo {
+  std::string name;
+  KeyKind kind;
+};
+std::vector<KeyInfo> schema_keys();
 
 }  // namespace granwave
