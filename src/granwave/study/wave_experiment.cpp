@@ -72,12 +72,12 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     }
   }
 
-  const double duration = wave_duration(config);
-  const std::int64_t steps = static_cast<std::int64_t>(std::llround(duration / dt));
-  const std::int64_t every = std::max<std::int64_t>(1, std::llround(config.wave.sample_interval / dt));
+  // The counts validate() checked (one home, io/config): throws Error if they do not fit.
+  const std::int64_t steps = wave_steps(config);
+  const std::int64_t every = sample_every(config);
   result.sample_interval = every * dt;
   result.steps = steps;
-  Recorder recorder(geometry, static_cast<std::size_t>(steps / every + 1));
+  Recorder recorder(geometry, static_cast<std::size_t>(wave_samples(config)));
   recorder.sample(system, sample, 0.0);  // the kick changes velocities only
 
   std::int64_t first_step = 1;
@@ -150,7 +150,15 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
     });
   };
 
-  const double runaway = result.elastic_energy0 + 1e3 * std::max(result.injected_energy, 1e-30) + 1e-30;
+  // A blow-up: the total energy grows past what is there (at rest plus injected) by 1000x the
+  // injected energy plus 1e-6 of a scale that does not vanish without a kick (the energy at rest,
+  // plus the injected, plus one lattice contact's pre-compression energy k delta^2 / 2): the
+  // rounding noise of the total is ~1e-16 of that per term, and an unstable step grows the energy
+  // exponentially, past this within a few dozen steps.
+  const double delta = config.packing.overlap();
+  const double energy_scale =
+      std::abs(result.elastic_energy0) + result.injected_energy + 0.5 * config.contact.stiffness * delta * delta;
+  const double runaway = result.elastic_energy0 + 1e3 * result.injected_energy + 1e-6 * energy_scale;
   progress.begin(fmt::format("wave {}", config.name), steps, "steps");
   const auto start = std::chrono::steady_clock::now();
   const double communication_before = comm.communication_seconds();
@@ -182,11 +190,9 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
       if (!std::isfinite(total) || total > runaway) {
         throw InstabilityError(fmt::format(
             "the wave run of '{}' blew up at t = {:.6g} s (step {}): total energy {:.4g} J against {:.4g} J at rest plus "
-            "{:.4g} J injected; worst at {}. Likely cause: wave.time_step = {:.3g} s is too large for k = {:.3g} N/m "
-            "(try {:.3g} s), or the packing was not relaxed with this contact law",
+            "{:.4g} J injected; worst at {}. {}",
             config.name, step * dt, step, total, result.elastic_energy0, result.injected_energy,
-            locate_blow_up(domain ? domain->system().particles : p), dt,
-            config.contact.stiffness, contact_duration(config) / 50.0));
+            locate_blow_up(domain ? domain->system().particles : p), instability_advice(config)));
       }
     }
     if (vtk.enabled()) timed([&] { vtk.at_step(system, step); });
