@@ -16,6 +16,7 @@
 
 #include <H5Cpp.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
@@ -376,6 +377,91 @@ std::vector<Row> rows() {
   t.push_back({"MissingCaseArgument", nullptr, "run", {"case is required", "Run with --help"}});
   t.push_back({"UnknownOption", good_case(), "run case.toml --outt out", {"--outt", "Run with --help"}});
   t.push_back({"NegativeThreadCount", good_case(), "run case.toml --out out --threads -1", {"--threads", "not a thread count", "e.g. --threads 4"}});
+  // ---- accepted configs that crashed or meant something else (each refused in parse_config,
+  // before the output folder is touched)
+  // the run's counts and sizes
+  t.push_back({"DurationOf1e12SecondsIsImplausible", case_file("[wave]\nduration = 1e12\n"), run,
+               {"case.toml:2", "wave.duration = 1e+12 s is outside the plausible range 0 or 1e-12 .. 1000 s", "e.g. duration = 0.0"}});
+  t.push_back({"StiffnessOf1eMinus300IsImplausible", case_file("[contact]\nstiffness = 1e-300\n"), run,
+               {"contact.stiffness = 1e-300 N/m is outside the plausible range 0.001 .. 1e+15 N/m", "e.g. stiffness = 100000.0"}});
+  t.push_back({"RadiusOf1eMinus300IsImplausible", case_file("[packing]\nradius = 1e-300\n"), run,
+               {"packing.radius = 1e-300 m is outside the plausible range 1e-09 .. 10 m", "e.g. radius = 0.001"}});
+  t.push_back({"MoreThan1e12StepsFromTheDurationAndTheStep", case_file("[wave]\nduration = 1000\ntime_step = 1e-15\n"), run,
+               {"wave.duration = 1000 s with wave.time_step = 1e-15 s makes 1e+18 steps, more than the 1e+12 a run may take",
+                "use a shorter wave.duration or a larger wave.time_step"}});
+  t.push_back({"MoreThan1e12StepsFromTheAutomaticDuration",
+               case_file("[packing]\nlayers = 30\nradius = 10\ndensity = 1e5\n[contact]\nstiffness = 1e-3\n"), run,
+               {"wave.duration = 0 (automatic: ", "with wave.time_step = 1e-07 s makes", "more than the 1e+12 a run may take",
+                "use a shorter wave.duration or a larger wave.time_step"}});
+  t.push_back({"DurationShorterThanOneStep", case_file("[wave]\nduration = 1e-9\n"), run,
+               {"wave.duration = 1e-09 s is shorter than half a wave.time_step = 1e-07 s", "use wave.duration >= 1e-07 s"}});
+  t.push_back({"RecordingLargerThanTheMachinesMemory", case_file("[wave]\nduration = 1000\nsample_interval = 1e-7\n"), run,
+               {"the wave run would need about", "TB of memory", "a recording of 10000000001 samples x 200 layers",
+                "but this machine has", "use a longer wave.sample_interval (e.g."}});
+  t.push_back({"ParticlesLargerThanTheMachinesMemory", case_file("[packing]\nnx = 2000\nny = 2000\nlayers = 1000\n"), run,
+               {"the wave run would need about", "4008000000 spheres", "but this machine has",
+                "use fewer spheres (packing.nx, packing.ny, packing.layers)"}});
+  t.push_back({"MoreSpheresThan32BitIndices", case_file("[packing]\nnx = 100000\nny = 100000\nlayers = 1000\n"), run,
+               {"10020000000000 spheres", "32-bit particle indices", "use fewer spheres"}});
+  // sampling
+  t.push_back({"SampleIntervalBetweenTwoMultiplesOfTheStep", case_file("[wave]\nsample_interval = 1.5e-7\n"), run,
+               {"wave.sample_interval = 1.5e-07 s is not a whole multiple of wave.time_step = 1e-07 s", "use 1e-07 s or 2e-07 s"}});
+  t.push_back({"SampleIntervalJustOffAMultipleOfTheStep", case_file("[wave]\nsample_interval = 1.05e-6\n"), run,
+               {"wave.sample_interval = 1.05e-06 s is not a whole multiple", "use 1e-06 s or 1.1e-06 s"}});
+  t.push_back({"SampleIntervalLongerThanTheDuration", case_file("[wave]\nduration = 1e-4\nsample_interval = 1e-3\n"), run,
+               {"wave.sample_interval = 0.001 s is longer than the run (wave.duration = 0.0001 s)", "nothing but t = 0",
+                "use wave.sample_interval <= 0.0001 s, e.g. 1e-06 s"}});
+  t.push_back({"SampleIntervalLongerThanTheAutomaticDuration", case_file("[packing]\nlayers = 30\n[wave]\nsample_interval = 1e-3\n"), run,
+               {"wave.sample_interval = 0.001 s is longer than the run (wave.duration = 0 (automatic: ", "use wave.sample_interval <="}});
+  // integers that used to be narrowed to int
+  t.push_back({"ExcitedLayerThatWrapsToLayer1", case_file("[packing]\nlayers = 30\n[wave]\nexcited_layer = 4294967297\n"), run,
+               {"wave.excited_layer = 4294967297 is out of range", "allowed: >= 0 and <= 999999", "e.g. excited_layer = 0"}});
+  t.push_back({"ExcitedLayerThatWrapsToANegativeLayer", case_file("[packing]\nlayers = 30\n[wave]\nexcited_layer = 2147483648\n"), run,
+               {"wave.excited_layer = 2147483648 is out of range", "allowed: >= 0 and <= 999999"}});
+  t.push_back({"ExcitedLayerThatWrapsTo30", case_file("[packing]\nlayers = 30\n[wave]\nexcited_layer = 4294967326\n"), run,
+               {"wave.excited_layer = 4294967326 is out of range", "allowed: >= 0 and <= 999999"}});
+  t.push_back({"LayersBeyondTomlIntegers", case_file("[packing]\nlayers = 99999999999999999999\n"), run,
+               {"case.toml:2:", "TOML syntax error", "packing.layers = 99999999999999999999 is beyond the 64-bit integers of TOML",
+                "allowed: >= 2 and <= 1000000", "fix line 2, e.g. layers = 200"}});
+  t.push_back({"StiffnessBeyondTheLargestDouble", case_file("[contact]\nstiffness = 1e400\n"), run,
+               {"case.toml:2:", "contact.stiffness = 1e400 is beyond the largest double", "plausible 0.001 .. 1e+15 N/m", "fix line 2, e.g. stiffness = 100000.0"}});
+  // damping and the stability limit
+  t.push_back({"DampingAboveTheCriticalDamping", case_file("[contact]\ndamping = 25\n"), run,
+               {"contact.damping = 25 kg/s is above the critical damping of a contact, 2 sqrt(k m_red) = 1.294 kg/s",
+                "use contact.damping <= 1.294 kg/s"}});
+  t.push_back({"DampingJustAboveTheCriticalDamping", case_file("[contact]\ndamping = 1.3\n"), run,
+               {"contact.damping = 1.3 kg/s is above the critical damping", "use contact.damping <= 1.294 kg/s"}});
+  t.push_back({"TimeStepAboveTheDampedStabilityLimit", case_file("[contact]\ndamping = 1.0\n[wave]\ntime_step = 8e-7\nsample_interval = 8e-6\n"), run,
+               {"wave.time_step = 8e-07 s is above the stability limit of velocity Verlet (6.753e-07 s", "gamma_n = 1 kg/s",
+                "a safe value is 3.38e-07 s (half the stability limit)"}});
+  t.push_back({"NoStableStepInThePlausibleRange", case_file("[packing]\nradius = 1e-9\ndensity = 1e-3\n[contact]\nstiffness = 1e15\n"), run,
+               {"wave.time_step = 1e-07 s is above the stability limit", "a safe value is 2.88e-24 s",
+                "below the plausible steps (>= 1e-15 s): use softer contacts (contact.stiffness) or heavier spheres"}});
+  // every key of the schema at the edges of its C++ type (integers) or of doubles (reals)
+  for (const KeyInfo& key : schema_keys()) {
+    const auto dot = key.name.find('.');
+    if (key.kind == KeyKind::Text || dot == std::string::npos) continue;
+    const std::string section = key.name.substr(0, dot), name = key.name.substr(dot + 1);
+    std::string camel;  // packing.nx -> PackingNx
+    for (std::size_t i = 0; i < key.name.size(); ++i) {
+      const char ch = key.name[i];
+      if (ch == '.' || ch == '_') continue;
+      const bool upper = i == 0 || key.name[i - 1] == '.' || key.name[i - 1] == '_';
+      camel += upper ? static_cast<char>(std::toupper(static_cast<unsigned char>(ch))) : ch;
+    }
+    const auto value = [&](const std::string& v) { return case_file(fmt::format("[{}]\n{} = {}\n", section, name, v)); };
+    const std::string example = fmt::format("e.g. {} = ", name);
+    if (key.kind == KeyKind::Integer) {
+      t.push_back({camel + "At2To31IsOutOfRange", value("2147483648"), run, {"case.toml:2", key.name + " = 2147483648 is out of range", "allowed: >=", example}});
+      t.push_back({camel + "At2To32Plus1IsOutOfRange", value("4294967297"), run, {"case.toml:2", key.name + " = 4294967297 is out of range", "allowed: >=", example}});
+      t.push_back({camel + "At2To63IsBeyondTomlIntegers", value("9223372036854775808"), run,
+                   {"case.toml:2:", key.name + " = 9223372036854775808 is beyond the 64-bit integers of TOML", "allowed: >=", "fix line 2", example}});
+    } else {
+      t.push_back({camel + "SubnormalIsRefused", value("1e-320"), run, {"case.toml:2", key.name + " = 1e-320 is a subnormal number", "plausible: ", example}});
+      t.push_back({camel + "At1e300IsRefused", value("1e300"), run, {"case.toml:2", key.name + " = 1e+300", example}});
+      t.push_back({camel + "InfiniteIsRefused", value("inf"), run, {"case.toml:2", key.name + " must be a finite number", example}});
+    }
+  }
   return t;
 }
 
@@ -469,4 +555,36 @@ TEST(BadInputRun, ForceReplacesResultsAndLeavesNoTemporaryFile) {
   EXPECT_EQ(info.code, 0) << info.err;
   EXPECT_NE(info.out.find("granwave-results"), std::string::npos) << info.out;
   if (!HasFailure()) fs::remove_all(sandbox);
+}
+
+// ---- the edge cases that are valid: they run to the end (exit 0) and write their results.
+namespace {
+
+Outcome run_valid_case(const std::string& name, const std::string& extra, bool own_packing = false) {
+  const fs::path sandbox = fresh_sandbox(name);
+  write_file(sandbox / "case.toml", std::string(kGoodCase) + extra);
+  std::string args = "run case.toml --out out --quiet --threads 1";
+  if (!own_packing) {
+    copy_fixture("good/packing.h5", sandbox / "p" / "packing.h5");
+    args += " --packing p/packing.h5";
+  }
+  Outcome o = run_granwave(args, sandbox);
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(fs::exists(sandbox / "out" / "results.h5")) << o.err;
+  EXPECT_EQ(o.err.find("blew up"), std::string::npos) << o.err;
+  if (!::testing::Test::HasFailure()) fs::remove_all(sandbox);
+  return o;
+}
+
+}  // namespace
+
+TEST(BadInputValid, AWaveRunWithoutAKickRunsToTheEnd) { run_valid_case("no-kick", "[wave]\nvelocity = 0.0\n"); }
+
+TEST(BadInputValid, AWaveRunWithATinyKickRunsToTheEnd) { run_valid_case("tiny-kick", "[wave]\nvelocity = 1e-12\n"); }
+
+TEST(BadInputValid, ASampleIntervalOfTwoTimeStepsRuns) { run_valid_case("two-steps", "[wave]\nsample_interval = 2e-7\n"); }
+
+TEST(BadInputValid, HalfTheCriticalDampingRelaxesAndRuns) {
+  const double half = 0.5 * critical_damping(parse_config(kGoodCase, "good.toml"));
+  run_valid_case("half-critical", fmt::format("[contact]\ndamping = {}\n", half), /*own_packing=*/true);
 }
