@@ -1,7 +1,11 @@
 // The case file: defaults, the reference configs, and clear errors for bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fmt/format.h>
+#include <limits>
 #include <string>
 
 #include "granwave/core/error.hpp"
@@ -154,4 +158,167 @@ TEST(Config, NamesWithQuotesAndBackslashesRoundTrip) {
   const Config c = parse_config("name = 'C:\\x \"quoted\"'\n", "a.toml");
   const Config back = parse_config(to_toml(c), "resolved.toml");
   EXPECT_EQ(back.name, "C:\\x \"quoted\"");
+}
+
+// ---- derived counts and limits (one home for validation and the wave run)
+
+TEST(ConfigCounts, TheReferenceCaseTakes15000StepsAndRecords1501Samples) {
+  const Config c = load_config(std::filesystem::path(GRANWAVE_SOURCE_DIR) / "configs" / "monodisperse.toml");
+  EXPECT_EQ(wave_steps(c), 15000);  // 1.5e-3 s / 1e-7 s
+  EXPECT_EQ(sample_every(c), 10);   // 1e-6 s / 1e-7 s
+  EXPECT_EQ(wave_samples(c), 1501);
+  EXPECT_EQ(particle_count(c), 4 * 4 * 202);  // with the two frozen layers
+  EXPECT_EQ(recording_bytes(c), std::size_t{1501} * (200 * 12 + 3) * 8);
+  EXPECT_GE(run_memory_bytes(c), 2 * recording_bytes(c));
+}
+
+TEST(ConfigCounts, TheCountsAreTheRoundedRatiosTheRunUsedBefore) {
+  for (const char* text : {"", "[packing]\nlayers = 30\n", "[wave]\nduration = 2e-4\nsample_interval = 2e-7\n",
+                           "[packing]\nlayers = 31\nboundary_z = \"free\"\n"}) {
+    const Config c = parse_config(text, "case.toml");
+    EXPECT_EQ(wave_steps(c), std::llround(wave_duration(c) / c.wave.time_step)) << text;
+    EXPECT_EQ(sample_every(c), std::max<long long>(1, std::llround(c.wave.sample_interval / c.wave.time_step))) << text;
+    EXPECT_EQ(wave_samples(c), wave_steps(c) / sample_every(c) + 1) << text;
+  }
+  EXPECT_EQ(particle_count(parse_config("[packing]\nlayers = 31\nboundary_z = \"free\"\n", "case.toml")), 4 * 4 * 31);
+}
+
+TEST(ConfigCounts, CountsThatDoNotFitThrowInsteadOfOverflowing) {
+  Config c;
+  c.wave.duration = 1e300;  // validate() refuses this; a library user may still ask
+  EXPECT_THROW(wave_steps(c), Error);
+  c.wave.duration = 0.0;
+  c.wave.sample_interval = 1e300;
+  EXPECT_THROW(sample_every(c), Error);
+}
+
+TEST(ConfigCounts, RecordingBytesSaturateInsteadOfWrappingAround) {
+  Config c;
+  c.packing.layers = 1'000'000;
+  c.wave.duration = 1e5;  // 1e12 steps, every one sampled
+  c.wave.sample_interval = c.wave.time_step;
+  EXPECT_EQ(recording_bytes(c), std::numeric_limits<std::size_t>::max());
+}
+
+TEST(ConfigCounts, ThisMachinesMemoryIsKnown) { EXPECT_GT(physical_memory_bytes(), std::size_t{1} << 26); }
+
+TEST(ConfigLimits, WithoutDampingTheStabilityLimitAndTheRelaxationStepAreAsBefore) {
+  const Config c;
+  const double m = smallest_mass(c), k = c.contact.stiffness;
+  EXPECT_EQ(stability_limit(c), 2.0 / std::sqrt(24.0 * k / m));
+  EXPECT_EQ(relaxation_time_step(c), 0.03 * std::sqrt(m / k));
+}
+
+TEST(ConfigLimits, DampingLowersTheStabilityLimitAsTheDampedVerletFormulaSays) {
+  Config c;
+  c.contact.damping = 0.5 * critical_damping(c);
+  const double m = smallest_mass(c), k = c.contact.stiffness;
+  EXPECT_NEAR(critical_damping(c), 2.0 * std::sqrt(k * m / 2.0), 1e-15);
+  const double omega = std::sqrt(24.0 * k / m), zeta = 24.0 * c.contact.damping / m / (2.0 * omega);
+  EXPECT_NEAR(stability_limit(c) / ((2.0 / omega) * (std::sqrt(1.0 + zeta * zeta) - zeta)), 1.0, 1e-12);
+  EXPECT_LT(stability_limit(c), 2.0 / omega);
+  // FIRE's 10x growth stays below the damped limit, so the case validates and relaxes
+  EXPECT_LT(10.0 * relaxation_time_step(c), stability_limit(c));
+  EXPECT_NO_THROW(validate(c));
+}
+
+TEST(ConfigLimits, TheDampedLimitIsWhereTheSchemeOfTheForcePassTurnsUnstable) {
+  // One mode x'' + r x' + omega^2 x = 0 stepped as the force pass does (the dashpot force from
+  // the half-step velocity): bounded just below the limit, growing just above it.
+  const double omega = 1.0;
+  for (const double r : {0.0, 0.5, 2.0, 8.0}) {
+    const double limit = 2.0 / (std::sqrt(omega * omega + r * r / 4.0) + r / 2.0);
+    auto peak = [&](double h) {
+      double x = 1.0, v = 0.0, a = -omega * omega * x, biggest = 0.0;
+      for (int n = 0; n < 20000; ++n) {
+        const double half = v + 0.5 * h * a;
+        x += h * half;
+        a = -omega * omega * x - r * half;
+        v = half + 0.5 * h * a;
+        biggest = std::max(biggest, std::abs(x));
+      }
+      return biggest;
+    };
+    EXPECT_LT(peak(0.999 * limit), 10.0) << r;
+    EXPECT_GT(peak(1.001 * limit), 1e3) << r;
+  }
+}
+
+TEST(ConfigLimits, BlowUpAdviceNeverSuggestsALargerStep) {
+  Config c;
+  c.wave.time_step = 1e-5;  // far above the limit (validation refuses it; the run may still be asked)
+  std::string m = instability_advice(c);
+  const auto at = m.find("try wave.time_step = ");
+  ASSERT_NE(at, std::string::npos) << m;
+  const double suggested = std::strtod(m.c_str() + at + 21, nullptr);
+  EXPECT_GT(suggested, 0.0) << m;
+  EXPECT_LE(suggested, 0.5 * c.wave.time_step) << m;
+  EXPECT_LE(suggested, 0.5 * stability_limit(c)) << m;
+  // a step well below the limit is probably not the cause, and no step is suggested
+  c.wave.time_step = 1e-7;
+  m = instability_advice(c);
+  EXPECT_NE(m.find("probably not the cause"), std::string::npos) << m;
+  EXPECT_EQ(m.find("try wave.time_step"), std::string::npos) << m;
+}
+
+TEST(ConfigLimits, SafeValuesInMessagesArePositiveAndFinite) {
+  // the smallest spheres, the lightest material, the stiffest contacts the ranges allow
+  const std::string m = error_of("[packing]\nradius = 1e-9\ndensity = 1e-3\n[contact]\nstiffness = 1e15\n");
+  const auto at = m.find("a safe value is ");
+  ASSERT_NE(at, std::string::npos) << m;
+  const double safe = std::strtod(m.c_str() + at + 16, nullptr);
+  EXPECT_GT(safe, 0.0) << m;
+  EXPECT_TRUE(std::isfinite(safe)) << m;
+}
+
+TEST(ConfigRanges, IntegersAreRangeCheckedBeforeTheyAreNarrowed) {
+  const std::string m = error_of("[packing]\nlayers = 30\n[wave]\nexcited_layer = 4294967297\n");
+  EXPECT_NE(m.find("wave.excited_layer = 4294967297 is out of range"), std::string::npos) << m;
+  EXPECT_NE(m.find("allowed: >= 0 and <= 999999"), std::string::npos) << m;
+  for (const KeyInfo& key : schema_keys()) {
+    if (key.kind != KeyKind::Integer) continue;
+    const auto dot = key.name.find('.');
+    const std::string text = fmt::format("[{}]\n{} = 2147483648\n", key.name.substr(0, dot), key.name.substr(dot + 1));
+    EXPECT_NE(error_of(text).find(key.name + " = 2147483648 is out of range"), std::string::npos) << key.name;
+  }
+}
+
+TEST(ConfigRanges, AnIntegerBeyond64BitsNamesTheKeyTheLineAndTheRange) {
+  const std::string m = error_of("name = \"x\"\n[packing]\nnx = 4\nseed = 9223372036854775808 # too big\n");
+  EXPECT_NE(m.find("case.toml:4:"), std::string::npos) << m;
+  EXPECT_NE(m.find("packing.seed = 9223372036854775808 is beyond the 64-bit integers"), std::string::npos) << m;
+  EXPECT_NE(m.find("allowed: >= 0 and <= 2147483647"), std::string::npos) << m;
+  EXPECT_NE(m.find("fix line 4"), std::string::npos) << m;
+}
+
+TEST(ConfigRanges, SubnormalAndAbsurdRealsAreRefusedWithThePlausibleRange) {
+  std::string m = error_of("[packing]\nradius = 1e-320\n");
+  EXPECT_NE(m.find("packing.radius = 1e-320 is a subnormal number"), std::string::npos) << m;
+  EXPECT_NE(m.find("1e-09 .. 10 m"), std::string::npos) << m;
+  m = error_of("[wave]\nvelocity = -1e300\n");
+  EXPECT_NE(m.find("wave.velocity = -1e+300 m/s is outside the plausible range 0 or 1e-15 .. 1000 m/s in magnitude"), std::string::npos) << m;
+  EXPECT_EQ(error_of("[wave]\nvelocity = -1e-3\n"), "");  // a kick downwards is fine
+  EXPECT_EQ(error_of("[wave]\nvelocity = 0\n"), "");
+}
+
+TEST(ConfigRanges, EveryRealKeyShowsItsPlausibleRangeInTheReference) {
+  const std::string ref = config_reference();
+  EXPECT_NE(ref.find("| plausible |"), std::string::npos);
+  EXPECT_NE(ref.find("| `packing.radius` | number | m | 0.001 | > 0 | 1e-09 .. 10 m |"), std::string::npos) << ref;
+  std::size_t reals = 0;
+  for (const KeyInfo& key : schema_keys()) reals += key.kind == KeyKind::Real;
+  EXPECT_GE(reals, 16u);
+}
+
+TEST(ConfigSampling, ASampleIntervalOfTwoStepsIsValidAndRecordsEveryOtherStep) {
+  const Config c = parse_config("[wave]\nsample_interval = 2e-7\n", "case.toml");
+  EXPECT_EQ(sample_every(c), 2);
+}
+
+TEST(ConfigSampling, ASampleIntervalBetweenTwoMultiplesQuotesBoth) {
+  const std::string m = error_of("[wave]\nsample_interval = 1.5e-7\n");
+  EXPECT_NE(m.find("wave.sample_interval = 1.5e-07 s is not a whole multiple of wave.time_step = 1e-07 s"), std::string::npos) << m;
+  EXPECT_NE(m.find("use 1e-07 s or 2e-07 s"), std::string::npos) << m;
+  // a multiple off by rounding only is fine
+  EXPECT_EQ(error_of("[wave]\ntime_step = 1e-7\nsample_interval = 3e-7\n"), "");
 }

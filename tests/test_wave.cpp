@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <numbers>
 #include <random>
 
+#include "granwave/core/error.hpp"
 #include "granwave/core/progress.hpp"
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/integrator.hpp"
@@ -319,4 +322,43 @@ TEST(Stepping, FusedStepsRecordTheVelocitiesOfTheClosedStep) {
   EXPECT_EQ(record_plain.recording().layer_velocity, record_fused.recording().layer_velocity);
   EXPECT_EQ(record_plain.recording().stress, record_fused.recording().stress);
   EXPECT_EQ(record_plain.recording().elastic, record_fused.recording().elastic);
+}
+
+// ---- the blow-up check: no false alarm without a kick, still quick on a real blow-up
+
+TEST(WaveBlowUp, ARunWithoutAKickOrWithATinyOneIsNotABlowUp) {
+  for (const double v : {0.0, 1e-12}) {
+    Config config = test::small_case(30);
+    config.wave.velocity = v;
+    Progress quiet(true);
+    WaveResult r;
+    ASSERT_NO_THROW(r = run_wave(build_packing(config), config, quiet)) << "velocity " << v;
+    EXPECT_EQ(r.steps, wave_steps(config));
+    EXPECT_EQ(r.recording.samples(), static_cast<std::size_t>(wave_samples(config)));
+  }
+}
+
+TEST(WaveBlowUp, AnUnstableStepStopsTheRunWithinAFewSamplesAndAdvisesASmallerStep) {
+  for (const double v : {0.0, 1e-3}) {
+    Config config = test::small_case(20);
+    config.wave.duration = 2e-3;
+    config.wave.time_step = 1e-5;  // 2.7x the stability limit (validation refuses it; called directly here)
+    config.wave.sample_interval = 1e-5;
+    config.wave.velocity = v;
+    Progress quiet(true);
+    try {
+      run_wave(build_packing(config), config, quiet);
+      FAIL() << "the unstable run did not stop (velocity " << v << ")";
+    } catch (const InstabilityError& e) {
+      const std::string m = e.what();
+      const auto at = m.find("(step ");
+      ASSERT_NE(at, std::string::npos) << m;
+      EXPECT_LT(std::atol(m.c_str() + at + 6), 100) << m;
+      const auto tried = m.find("try wave.time_step = ");
+      ASSERT_NE(tried, std::string::npos) << m;
+      const double suggested = std::strtod(m.c_str() + tried + 21, nullptr);
+      EXPECT_GT(suggested, 0.0) << m;
+      EXPECT_LE(suggested, 0.5 * config.wave.time_step) << m;  // never a larger step than the one that failed
+    }
+  }
 }
