@@ -285,6 +285,8 @@ int main(int argc, char** argv) {
   run->add_option("--checkpoint-every", checkpoint_interval,
                   "simulated time between checkpoints [s] (default: a quarter of the run; negative: none)");
   run->add_option("--packing", packing_file, "start from this relaxed packing file instead of relaxing");
+  bool accept_unchecked = false;  // files without a checksum (h5::accept_files_without_checksum)
+  run->add_flag("--accept-unchecked", accept_unchecked, "read input files that carry no checksum");
   VtkRequest vtk_request;
   run->add_option("--vtk-times", vtk_request.times,
                   "VTK particle frames for ParaView at these simulated times [s] (0: just after the kick), e.g. "
@@ -303,6 +305,7 @@ int main(int argc, char** argv) {
   CLI::App* analyse = app.add_subcommand("analyse", "arrival picks, speeds, theory, spectra, dispersion: DIR/results.h5 -> DIR/analysis.h5");
   analyse->add_option("folder", analyse_folder, "output folder of `granwave run`")->required();
   analyse->add_flag("--force", analyse_force, "replace an existing analysis.h5");
+  analyse->add_flag("--accept-unchecked", accept_unchecked, "read a results.h5 that carries no checksum");
 
   PaperSettings paper_settings;
   bool paper_quiet = false, no_figures = false;
@@ -321,6 +324,7 @@ int main(int argc, char** argv) {
   std::string info_file;
   CLI::App* info = app.add_subcommand("info", "print what a granwave file (results, packing, analysis) holds");
   info->add_option("file", info_file, "an HDF5 file written by granwave")->required();
+  info->add_flag("--accept-unchecked", accept_unchecked, "read a file that carries no checksum");
 
   H5::Exception::dontPrint();  // HDF5 problems become granwave errors, never an error stack
   try {
@@ -335,6 +339,7 @@ int main(int argc, char** argv) {
   const bool speak = world.root();
   // Only run and paper are shared among ranks; the other commands run on the root alone.
   if (world.distributed() && !*run && !*paper && !world.root()) return 0;
+  h5::accept_files_without_checksum(accept_unchecked);
 
   try {
     if (*relax) return cmd_relax(relax_opts);

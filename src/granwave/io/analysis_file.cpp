@@ -46,15 +46,9 @@ void write_fit(H5::Group& parent, const std::string& name, const analysis::Speed
 }  // namespace
 
 void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) {
-  H5::Exception::dontPrint();
-  AtomicOutput out(path);
-  try {
-    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC);
+  h5::write_file_atomically(path, "granwave-analysis", [&](H5::H5File& file) {
     const auto& d = r.data;
     const hsize_t nl = d.layers;
-    h5::attribute(file, "format", std::string("granwave-analysis"));
-    h5::attribute(file, "format_version", static_cast<i64>(kResultsFormatVersion));
-    h5::attribute(file, "granwave_version", std::string(kVersion));
     h5::attribute(file, "name", d.name);
     h5::attribute(file, "results_file", d.source);
     h5::attribute(file, "layers", static_cast<i64>(d.layers));
@@ -168,13 +162,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(rg, "mean_abs_deviation", rs.mean_abs_deviation);
     h5::attribute(rg, "max_abs_deviation", rs.max_abs_deviation);
     h5::attribute(rg, "q_at_max", rs.q_at_max);
-    h5::write_checksum(file);  // last: covers everything above
-    file.close();
-  } catch (const H5::Exception& e) {
-    throw Error(fmt::format("{}: writing the analysis failed ({}); is the folder writable and the disk not full?",
-                            path.string(), e.getDetailMsg()));
-  }
-  out.commit();
+  });
 }
 
 }  // namespace granwave

@@ -1,6 +1,9 @@
 #include "granwave/io/hdf5_util.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -8,18 +11,66 @@
 
 #include "granwave/core/error.hpp"
 #include "granwave/core/version.hpp"
+#include "granwave/io/atomic_file.hpp"
+#include "granwave/io/file_schema.hpp"
 
 namespace granwave::h5 {
 
 namespace {
 
-template <class T>
-void write_impl(H5::Group& group, const std::string& name, const std::vector<T>& data,
-                const std::vector<hsize_t>& dims, const H5::PredType& type) {
-  H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
-  H5::DataSet set = group.createDataSet(name, type, space);
-  if (!data.empty()) set.write(data.data(), type);
+std::atomic<bool> g_accept_unchecked{false};
+
+constexpr hsize_t kChunkBytes = hsize_t{1} << 20;  // at most 1 MiB a chunk
+
+// Chunks of at most kChunkBytes: the whole dataset when it fits, else the leading dimensions
+// halved (rounded up) until it does. Never a zero dimension (empty datasets are not chunked).
+std::vector<hsize_t> chunk_dims(const std::vector<hsize_t>& dims, std::size_t element) {
+  std::vector<hsize_t> chunk = dims;
+  auto bytes = [&] {
+    hsize_t b = element;
+    for (auto c : chunk) b *= c;
+    return b;
+  };
+  for (std::size_t k = 0; k < chunk.size() && bytes() > kChunkBytes; ++k)
+    while (chunk[k] > 1 && bytes() > kChunkBytes) chunk[k] = (chunk[k] + 1) / 2;
+  return chunk;
 }
+
+template <class T>
+void write_impl(H5::Group& group, const std::string& name, const T* data, std::size_t size,
+                const std::vector<hsize_t>& dims, const H5::PredType& type) {
+  hsize_t total = 1;
+  for (auto d : dims) total *= d;
+  if (total != size) throw Error(fmt::format("internal: dataset '{}' of {} values written from {}", name, total, size));
+  H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
+  H5::DSetCreatPropList create;
+  if (total != 0 && !dims.empty()) {
+    const auto chunk = chunk_dims(dims, sizeof(T));
+    create.setChunk(static_cast<int>(chunk.size()), chunk.data());
+    create.setFletcher32();
+  }
+  H5::DataSet set = group.createDataSet(name, type, space, create);
+  if (total) set.write(data, type);
+}
+
+// Whether any message of the current HDF5 error stack contains `what`.
+bool stack_mentions(const char* what) {
+  struct Search {
+    const char* what;
+    bool found = false;
+  } search{what};
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned, const H5E_error2_t* err, void* data) -> herr_t {
+        auto* s = static_cast<Search*>(data);
+        if (err && err->desc && std::string(err->desc).find(s->what) != std::string::npos) s->found = true;
+        return 0;
+      },
+      &search);
+  return search.found;
+}
+
+bool fletcher32_failed() { return stack_mentions("Fletcher32") || stack_mentions("fletcher32"); }
 
 std::string detail(const H5::Exception& e) {
   const std::string inner = hdf5_error_detail();
@@ -27,13 +78,23 @@ std::string detail(const H5::Exception& e) {
 }
 
 template <class T>
-Array<T> read_impl(const H5::Group& group, const std::string& name, const std::string& file, const H5::PredType& type) {
+Array<T> read_impl(const H5::Group& group, const std::string& name, const std::string& file, const H5::PredType& type,
+                   schema::Type want) {
   try {
     if (!group.nameExists(name)) {
       throw Error(fmt::format("{}: dataset '{}' is missing; the file is incomplete or not a granwave file of this version", file, name));
     }
     H5::DataSet set = group.openDataSet(name);
+    const H5::DataType stored_type = set.getDataType();
+    if (!schema::matches(stored_type, want)) {
+      throw Error(fmt::format("{}: dataset '{}' is stored as {}, not granwave's {}; the file was changed after granwave "
+                              "wrote it (corrupted); give a file as granwave wrote it", file, name,
+                              schema::describe(stored_type), schema::type_name(want)));
+    }
     H5::DataSpace space = set.getSpace();
+    if (space.getSimpleExtentType() != H5S_SIMPLE) {
+      throw Error(fmt::format("{}: dataset '{}' has no array shape; the file is corrupted", file, name));
+    }
     Array<T> out;
     const int rank = space.getSimpleExtentNdims();
     if (rank < 0 || rank > 32) throw Error(fmt::format("{}: dataset '{}' has a malformed shape; the file is corrupted", file, name));
@@ -52,6 +113,10 @@ Array<T> read_impl(const H5::Group& group, const std::string& name, const std::s
     if (total) set.read(out.data.data(), type);
     return out;
   } catch (const H5::Exception& e) {
+    if (fletcher32_failed()) {
+      throw Error(fmt::format("{}: dataset '{}' is corrupted: its bytes fail HDF5's fletcher32 check (changed or damaged "
+                              "after granwave wrote them)", file, name));
+    }
     throw Error(fmt::format("{}: dataset '{}' cannot be read ({}); the file may be truncated or corrupted", file, name, detail(e)));
   }
 }
@@ -84,13 +149,13 @@ struct Fnv {
   void number(std::uint64_t v) { bytes(&v, sizeof v); }
 };
 
-void hash_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, bool root) {
+void legacy_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, bool root) {
   std::vector<std::string> names;
   const int n = o.getNumAttrs();
   for (int a = 0; a < n; ++a) names.push_back(o.openAttribute(static_cast<unsigned>(a)).getName());
   std::sort(names.begin(), names.end());
   for (const auto& name : names) {
-    if (root && name == "checksum") continue;
+    if ((root && name == "checksum") || schema::is_annotation_attribute(name)) continue;
     H5::Attribute attr = o.openAttribute(name);
     f.text("A" + path + name);
     if (attr.getTypeClass() == H5T_STRING) {
@@ -108,16 +173,17 @@ void hash_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, boo
   }
 }
 
-void hash_group(Fnv& f, const H5::Group& g, const std::string& path, bool root) {
-  hash_attributes(f, g, path, root);
+void legacy_group(Fnv& f, const H5::Group& g, const std::string& path, bool root) {
+  legacy_attributes(f, g, path, root);
   std::vector<std::string> names;
   for (hsize_t k = 0; k < g.getNumObjs(); ++k) names.push_back(g.getObjnameByIdx(k));
   std::sort(names.begin(), names.end());
   for (const auto& name : names) {
+    if (root && schema::is_annotation_group("/", name)) continue;
     const H5O_type_t type = g.childObjType(name);
     if (type == H5O_TYPE_GROUP) {
       f.text("G" + path + name);
-      hash_group(f, g.openGroup(name), path + name + "/", false);
+      legacy_group(f, g.openGroup(name), path + name + "/", false);
     } else if (type == H5O_TYPE_DATASET) {
       H5::DataSet set = g.openDataSet(name);
       f.text("D" + path + name);
@@ -139,7 +205,115 @@ void hash_group(Fnv& f, const H5::Group& g, const std::string& path, bool root) 
         set.read(buffer.data(), dtype);
         f.bytes(buffer.data(), buffer.size());
       }
-      hash_attributes(f, set, path + name + "/", false);
+      legacy_attributes(f, set, path + name + "/", false);
+    }
+  }
+}
+
+
+// The native-value digest. A datatype is hashed as its description (class, size, byte order,
+// sign; for floats the bit fields, exponent bias, normalisation and padding), and values are read
+// in the native type of their class and size, so that the bytes hashed are the numbers a reader
+// gets: a datatype message changed after writing changes them.
+void hash_type(Fnv& f, const H5::DataType& type) {
+  const hid_t id = type.getId();
+  const H5T_class_t cls = H5Tget_class(id);
+  f.number(static_cast<std::uint64_t>(cls));
+  f.number(H5Tget_size(id));
+  if (cls == H5T_INTEGER || cls == H5T_FLOAT) {
+    f.number(static_cast<std::uint64_t>(H5Tget_order(id)));
+    f.number(H5Tget_precision(id));
+    f.number(H5Tget_offset(id));
+  }
+  if (cls == H5T_INTEGER) f.number(static_cast<std::uint64_t>(H5Tget_sign(id)));
+  if (cls == H5T_FLOAT) {
+    std::size_t spos = 0, epos = 0, esize = 0, mpos = 0, msize = 0;
+    H5Tget_fields(id, &spos, &epos, &esize, &mpos, &msize);
+    for (std::size_t v : {spos, epos, esize, mpos, msize, H5Tget_ebias(id)}) f.number(v);
+    f.number(static_cast<std::uint64_t>(H5Tget_norm(id)));
+    f.number(static_cast<std::uint64_t>(H5Tget_inpad(id)));
+  }
+}
+
+// The native memory type values of `type` are read in (numbers only); throws for other classes.
+struct NativeType {
+  hid_t id = -1;
+  NativeType(const H5::DataType& type, const std::string& what) {
+    const H5T_class_t cls = type.getClass();
+    if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw Error(fmt::format("{} is {}, not numbers", what, schema::describe(type)));
+    id = H5Tget_native_type(type.getId(), H5T_DIR_ASCEND);
+    if (id < 0) throw Error(fmt::format("{} has a datatype with no native equivalent", what));
+  }
+  ~NativeType() { H5Tclose(id); }
+  NativeType(const NativeType&) = delete;
+  NativeType& operator=(const NativeType&) = delete;
+  std::size_t size() const { return H5Tget_size(id); }
+};
+
+void native_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, bool root) {
+  std::vector<std::string> names;
+  const int n = o.getNumAttrs();
+  for (int a = 0; a < n; ++a) names.push_back(o.openAttribute(static_cast<unsigned>(a)).getName());
+  std::sort(names.begin(), names.end());
+  for (const auto& name : names) {
+    if ((root && name == "checksum") || schema::is_annotation_attribute(name)) continue;
+    H5::Attribute attr = o.openAttribute(name);
+    f.text("A" + path + name);
+    const H5::DataType type = attr.getDataType();
+    hash_type(f, type);
+    if (attr.getTypeClass() == H5T_STRING) {
+      f.text(read_string_attribute(o, name, path));
+    } else {
+      const NativeType mem(type, "attribute '" + path + name + "'");
+      const hsize_t points = attr.getSpace().getSimpleExtentNpoints();
+      std::vector<unsigned char> buffer(static_cast<std::size_t>(points * mem.size()));
+      if (!buffer.empty() && H5Aread(attr.getId(), mem.id, buffer.data()) < 0)
+        throw H5::AttributeIException("H5Aread", "reading an attribute failed");
+      f.number(buffer.size());
+      f.bytes(buffer.data(), buffer.size());
+    }
+  }
+}
+
+void native_group(Fnv& f, const H5::Group& g, const std::string& path, bool root) {
+  native_attributes(f, g, path, root);
+  std::vector<std::string> names;
+  for (hsize_t k = 0; k < g.getNumObjs(); ++k) names.push_back(g.getObjnameByIdx(k));
+  std::sort(names.begin(), names.end());
+  for (const auto& name : names) {
+    if (root && schema::is_annotation_group("/", name)) continue;
+    const H5O_type_t type = g.childObjType(name);
+    if (type == H5O_TYPE_GROUP) {
+      f.text("G" + path + name);
+      native_group(f, g.openGroup(name), path + name + "/", false);
+    } else if (type == H5O_TYPE_DATASET) {
+      H5::DataSet set = g.openDataSet(name);
+      f.text("D" + path + name);
+      const H5::DataType dtype = set.getDataType();
+      hash_type(f, dtype);
+      H5::DataSpace space = set.getSpace();
+      std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(0, space.getSimpleExtentNdims())));
+      space.getSimpleExtentDims(dims.data());
+      f.number(dims.size());
+      hsize_t total = 1;
+      for (auto d : dims) {
+        f.number(d);
+        total *= d;
+      }
+      const std::size_t element = dtype.getSize();
+      if (total != 0 && (element == 0 || total > set.getStorageSize() / element)) {
+        throw Error(fmt::format("dataset '{}{}' is larger than what the file stores", path, name));
+      }
+      if (total) {
+        const NativeType mem(dtype, "dataset '" + path + name + "'");
+        std::vector<unsigned char> buffer(static_cast<std::size_t>(total * mem.size()));
+        if (H5Dread(set.getId(), mem.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0)
+          throw H5::DataSetIException("H5Dread", "reading a dataset failed");
+        f.bytes(buffer.data(), buffer.size());
+      }
+      native_attributes(f, set, path + name + "/", false);
+    } else {
+      f.text("O" + path + name);  // granwave writes none; the schema check refuses them
     }
   }
 }
@@ -172,13 +346,16 @@ std::string example(const std::string& format) {
 }  // namespace
 
 void write(H5::Group& g, const std::string& n, const std::vector<double>& d, const std::vector<hsize_t>& dims) {
-  write_impl(g, n, d, dims, H5::PredType::NATIVE_DOUBLE);
+  write_impl(g, n, d.data(), d.size(), dims, H5::PredType::NATIVE_DOUBLE);
+}
+void write(H5::Group& g, const std::string& n, const double* d, std::size_t size, const std::vector<hsize_t>& dims) {
+  write_impl(g, n, d, size, dims, H5::PredType::NATIVE_DOUBLE);
 }
 void write(H5::Group& g, const std::string& n, const std::vector<std::int32_t>& d, const std::vector<hsize_t>& dims) {
-  write_impl(g, n, d, dims, H5::PredType::NATIVE_INT32);
+  write_impl(g, n, d.data(), d.size(), dims, H5::PredType::NATIVE_INT32);
 }
 void write(H5::Group& g, const std::string& n, const std::vector<std::uint8_t>& d, const std::vector<hsize_t>& dims) {
-  write_impl(g, n, d, dims, H5::PredType::NATIVE_UINT8);
+  write_impl(g, n, d.data(), d.size(), dims, H5::PredType::NATIVE_UINT8);
 }
 
 void attribute(H5::H5Object& o, const std::string& name, double value) {
@@ -194,13 +371,13 @@ void attribute(H5::H5Object& o, const std::string& name, const std::string& valu
 }
 
 Array<double> read_doubles(const H5::Group& g, const std::string& n, const std::string& f) {
-  return read_impl<double>(g, n, f, H5::PredType::NATIVE_DOUBLE);
+  return read_impl<double>(g, n, f, H5::PredType::NATIVE_DOUBLE, schema::Type::Float64);
 }
 Array<std::int32_t> read_ints(const H5::Group& g, const std::string& n, const std::string& f) {
-  return read_impl<std::int32_t>(g, n, f, H5::PredType::NATIVE_INT32);
+  return read_impl<std::int32_t>(g, n, f, H5::PredType::NATIVE_INT32, schema::Type::Int32);
 }
 Array<std::uint8_t> read_bytes(const H5::Group& g, const std::string& n, const std::string& f) {
-  return read_impl<std::uint8_t>(g, n, f, H5::PredType::NATIVE_UINT8);
+  return read_impl<std::uint8_t>(g, n, f, H5::PredType::NATIVE_UINT8, schema::Type::UInt8);
 }
 
 bool has_attribute(const H5::H5Object& o, const std::string& name) {
@@ -227,6 +404,10 @@ double read_double_attribute(const H5::H5Object& o, const std::string& name, con
   try {
     if (a.getTypeClass() != H5T_FLOAT && a.getTypeClass() != H5T_INTEGER)
       throw Error(fmt::format("{}: attribute '{}' is not a number; the file is corrupted or not granwave's", file, name));
+    const H5::DataType type = a.getDataType();
+    if (!schema::matches(type, schema::Type::Float64))
+      throw Error(fmt::format("{}: attribute '{}' is stored as {}, not granwave's {}; the file was changed after granwave "
+                              "wrote it (corrupted)", file, name, schema::describe(type), schema::type_name(schema::Type::Float64)));
     require_single_value(a, name, file);
     double v = 0;
     a.read(H5::PredType::NATIVE_DOUBLE, &v);
@@ -240,6 +421,10 @@ std::int64_t read_int_attribute(const H5::H5Object& o, const std::string& name, 
   try {
     if (a.getTypeClass() != H5T_INTEGER)
       throw Error(fmt::format("{}: attribute '{}' is not an integer; the file is corrupted or not granwave's", file, name));
+    const H5::DataType type = a.getDataType();
+    if (!schema::matches(type, schema::Type::Int64))
+      throw Error(fmt::format("{}: attribute '{}' is stored as {}, not granwave's {}; the file was changed after granwave "
+                              "wrote it (corrupted)", file, name, schema::describe(type), schema::type_name(schema::Type::Int64)));
     require_single_value(a, name, file);
     std::int64_t v = 0;
     a.read(H5::PredType::NATIVE_INT64, &v);
@@ -273,11 +458,83 @@ std::string read_string_attribute(const H5::H5Object& o, const std::string& name
 
 std::string content_checksum(const H5::H5File& file) {
   Fnv f;
-  hash_group(f, file.openGroup("/"), "/", true);
+  native_group(f, file.openGroup("/"), "/", true);
+  return fmt::format("fnv1a64-native:{:016x}", f.h);
+}
+
+std::string legacy_content_checksum(const H5::H5File& file) {
+  Fnv f;
+  legacy_group(f, file.openGroup("/"), "/", true);
   return fmt::format("fnv1a64:{:016x}", f.h);
 }
 
 void write_checksum(H5::H5File& file) { attribute(file, "checksum", content_checksum(file)); }
+
+void accept_files_without_checksum(bool accept) { g_accept_unchecked = accept; }
+bool files_without_checksum_accepted() { return g_accept_unchecked; }
+
+namespace {
+
+// After a failed write: close every handle of the file so that nothing is left for H5close at
+// exit (a file whose close failed stays open in libhdf5 and crashes it there). A close fails when
+// its final flush cannot write (full disk), so the temporary is emptied first: that gives its
+// space back for the few metadata bytes the close still writes.
+void abandon(H5::H5File& file) {
+  const hid_t id = file.getId();
+  if (H5Iis_valid(id) <= 0) return;
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(id, H5P_DEFAULT, &handle) >= 0 && handle) {
+    const int fd = *static_cast<int*>(handle);
+    if (fd >= 0 && ::ftruncate(fd, 0) != 0) { /* nothing more to do: the close below is tried anyway */ }
+  }
+  for (int attempt = 0; attempt < 3 && H5Iis_valid(id) > 0; ++attempt) {
+    try {
+      file.close();
+    } catch (const H5::Exception&) {
+    }
+  }
+  H5Eclear2(H5E_DEFAULT);
+}
+
+std::string what_of(const std::string& format) {
+  const auto dash = format.find('-');
+  return dash == std::string::npos ? format : format.substr(dash + 1);
+}
+
+}  // namespace
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& format,
+                           const std::function<void(H5::H5File&)>& body) {
+  H5::Exception::dontPrint();
+  AtomicOutput out(path);
+  std::string failure;
+  try {
+    H5::FileAccPropList access;
+    access.setFcloseDegree(H5F_CLOSE_STRONG);
+    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
+    try {
+      attribute(file, "format", format);
+      attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
+      attribute(file, "granwave_version", std::string(kVersion));
+      body(file);
+      write_checksum(file);  // last: covers everything above
+      file.close();
+    } catch (const H5::Exception& e) {
+      failure = detail(e);
+      abandon(file);
+    } catch (...) {
+      abandon(file);
+      throw;
+    }
+  } catch (const H5::Exception& e) {  // the temporary could not be created
+    failure = detail(e);
+  }
+  if (!failure.empty()) {
+    throw Error(fmt::format("{}: writing the {} failed ({}); is the disk full, or the folder not writable? Nothing was "
+                            "written (no partial file is left)", path.string(), what_of(format), failure));
+  }
+  out.commit();
+}
 
 std::string remedy(const std::string& format) {
   if (format == "granwave-packing") return "make it again with `granwave relax CASE --out DIR`";
@@ -353,12 +610,26 @@ H5::H5File open_granwave(const std::string& path, const std::vector<std::string>
                             "it is from an incompatible granwave version: re-create it with this version ({}), or read it "
                             "with the granwave that wrote it", path, version, writer, kVersion, kResultsFormatVersion, own_fix));
   }
-  if (has_attribute(file, "checksum")) {
+  try {
+    schema::check_file(file, format, path, own_fix);
+  } catch (const H5::Exception& e) {
+    throw Error(fmt::format("{}: its structure cannot be read ({}); the file is truncated or corrupted; {}", path, detail(e), own_fix));
+  }
+  if (!has_attribute(file, "checksum")) {
+    if (!files_without_checksum_accepted()) {
+      throw Error(fmt::format("{}: has no checksum, so granwave cannot tell whether it was changed after it was written; "
+                              "{}, or pass --accept-unchecked to read it anyway", path, own_fix));
+    }
+  } else {
     std::string stored, actual;
     try {
       stored = read_string_attribute(file, "checksum", path);
-      actual = content_checksum(file);
+      actual = stored.rfind("fnv1a64:", 0) == 0 ? legacy_content_checksum(file) : content_checksum(file);
     } catch (const H5::Exception& e) {
+      if (fletcher32_failed()) {
+        throw Error(fmt::format("{}: is corrupted: a dataset fails HDF5's fletcher32 check (its bytes were changed or "
+                                "damaged after granwave wrote them); {}", path, own_fix));
+      }
       throw Error(fmt::format("{}: its content cannot be read ({}); the file is truncated or corrupted; {}", path, detail(e), own_fix));
     } catch (const Error& e) {
       throw Error(fmt::format("{}: its content cannot be read ({}); the file is truncated or corrupted; {}", path, e.what(), own_fix));

@@ -11,13 +11,7 @@ namespace granwave {
 
 void write_results(const std::filesystem::path& path, const Config& config, const WaveResult& r,
                    const std::string& packing_file) {
-  H5::Exception::dontPrint();
-  AtomicOutput out(path);
-  try {
-    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC);
-    h5::attribute(file, "format", std::string("granwave-results"));
-    h5::attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
-    h5::attribute(file, "granwave_version", std::string(kVersion));
+  h5::write_file_atomically(path, "granwave-results", [&](H5::H5File& file) {
     h5::attribute(file, "name", config.name);
     h5::attribute(file, "config", to_toml(config));
     h5::attribute(file, "packing_file", packing_file);
@@ -76,13 +70,7 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::attribute(net, "stiffness", r.network.stiffness);
     h5::attribute(net, "volume", r.network.volume);
     h5::attribute(net, "mass", r.network.mass);
-    h5::write_checksum(file);  // last: covers everything above
-    file.close();
-  } catch (const H5::Exception& e) {
-    throw Error(fmt::format("{}: writing the results failed ({}); is the folder writable and the disk not full?",
-                            path.string(), e.getDetailMsg()));
-  }
-  out.commit();
+  });
 }
 
 }  // namespace granwave

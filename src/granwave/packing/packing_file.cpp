@@ -1,23 +1,172 @@
 #include "granwave/packing/packing_file.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fmt/format.h>
+#include <numeric>
 
 #include "granwave/core/error.hpp"
 #include "granwave/core/version.hpp"
 #include "granwave/io/atomic_file.hpp"
+#include "granwave/io/config.hpp"
 #include "granwave/io/hdf5_util.hpp"
 
 namespace granwave {
 
-void save_packing(const std::filesystem::path& path, const Packing& packing, const PackingInfo& info) {
-  H5::Exception::dontPrint();
-  AtomicOutput out(path);
+namespace {
+
+const char* kPackingFormat = "granwave-packing";
+
+bool close_to(double a, double b, double relative) { return std::abs(a - b) <= relative * std::max(std::abs(a), std::abs(b)); }
+
+std::string where(const Packing& p, std::size_t i) {
+  const Vec3& x = p.particles.position[i];
+  return fmt::format("particle {} (layer {}, at ({:.6g}, {:.6g}, {:.6g}) m)", i, p.particles.layer[i], x.x, x.y, x.z);
+}
+
+}  // namespace
+
+// The packing's content against the case in its `config` attribute, so that a packing whose
+// checksum was deleted or recomputed after a change still cannot run with wrong physics. The
+// limits (docs/hdf5-layout.md):
+//   - attributes: layers, density, layer_spacing = (2 a0 - delta)/sqrt(2) (relative 1e-9) as the
+//     case says; box periodic along x and y, along z only for boundary_z = "periodic";
+//   - particles: nx*ny in each layer (-1 .. layers for frozen_layers, else 0 .. layers-1), frozen
+//     exactly in the boundary layers; radii within [a0 - da, a0 + da] (relative 1e-9 of a0);
+//     centres inside the box within a0 (along periodic axes too: the wrapped range);
+//   - no two spheres overlap by more than 10 delta + 2 da (a lattice contact has at most
+//     delta + 2 da; relaxation reduces it) or have centres closer than half their radii's sum.
+void validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name) {
+  const std::string fix = h5::remedy(kPackingFormat);
+  auto refuse = [&](const std::string& what) {
+    throw Error(fmt::format("{}: {}; the packing was changed after granwave wrote it and would run with wrong physics; {}",
+                            name, what, fix));
+  };
+  Config config;
   try {
-    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC);
-    h5::attribute(file, "format", std::string("granwave-packing"));
-    h5::attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
-    h5::attribute(file, "granwave_version", std::string(kVersion));
+    config = parse_config(config_toml, name + " (its config attribute)");
+  } catch (const Error& e) {
+    refuse(fmt::format("its config attribute is not a valid case ({})", e.what()));
+  }
+  const PackingConfig& c = config.packing;
+  const double a0 = c.radius, delta = c.overlap(), da = c.half_width();
+  if (packing.layers != c.layers)
+    refuse(fmt::format("attribute layers = {}, but its case has packing.layers = {}", packing.layers, c.layers));
+  if (!close_to(packing.density, c.density, 1e-12))
+    refuse(fmt::format("attribute density = {} kg/m^3, but its case has packing.density = {} kg/m^3", packing.density, c.density));
+  const double spacing = (2.0 * a0 - delta) / 1.4142135623730951;
+  if (!close_to(packing.layer_spacing, spacing, 1e-9))
+    refuse(fmt::format("attribute layer_spacing = {} m, but its case gives (2 a0 - delta)/sqrt(2) = {} m", packing.layer_spacing, spacing));
+  const bool periodic_z = c.boundary_z == "periodic", frozen_ends = c.boundary_z == "frozen_layers";
+  const Box& box = packing.box;
+  if (!box.periodic[0] || !box.periodic[1] || box.periodic[2] != periodic_z)
+    refuse(fmt::format("box/periodic = ({}, {}, {}), but its case (boundary_z = \"{}\") is periodic along x and y{}",
+                       int(box.periodic[0]), int(box.periodic[1]), int(box.periodic[2]), c.boundary_z,
+                       periodic_z ? " and z" : " only"));
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(box.lo[a]) || !std::isfinite(box.hi[a]) || !(box.hi[a] > box.lo[a]))
+      refuse(fmt::format("the box is empty or not finite along axis {} (lo {}, hi {})", "xyz"[a], box.lo[a], box.hi[a]));
+
+  const auto& p = packing.particles;
+  const std::size_t n = p.size();
+  const int first = frozen_ends ? -1 : 0, last = frozen_ends ? c.layers : c.layers - 1;
+  const std::size_t per_layer = static_cast<std::size_t>(c.nx) * static_cast<std::size_t>(c.ny);
+  std::vector<std::size_t> count(static_cast<std::size_t>(last - first + 1), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int layer = p.layer[i];
+    if (layer < first || layer > last)
+      refuse(fmt::format("{} is in layer {}, but its case has layers {} .. {}", where(packing, i), layer, first, last));
+    ++count[static_cast<std::size_t>(layer - first)];
+    const bool boundary = layer < 0 || layer >= c.layers;
+    if ((p.frozen[i] != 0) != boundary)
+      refuse(fmt::format("{} is {}, but in its case (boundary_z = \"{}\") {}", where(packing, i),
+                         p.frozen[i] ? "frozen" : "not frozen", c.boundary_z,
+                         boundary ? "the boundary layers -1 and packing.layers are frozen" : "the mobile layers are not frozen"));
+    if (p.radius[i] < a0 - da - 1e-9 * a0 || p.radius[i] > a0 + da + 1e-9 * a0)
+      refuse(fmt::format("{} has radius {} m, outside the case's a0 -/+ da = [{}, {}] m", where(packing, i), p.radius[i],
+                         a0 - da, a0 + da));
+    for (int a = 0; a < 3; ++a) {
+      const double x = p.position[i][a];
+      if (x < box.lo[a] - a0 || x > box.hi[a] + a0)
+        refuse(fmt::format("{} lies outside the box along {} ({} .. {} m)", where(packing, i), "xyz"[a], box.lo[a], box.hi[a]));
+    }
+  }
+  for (int layer = first; layer <= last; ++layer) {
+    const std::size_t k = count[static_cast<std::size_t>(layer - first)];
+    if (k != per_layer)
+      refuse(fmt::format("layer {} holds {} particles, but its case has nx * ny = {} x {} = {} in every layer ({} in all, "
+                         "the file has {})", layer, k, c.nx, c.ny, per_layer, per_layer * count.size(), n));
+  }
+
+  // Overlaps, on a grid of cells at least one largest diameter wide.
+  const double r_max = n ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
+  const double limit = 10.0 * delta + 2.0 * da;
+  std::array<int, 3> cells{};
+  std::array<double, 3> lo{}, width{};
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = box.lo[a] - a0;
+    const double extent = box.hi[a] - box.lo[a] + 2.0 * a0;
+    cells[a] = std::clamp(static_cast<int>(extent / (2.0 * r_max)), 1, 1 << 10);
+    width[a] = extent / cells[a];
+  }
+  auto cell_of = [&](const Vec3& x, int a) { return std::clamp(static_cast<int>((x[a] - lo[a]) / width[a]), 0, cells[a] - 1); };
+  const std::size_t total_cells = static_cast<std::size_t>(cells[0]) * cells[1] * cells[2];
+  std::vector<std::size_t> start(total_cells + 1, 0), order(n);
+  std::vector<std::size_t> cell(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = p.position[i];
+    cell[i] = (static_cast<std::size_t>(cell_of(x, 2)) * cells[1] + cell_of(x, 1)) * cells[0] + cell_of(x, 0);
+    ++start[cell[i] + 1];
+  }
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  {
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[cell[i]]++] = i;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& xi = p.position[i];
+    const int ci[3] = {cell_of(xi, 0), cell_of(xi, 1), cell_of(xi, 2)};
+    std::array<std::vector<int>, 3> near;
+    for (int a = 0; a < 3; ++a) {
+      for (int d = -1; d <= 1; ++d) {
+        int k = ci[a] + d;
+        if (box.periodic[a]) k = (k % cells[a] + cells[a]) % cells[a];
+        else if (k < 0 || k >= cells[a]) continue;
+        if (std::find(near[a].begin(), near[a].end(), k) == near[a].end()) near[a].push_back(k);
+      }
+      // along a periodic axis the box edge cells touch through the wrap: a box of few cells checks them all
+      if (box.periodic[a] && cells[a] <= 3) {
+        near[a].clear();
+        for (int k = 0; k < cells[a]; ++k) near[a].push_back(k);
+      }
+    }
+    for (int kz : near[2])
+      for (int ky : near[1])
+        for (int kx : near[0]) {
+          const std::size_t c_index = (static_cast<std::size_t>(kz) * cells[1] + ky) * cells[0] + kx;
+          for (std::size_t s = start[c_index]; s < start[c_index + 1]; ++s) {
+            const std::size_t j = order[s];
+            if (j <= i) continue;
+            double d2 = 0.0;
+            for (int a = 0; a < 3; ++a) {
+              double d = p.position[j][a] - xi[a];
+              if (box.periodic[a]) d -= box.length(a) * std::round(d / box.length(a));
+              d2 += d * d;
+            }
+            const double sum = p.radius[i] + p.radius[j], dist = std::sqrt(d2);
+            if (sum - dist > limit || dist < 0.5 * sum) {
+              refuse(fmt::format("{} and {} overlap by {:.4g} m (centres {:.4g} m apart), more than the {:.4g} m "
+                                 "(10 delta + 2 da) a packing of its case can have", where(packing, i), where(packing, j),
+                                 sum - dist, dist, limit));
+            }
+          }
+        }
+  }
+}
+
+void save_packing(const std::filesystem::path& path, const Packing& packing, const PackingInfo& info) {
+  h5::write_file_atomically(path, "granwave-packing", [&](H5::H5File& file) {
     h5::attribute(file, "config", info.config_toml);
     h5::attribute(file, "layers", static_cast<std::int64_t>(packing.layers));
     h5::attribute(file, "layer_spacing", packing.layer_spacing);
@@ -42,12 +191,7 @@ void save_packing(const std::filesystem::path& path, const Packing& packing, con
     h5::write(box, "lo", std::vector<double>{packing.box.lo.x, packing.box.lo.y, packing.box.lo.z}, {3});
     h5::write(box, "hi", std::vector<double>{packing.box.hi.x, packing.box.hi.y, packing.box.hi.z}, {3});
     h5::write(box, "periodic", std::vector<std::uint8_t>{packing.box.periodic[0], packing.box.periodic[1], packing.box.periodic[2]}, {3});
-    h5::write_checksum(file);  // last: covers everything above
-    file.close();
-  } catch (const H5::Exception& e) {
-    throw Error(fmt::format("{}: writing the packing failed ({}); is the folder writable and the disk not full?", path.string(), e.getDetailMsg()));
-  }
-  out.commit();
+  });
 }
 
 Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
@@ -58,8 +202,9 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
     packing.layers = static_cast<int>(h5::read_int_attribute(file, "layers", name));
     packing.layer_spacing = h5::read_double_attribute(file, "layer_spacing", name);
     packing.density = h5::read_double_attribute(file, "density", name);
+    const std::string config_toml = h5::read_string_attribute(file, "config", name);
     if (info) {
-      info->config_toml = h5::read_string_attribute(file, "config", name);
+      info->config_toml = config_toml;
       info->stiffness = h5::read_double_attribute(file, "stiffness", name);
       info->relaxed = h5::read_int_attribute(file, "relaxed", name) != 0;
       info->relaxation_steps = h5::read_int_attribute(file, "relaxation_steps", name);
@@ -98,6 +243,7 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
       packing.particles.add({position.data[3 * i], position.data[3 * i + 1], position.data[3 * i + 2]}, radius.data[i],
                             packing.density, layer.data[i], frozen.data[i] != 0);
     }
+    validate_packing(packing, config_toml, name);
   } catch (const H5::Exception& e) {
     const std::string inner = h5::hdf5_error_detail();
     throw Error(fmt::format("{}: reading the packing failed ({}); the file is truncated or corrupted; {}", name,

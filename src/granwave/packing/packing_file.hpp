@@ -25,8 +25,12 @@ struct PackingInfo {
 };
 
 void save_packing(const std::filesystem::path& path, const Packing& packing, const PackingInfo& info);
-// Throws Error if the file is missing, not HDF5, another program's, of another version, or
-// incomplete.
+// Throws Error if the file is missing, not HDF5, another program's, of another version,
+// incomplete, or its content does not fit the case in its `config` attribute (validate_packing).
 Packing load_packing(const std::filesystem::path& path, PackingInfo* info = nullptr);
+
+// Throws Error (naming `name`, the particles and the fix) when `packing` cannot be a packing that
+// granwave made for the case `config_toml`: see packing_file.cpp for the checks and their limits.
+void validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name);
 
 }  // namespace granwave

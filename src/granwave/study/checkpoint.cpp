@@ -98,24 +98,15 @@ struct StateView {
 };
 
 void write_vec3(H5::Group& g, const std::string& name, const Vec3* data, hsize_t n) {
-  const hsize_t dims[2] = {n, 3};
-  H5::DataSpace space(2, dims);
-  H5::DataSet set = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, space);
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
-  if (n) set.write(&data->x, H5::PredType::NATIVE_DOUBLE);
+  h5::write(g, name, n ? &data->x : nullptr, static_cast<std::size_t>(3 * n), {n, 3});
 }
 
 void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const std::vector<std::uint32_t>& first,
                            const std::vector<std::uint32_t>& second, const std::vector<Vec3>& history,
                            const Recording& rec, std::int64_t step, const std::string& config_toml,
                            const std::string& packing_file) {
-  H5::Exception::dontPrint();
-  AtomicOutput out(path);
-  try {
-    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC);
-    h5::attribute(file, "format", std::string("granwave-checkpoint"));
-    h5::attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
-    h5::attribute(file, "granwave_version", std::string(kVersion));
+  h5::write_file_atomically(path, "granwave-checkpoint", [&](H5::H5File& file) {
     h5::attribute(file, "config", config_toml);
     h5::attribute(file, "packing_file", packing_file);
     h5::attribute(file, "step", step);
@@ -139,12 +130,7 @@ void write_checkpoint_file(const std::filesystem::path& path, const StateView& s
     h5::write(r, "layer_velocity", rec.layer_velocity, {nt, nl, 3});
     h5::write(r, "kinetic", rec.kinetic, {nt});
     h5::write(r, "elastic", rec.elastic, {nt});
-    h5::write_checksum(file);
-    file.close();
-  } catch (const H5::Exception& e) {
-    throw Error(fmt::format("{}: writing the checkpoint failed ({}); is the disk full?", path.string(), e.getDetailMsg()));
-  }
-  out.commit();
+  });
 }
 
 }  // namespace
