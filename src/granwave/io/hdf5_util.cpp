@@ -49,8 +49,14 @@ void write_impl(H5::Group& group, const std::string& name, const T* data, std::s
     create.setChunk(static_cast<int>(chunk.size()), chunk.data());
     create.setFletcher32();
   }
-  H5::DataSet set = group.createDataSet(name, type, space, create);
-  if (total) set.write(data, type);
+  // The C API, so that a failure is reported here and not swallowed by a destructor: a chunked
+  // dataset writes its chunks when it is closed, which fails on a full disk.
+  const hid_t set = H5Dcreate2(group.getId(), name.c_str(), type.getId(), space.getId(), H5P_DEFAULT, create.getId(), H5P_DEFAULT);
+  if (set < 0) throw H5::DataSetIException("H5Dcreate2", fmt::format("creating dataset '{}' failed: {}", name, hdf5_error_detail()));
+  std::string failure;
+  if (total && H5Dwrite(set, type.getId(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) failure = hdf5_error_detail();
+  if (H5Dclose(set) < 0 && failure.empty()) failure = hdf5_error_detail();
+  if (!failure.empty()) throw H5::DataSetIException("H5Dwrite", fmt::format("writing dataset '{}' failed: {}", name, failure));
 }
 
 // Whether any message of the current HDF5 error stack contains `what`.
@@ -74,6 +80,7 @@ bool fletcher32_failed() { return stack_mentions("Fletcher32") || stack_mentions
 
 std::string detail(const H5::Exception& e) {
   const std::string inner = hdf5_error_detail();
+  if (e.getFuncName() == "H5Dwrite" || e.getFuncName() == "H5Dcreate2" || e.getFuncName() == "H5Fflush") return e.getDetailMsg();  // ours, with HDF5's reason
   return inner.empty() ? e.getDetailMsg() : inner;
 }
 
@@ -475,25 +482,11 @@ bool files_without_checksum_accepted() { return g_accept_unchecked; }
 
 namespace {
 
-// After a failed write: close every handle of the file so that nothing is left for H5close at
-// exit (a file whose close failed stays open in libhdf5 and crashes it there). A close fails when
-// its final flush cannot write (full disk), so the temporary is emptied first: that gives its
-// space back for the few metadata bytes the close still writes.
-void abandon(H5::H5File& file) {
-  const hid_t id = file.getId();
-  if (H5Iis_valid(id) <= 0) return;
+// The temporary's file descriptor (sec2 driver), -1 if there is none.
+int descriptor_of(hid_t file) {
   void* handle = nullptr;
-  if (H5Fget_vfd_handle(id, H5P_DEFAULT, &handle) >= 0 && handle) {
-    const int fd = *static_cast<int*>(handle);
-    if (fd >= 0 && ::ftruncate(fd, 0) != 0) { /* nothing more to do: the close below is tried anyway */ }
-  }
-  for (int attempt = 0; attempt < 3 && H5Iis_valid(id) > 0; ++attempt) {
-    try {
-      file.close();
-    } catch (const H5::Exception&) {
-    }
-  }
-  H5Eclear2(H5E_DEFAULT);
+  if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) >= 0 && handle) return *static_cast<int*>(handle);
+  return -1;
 }
 
 std::string what_of(const std::string& format) {
@@ -508,26 +501,47 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   H5::Exception::dontPrint();
   AtomicOutput out(path);
   std::string failure;
-  try {
-    H5::FileAccPropList access;
-    access.setFcloseDegree(H5F_CLOSE_STRONG);
-    H5::H5File file(out.temporary().string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
+  // The file is held by its id, closed exactly once below: a close that fails (its last flush
+  // cannot write, e.g. on a full disk) leaves the file half-destroyed in libhdf5, and any later
+  // call on it crashes, H5close's at exit included. So everything is flushed first, while a
+  // failure can still be repaired: after one, the temporary is emptied (its space given back),
+  // flushed again and closed, so that no handle is left for H5close. H5F_CLOSE_STRONG closes any
+  // dataset or group the body left open.
+  const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fclose_degree(access, H5F_CLOSE_STRONG);
+  const hid_t id = H5Fcreate(out.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access);
+  H5Pclose(access);
+  if (id < 0) {
+    failure = fmt::format("cannot create {}: {}", out.temporary().string(), hdf5_error_detail());
+  } else {
+    const int fd = descriptor_of(id);
+    bool written = false;
+    auto repair = [&] {
+      if (fd >= 0 && ::ftruncate(fd, 0) != 0) { /* flushed again anyway */ }
+      H5Fflush(id, H5F_SCOPE_LOCAL);
+    };
     try {
-      attribute(file, "format", format);
-      attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
-      attribute(file, "granwave_version", std::string(kVersion));
-      body(file);
-      write_checksum(file);  // last: covers everything above
-      file.close();
+      {
+        H5::H5File file(id);  // one more reference, given back when it goes out of scope
+        attribute(file, "format", format);
+        attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
+        attribute(file, "granwave_version", std::string(kVersion));
+        body(file);
+        write_checksum(file);  // last: covers everything above
+      }
+      if (H5Fflush(id, H5F_SCOPE_LOCAL) < 0) throw H5::FileIException("H5Fflush", fmt::format("flushing failed: {}", hdf5_error_detail()));
+      written = true;
     } catch (const H5::Exception& e) {
       failure = detail(e);
-      abandon(file);
     } catch (...) {
-      abandon(file);
+      repair();
+      H5Fclose(id);
+      H5Eclear2(H5E_DEFAULT);
       throw;
     }
-  } catch (const H5::Exception& e) {  // the temporary could not be created
-    failure = detail(e);
+    if (!written) repair();
+    if (H5Fclose(id) < 0 && failure.empty()) failure = fmt::format("closing failed: {}", hdf5_error_detail());
+    H5Eclear2(H5E_DEFAULT);
   }
   if (!failure.empty()) {
     throw Error(fmt::format("{}: writing the {} failed ({}); is the disk full, or the folder not writable? Nothing was "
@@ -553,6 +567,13 @@ std::string hdf5_error_detail() {
         return 0;
       },
       &innermost);
+  // A failed system call: its reason ("No space left on device"), not the whole record of it.
+  const std::string key = "error message = '";
+  const auto at = innermost.find(key);
+  if (at != std::string::npos) {
+    const auto end = innermost.find('\'', at + key.size());
+    if (end != std::string::npos) return innermost.substr(at + key.size(), end - at - key.size());
+  }
   return innermost;
 }
 
