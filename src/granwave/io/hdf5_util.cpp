@@ -1,8 +1,11 @@
 #include "granwave/io/hdf5_util.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -51,7 +54,10 @@ void write_impl(H5::Group& group, const std::string& name, const T* data, std::s
   }
   // The C API, so that a failure is reported here and not swallowed by a destructor: a chunked
   // dataset writes its chunks when it is closed, which fails on a full disk.
-  const hid_t set = H5Dcreate2(group.getId(), name.c_str(), type.getId(), space.getId(), H5P_DEFAULT, create.getId(), H5P_DEFAULT);
+  // No chunk cache: each chunk goes to the file by H5Dwrite itself (not kept twice in memory).
+  H5::DSetAccPropList access;
+  access.setChunkCache(0, 0, 1.0);
+  const hid_t set = H5Dcreate2(group.getId(), name.c_str(), type.getId(), space.getId(), H5P_DEFAULT, create.getId(), access.getId());
   if (set < 0) throw H5::DataSetIException("H5Dcreate2", fmt::format("creating dataset '{}' failed: {}", name, hdf5_error_detail()));
   std::string failure;
   if (total && H5Dwrite(set, type.getId(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) failure = hdf5_error_detail();
@@ -482,13 +488,6 @@ bool files_without_checksum_accepted() { return g_accept_unchecked; }
 
 namespace {
 
-// The temporary's file descriptor (sec2 driver), -1 if there is none.
-int descriptor_of(hid_t file) {
-  void* handle = nullptr;
-  if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) >= 0 && handle) return *static_cast<int*>(handle);
-  return -1;
-}
-
 std::string what_of(const std::string& format) {
   const auto dash = format.find('-');
   return dash == std::string::npos ? format : format.substr(dash + 1);
@@ -496,52 +495,70 @@ std::string what_of(const std::string& format) {
 
 }  // namespace
 
+// Writes `size` bytes to `path` (created or truncated); "" or the reason it failed.
+std::string write_bytes(const std::filesystem::path& path, const void* data, std::size_t size) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) return fmt::format("cannot create {}: {}", path.string(), std::strerror(errno));
+  const auto* p = static_cast<const char*>(data);
+  std::string failure;
+  while (size > 0) {
+    const ssize_t n = ::write(fd, p, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      failure = std::strerror(n < 0 ? errno : ENOSPC);
+      break;
+    }
+    p += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0 && failure.empty()) failure = std::strerror(errno);
+  return failure;
+}
+
 void write_file_atomically(const std::filesystem::path& path, const std::string& format,
                            const std::function<void(H5::H5File&)>& body) {
   H5::Exception::dontPrint();
   AtomicOutput out(path);
-  std::string failure;
-  // The file is held by its id, closed exactly once below: a close that fails (its last flush
-  // cannot write, e.g. on a full disk) leaves the file half-destroyed in libhdf5, and any later
-  // call on it crashes, H5close's at exit included. So everything is flushed first, while a
-  // failure can still be repaired: after one, the temporary is emptied (its space given back),
-  // flushed again and closed, so that no handle is left for H5close. H5F_CLOSE_STRONG closes any
-  // dataset or group the body left open.
+  // The file is made in memory (HDF5's core driver, no backing store) and its image written to the
+  // temporary by plain write(2) calls. libhdf5 never touches the disk, so a full disk cannot make
+  // an HDF5 close fail: a failed close leaves the file half-destroyed inside libhdf5, where any
+  // later call on it crashes, H5close's at exit included (the crash this replaces). The id is
+  // closed exactly once; H5F_CLOSE_STRONG closes whatever dataset or group the body left open.
   const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_fclose_degree(access, H5F_CLOSE_STRONG);
+  H5Pset_fapl_core(access, std::size_t{16} << 20, 0);
   const hid_t id = H5Fcreate(out.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access);
   H5Pclose(access);
-  if (id < 0) {
-    failure = fmt::format("cannot create {}: {}", out.temporary().string(), hdf5_error_detail());
-  } else {
-    const int fd = descriptor_of(id);
-    bool written = false;
-    auto repair = [&] {
-      if (fd >= 0 && ::ftruncate(fd, 0) != 0) { /* flushed again anyway */ }
-      H5Fflush(id, H5F_SCOPE_LOCAL);
-    };
-    try {
-      {
-        H5::H5File file(id);  // one more reference, given back when it goes out of scope
-        attribute(file, "format", format);
-        attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
-        attribute(file, "granwave_version", std::string(kVersion));
-        body(file);
-        write_checksum(file);  // last: covers everything above
-      }
-      if (H5Fflush(id, H5F_SCOPE_LOCAL) < 0) throw H5::FileIException("H5Fflush", fmt::format("flushing failed: {}", hdf5_error_detail()));
-      written = true;
-    } catch (const H5::Exception& e) {
-      failure = detail(e);
-    } catch (...) {
-      repair();
-      H5Fclose(id);
-      H5Eclear2(H5E_DEFAULT);
-      throw;
+  if (id < 0) throw Error(fmt::format("{}: cannot make the file ({}); is memory short?", path.string(), hdf5_error_detail()));
+  std::string failure;
+  std::vector<char> image;
+  try {
+    {
+      H5::H5File file(id);  // one more reference, given back when it goes out of scope
+      attribute(file, "format", format);
+      attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
+      attribute(file, "granwave_version", std::string(kVersion));
+      body(file);
+      write_checksum(file);  // last: covers everything above
     }
-    if (!written) repair();
-    if (H5Fclose(id) < 0 && failure.empty()) failure = fmt::format("closing failed: {}", hdf5_error_detail());
+    if (H5Fflush(id, H5F_SCOPE_LOCAL) < 0) throw H5::FileIException("H5Fflush", fmt::format("flushing failed: {}", hdf5_error_detail()));
+    const ssize_t size = H5Fget_file_image(id, nullptr, 0);
+    if (size < 0) throw H5::FileIException("H5Fflush", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
+    image.resize(static_cast<std::size_t>(size));
+    if (size > 0 && H5Fget_file_image(id, image.data(), image.size()) < 0)
+      throw H5::FileIException("H5Fflush", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
+  } catch (const H5::Exception& e) {
+    failure = detail(e);
+  } catch (...) {
+    H5Fclose(id);
     H5Eclear2(H5E_DEFAULT);
+    throw;
+  }
+  if (H5Fclose(id) < 0 && failure.empty()) failure = fmt::format("closing failed: {}", hdf5_error_detail());
+  H5Eclear2(H5E_DEFAULT);
+  if (failure.empty()) {
+    failure = write_bytes(out.temporary(), image.data(), image.size());
+    std::vector<char>().swap(image);
   }
   if (!failure.empty()) {
     throw Error(fmt::format("{}: writing the {} failed ({}); is the disk full, or the folder not writable? Nothing was "
