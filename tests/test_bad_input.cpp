@@ -178,6 +178,143 @@ void png(const fs::path& p) {
   write_file(p, std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x02\x80\0\0\x01\xe0\x08\x06\0\0\0", 29));
 }
 
+
+// ------------------------------------------------------------------------------ structure damage
+// What an attacker or a careless script does with the HDF5 API (h5py would do the same): change a
+// dataset's datatype message or shape, add objects, drop or recompute the checksum. All with the
+// HDF5 C/C++ API, so that the rows need no h5py.
+
+// The checksum as an attacker recomputes it after a change (granwave's own digest of the new content).
+void recompute_checksum(const fs::path& p) {
+  H5::H5File f(p.string(), H5F_ACC_RDWR);
+  if (f.attrExists("checksum")) f.removeAttr("checksum");
+  h5::write_checksum(f);
+}
+
+void drop_checksum(const fs::path& p) {
+  H5::H5File f(p.string(), H5F_ACC_RDWR);
+  f.removeAttr("checksum");
+}
+
+// Rewrites dataset `name` with the file datatype `type`, keeping its bytes (only the datatype
+// message changes: the same bytes now mean other numbers). The checksum attribute is kept as it is.
+void retype_keeping_bytes(const fs::path& p, const std::string& name, hid_t type) {
+  H5::H5File f(p.string(), H5F_ACC_RDWR);
+  H5::DataSet set = f.openDataSet(name);
+  H5::DataSpace space = set.getSpace();
+  std::vector<hsize_t> dims(static_cast<std::size_t>(space.getSimpleExtentNdims()));
+  space.getSimpleExtentDims(dims.data());
+  const std::size_t element = set.getDataType().getSize();
+  const std::size_t bytes = static_cast<std::size_t>(space.getSimpleExtentNpoints()) * element;
+  ASSERT_EQ(bytes % H5Tget_size(type), 0u);
+  std::vector<unsigned char> raw(bytes);
+  set.read(raw.data(), set.getDataType());
+  set.close();
+  H5Ldelete(f.getId(), name.c_str(), H5P_DEFAULT);
+  if (H5Tget_size(type) != element) dims = {bytes / H5Tget_size(type)};
+  const hid_t sp = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t d = H5Dcreate2(f.getId(), name.c_str(), type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data());
+  H5Dclose(d);
+  H5Sclose(sp);
+}
+
+// IEEE binary64 with the exponent bias 1022 instead of 1023: every value read doubles.
+void time_with_exponent_bias_1022(const fs::path& p) {
+  const hid_t t = H5Tcopy(H5T_IEEE_F64LE);
+  H5Tset_ebias(t, 1022);
+  retype_keeping_bytes(p, "time", t);
+  H5Tclose(t);
+}
+
+void byte_order_flipped(const fs::path& p, const std::string& name) { retype_keeping_bytes(p, name, H5T_IEEE_F64BE); }
+
+// Replaces dataset `name` by `data` of `dims` (native types, as granwave writes them).
+template <class T>
+void replace(H5::H5File& f, const std::string& name, const std::vector<T>& data, const std::vector<hsize_t>& dims) {
+  H5Ldelete(f.getId(), name.c_str(), H5P_DEFAULT);
+  const auto slash = name.rfind('/');
+  if (slash == std::string::npos) {
+    h5::write(f, name, data, dims);
+  } else {
+    H5::Group g = f.openGroup(name.substr(0, slash));
+    h5::write(g, name.substr(slash + 1), data, dims);
+  }
+}
+
+// The packing's particles, edited by `edit`, written back; the checksum recomputed.
+struct PackingArrays {
+  std::vector<double> position, radius, lo, hi;
+  std::vector<std::int32_t> layer;
+  std::vector<std::uint8_t> frozen, periodic;
+};
+
+std::function<void(const fs::path&)> edit_packing(std::function<void(PackingArrays&, H5::H5File&)> edit) {
+  return [=](const fs::path& p) {
+    {
+      H5::H5File f(p.string(), H5F_ACC_RDWR);
+      PackingArrays a{h5::read_doubles(f, "position", "p").data, h5::read_doubles(f, "radius", "p").data, {}, {},
+                      h5::read_ints(f, "layer", "p").data, h5::read_bytes(f, "frozen", "p").data, {}};
+      H5::Group box = f.openGroup("box");
+      a.lo = h5::read_doubles(box, "lo", "p").data;
+      a.hi = h5::read_doubles(box, "hi", "p").data;
+      a.periodic = h5::read_bytes(box, "periodic", "p").data;
+      edit(a, f);
+      const hsize_t n = a.radius.size();
+      replace(f, "position", a.position, {n, 3});
+      replace(f, "radius", a.radius, {n});
+      replace(f, "layer", a.layer, {n});
+      replace(f, "frozen", a.frozen, {n});
+      replace(f, "box/lo", a.lo, {3});
+      replace(f, "box/hi", a.hi, {3});
+      replace(f, "box/periodic", a.periodic, {3});
+    }
+    recompute_checksum(p);
+  };
+}
+
+void set_attribute(H5::H5File& f, const std::string& name, double value) {
+  f.removeAttr(name);
+  h5::attribute(f, name, value);
+}
+void set_attribute(H5::H5File& f, const std::string& name, std::int64_t value) {
+  f.removeAttr(name);
+  h5::attribute(f, name, value);
+}
+
+// A user's annotations, as h5py would add them: an attribute user_note on the root and on a
+// dataset, and a group /user with a dataset and an attribute of any type.
+void annotate(const fs::path& p) {
+  H5::H5File f(p.string(), H5F_ACC_RDWR);
+  h5::attribute(f, "user_note", std::string("made on the cluster, run 3"));
+  H5::DataSet layer_z = f.openDataSet("layer_z");
+  const float weight = 0.5f;
+  layer_z.createAttribute("user_weight", H5::PredType::IEEE_F32BE, H5::DataSpace(H5S_SCALAR)).write(H5::PredType::NATIVE_FLOAT, &weight);
+  H5::Group user = f.createGroup("user");
+  const std::vector<std::int16_t> marks{1, 2, 3};
+  const hsize_t n = marks.size();
+  user.createDataSet("marks", H5::PredType::STD_I16BE, H5::DataSpace(1, &n)).write(marks.data(), H5::PredType::NATIVE_INT16);
+  h5::attribute(user, "by", std::string("a user"));
+}
+
+// Flips one byte in the middle of the first chunk of `name` (its data, not its metadata).
+void damage_chunk(const fs::path& p, const std::string& name) {
+  haddr_t address = 0;
+  hsize_t size = 0;
+  {
+    H5::H5File f(p.string(), H5F_ACC_RDONLY);
+    H5::DataSet set = f.openDataSet(name);
+    unsigned mask = 0;
+    std::vector<hsize_t> offset(static_cast<std::size_t>(set.getSpace().getSimpleExtentNdims()));
+    const H5::DataSpace space = set.getSpace();
+    ASSERT_GE(H5Dget_chunk_info(set.getId(), space.getId(), 0, offset.data(), &mask, &address, &size), 0);
+  }
+  std::string bytes = read_file(p);
+  ASSERT_LT(address + size / 2, bytes.size());
+  bytes[address + size / 2] ^= 0x10;
+  write_file(p, bytes);
+}
+
 // ------------------------------------------------------------------------------ the table
 
 struct Row {
@@ -361,7 +498,8 @@ std::vector<Row> rows() {
   t.push_back({"InfoTruncatedResults", with("good/results.h5", "results.h5", truncate_half), "info results.h5",
                {"results.h5", "truncated", "give a file written by granwave"}});
   t.push_back({"InfoCorruptedAnalysis", with("good/analysis.h5", "analysis.h5", [](const fs::path& p) { scribble(p); }), "info analysis.h5",
-               {"analysis.h5", "does not match the checksum", "analyse again with `granwave analyse DIR --force`"}});
+               // (the middle of the file is metadata since datasets are chunked: HDF5 sees the damage first)
+               {"analysis.h5", "corrupted", "analyse again with `granwave analyse DIR --force`"}});
   t.push_back({"InfoCorruptedPacking", with("good/packing.h5", "packing.h5", [](const fs::path& p) { scribble(p); }), "info packing.h5",
                {"packing.h5", "does not match the checksum", "granwave relax"}});
   t.push_back({"InfoOfAPng", [](const fs::path& s) { png(s / "figure.png"); }, "info figure.png",
@@ -372,6 +510,114 @@ std::vector<Row> rows() {
                "info analysis.h5", {"analysis.h5", "format version 7", "incompatible granwave version", "granwave analyse DIR --force"}});
   t.push_back({"InfoOfAnUnknownGranwaveFormat", with("good/results.h5", "future.h5", [](const fs::path& p) { set_format(p, "granwave-future"); }),
                "info future.h5", {"future.h5", "'granwave-future'", "not one this granwave", "give a file written by granwave"}});
+  // ---- HDF5 structure and content (the issue "no data lost, no wrong answer accepted")
+  // A datatype message changed, the bytes kept (and the checksum attribute kept as it was): the
+  // same bytes would mean other numbers (time doubled gave half the speed, 108 instead of 216 m/s).
+  t.push_back({"AnalyseResultsWhoseTimeHasAnotherExponentBias", with("good/results.h5", "run/results.h5", time_with_exponent_bias_1022),
+               "analyse run", {"run/results.h5", "dataset 'time' is stored as a little-endian 8-byte float", "bias 1022",
+                               "not granwave's native double", "changed after granwave wrote it", "run the case again with `granwave run CASE --out DIR`"}});
+  t.push_back({"AnalyseResultsWhoseSigmaZzByteOrderIsFlipped",
+               with("good/results.h5", "run/results.h5", [](const fs::path& p) { byte_order_flipped(p, "sigma_zz"); }), "analyse run",
+               {"run/results.h5", "dataset 'sigma_zz' is stored as a big-endian 8-byte float", "not granwave's native double", "granwave run CASE"}});
+  t.push_back({"PackingWhoseRadiusIsOfAnotherType",
+               all(good_case(), with("good/packing.h5", "p.h5", [](const fs::path& p) {
+                 retype_keeping_bytes(p, "radius", H5T_STD_I64LE);
+                 recompute_checksum(p);
+               })),
+               with_packing + "p.h5", {"p.h5", "dataset 'radius' is stored as a little-endian 8-byte signed integer", "not granwave's native double",
+                                       "make it again with `granwave relax CASE --out DIR`"}});
+  t.push_back({"InfoOfResultsWithAnotherShape",
+               with("good/results.h5", "results.h5", [](const fs::path& p) {
+                 {
+                   H5::H5File f(p.string(), H5F_ACC_RDWR);
+                   const auto z = h5::read_doubles(f, "layer_z", "p");
+                   replace(f, "layer_z", z.data, {z.dims[0], 1});
+                 }
+                 recompute_checksum(p);
+               }),
+               "info results.h5", {"results.h5", "dataset 'layer_z' has 2 dimensions, not the 1 dimension granwave writes", "granwave run CASE"}});
+  t.push_back({"InfoOfResultsWithAnExtraAttribute",
+               with("good/results.h5", "results.h5", [](const fs::path& p) {
+                 {
+                   H5::H5File f(p.string(), H5F_ACC_RDWR);
+                   h5::attribute(f, "sigma_zz0_fixed", 1.0);
+                 }
+                 recompute_checksum(p);
+               }),
+               "info results.h5", {"results.h5", "attribute 'sigma_zz0_fixed'", "not part of a granwave results file",
+                                   "annotations go in the group /user or in attributes named user_*", "user_sigma_zz0_fixed"}});
+  t.push_back({"PackingWithAnExtraDataset",
+               all(good_case(), with("good/packing.h5", "p.h5", [](const fs::path& p) {
+                 {
+                   H5::H5File f(p.string(), H5F_ACC_RDWR);
+                   H5::Group box = f.openGroup("box");
+                   h5::write(box, "shift", std::vector<double>{0, 0, 1e-3}, {3});
+                 }
+                 recompute_checksum(p);
+               })),
+               with_packing + "p.h5", {"p.h5", "a dataset 'box/shift'", "not part of a granwave packing file", "/user", "user_*"}});
+  t.push_back({"InfoOfAnnotatedResults", with("good/results.h5", "results.h5", annotate), "info results.h5", {}, 0});
+  t.push_back({"InfoOfAnnotatedPacking", with("good/packing.h5", "packing.h5", [](const fs::path& p) {
+                 H5::H5File f(p.string(), H5F_ACC_RDWR);
+                 h5::attribute(f, "user_note", std::string("relaxed twice"));
+                 f.createGroup("user");
+               }),
+               "info packing.h5", {}, 0});
+  t.push_back({"InfoOfAFileWrittenWithTheOldChecksum", with("good/results.h5", "results.h5", [](const fs::path& p) {
+                 H5::H5File f(p.string(), H5F_ACC_RDWR);
+                 f.removeAttr("checksum");
+                 h5::attribute(f, "checksum", h5::legacy_content_checksum(f));
+               }),
+               "info results.h5", {}, 0});
+  t.push_back({"InfoOfAnOldChecksumFileWithAFlippedByteOrder", with("good/results.h5", "results.h5", [](const fs::path& p) {
+                 {
+                   H5::H5File f(p.string(), H5F_ACC_RDWR);
+                   f.removeAttr("checksum");
+                   h5::attribute(f, "checksum", h5::legacy_content_checksum(f));
+                 }
+                 byte_order_flipped(p, "sigma_zz");  // the old digest of raw bytes would not see it
+               }),
+               "info results.h5", {"results.h5", "dataset 'sigma_zz' is stored as a big-endian 8-byte float", "granwave run CASE"}});
+  t.push_back({"InfoOfResultsWithADamagedChunk", with("good/results.h5", "results.h5", [](const fs::path& p) { damage_chunk(p, "sigma_zz"); }),
+               "info results.h5", {"results.h5", "dataset 'sigma_zz' is corrupted", "fletcher32", "run the case again"}});
+  t.push_back({"InfoOfResultsWithoutChecksum", with("good/results.h5", "results.h5", drop_checksum), "info results.h5",
+               {"results.h5: has no checksum", "cannot tell whether it was changed", "--accept-unchecked"}});
+  t.push_back({"InfoOfResultsWithoutChecksumAccepted", with("good/results.h5", "results.h5", drop_checksum), "info results.h5 --accept-unchecked", {}, 0});
+  t.push_back({"PackingWithoutChecksum", all(good_case(), with("good/packing.h5", "p.h5", drop_checksum)), with_packing + "p.h5",
+               {"p.h5: has no checksum", "make it again with `granwave relax CASE --out DIR`", "--accept-unchecked"}});
+  t.push_back({"AnalyseResultsWithoutChecksum", with("good/results.h5", "run/results.h5", drop_checksum), "analyse run",
+               {"run/results.h5: has no checksum", "--accept-unchecked"}});
+  // The packing's content against its case (the checksum recomputed, so only this check sees it).
+  const auto packing_row = [&](const std::string& name, std::function<void(PackingArrays&, H5::H5File&)> edit,
+                               std::vector<std::string> expect) {
+    expect.insert(expect.begin(), "p.h5");
+    expect.push_back("make it again with `granwave relax CASE --out DIR`");
+    t.push_back({name, all(good_case(), with("good/packing.h5", "p.h5", edit_packing(edit))), with_packing + "p.h5", expect});
+  };
+  packing_row("PackingWithAParticleOnTopOfAnother", [](PackingArrays& a, H5::H5File&) {
+    for (int k = 0; k < 3; ++k) a.position[3 * 40 + k] = a.position[3 * 41 + k];
+  }, {"particle 40 (layer", "and particle 41", "overlap by", "(10 delta + 2 da)"});
+  packing_row("PackingWithAParticle1umFromAnother", [](PackingArrays& a, H5::H5File&) {
+    for (int k = 0; k < 3; ++k) a.position[3 * 40 + k] = a.position[3 * 41 + k];
+    a.position[3 * 40] += 1e-6;
+  }, {"particle 40", "particle 41", "centres 1e-06 m apart"});
+  packing_row("PackingWithAParticleOutsideTheBox", [](PackingArrays& a, H5::H5File&) { a.position[3 * 40 + 2] = a.hi[2] + 0.01; },
+              {"particle 40", "lies outside the box along z"});
+  packing_row("PackingWithTheDensityDoubled", [](PackingArrays&, H5::H5File& f) {
+    set_attribute(f, "density", 2 * h5::read_double_attribute(f, "density", "p"));
+  }, {"attribute density = 4000 kg/m^3", "packing.density = 2000"});
+  packing_row("PackingWithEveryFrozenFlagCleared", [](PackingArrays& a, H5::H5File&) { std::fill(a.frozen.begin(), a.frozen.end(), 0); },
+              {"particle 0 (layer -1", "is not frozen", "the boundary layers -1 and packing.layers are frozen"});
+  packing_row("PackingWithLayersChanged", [](PackingArrays&, H5::H5File& f) { set_attribute(f, "layers", std::int64_t{31}); },
+              {"attribute layers = 31", "packing.layers = 30"});
+  packing_row("PackingPeriodicAlongZ", [](PackingArrays& a, H5::H5File&) { a.periodic[2] = 1; },
+              {"box/periodic = (1, 1, 1)", "periodic along x and y only"});
+  packing_row("PackingWith16ParticlesRemoved", [](PackingArrays& a, H5::H5File&) {
+    a.position.resize(a.position.size() - 48);
+    for (auto* v : {&a.radius}) v->resize(v->size() - 16);
+    a.layer.resize(a.layer.size() - 16);
+    a.frozen.resize(a.frozen.size() - 16);
+  }, {"layer 30 holds 0 particles", "nx * ny = 4 x 4 = 16 in every layer"});
   // ---- the command line
   t.push_back({"MissingCaseArgument", nullptr, "run", {"case is required", "Run with --help"}});
   t.push_back({"UnknownOption", good_case(), "run case.toml --outt out", {"--outt", "Run with --help"}});
@@ -468,5 +714,75 @@ TEST(BadInputRun, ForceReplacesResultsAndLeavesNoTemporaryFile) {
   const Outcome info = run_granwave("info out/results.h5", sandbox);
   EXPECT_EQ(info.code, 0) << info.err;
   EXPECT_NE(info.out.find("granwave-results"), std::string::npos) << info.out;
+  if (!HasFailure()) fs::remove_all(sandbox);
+}
+
+// User annotations (attributes user_*, the group /user) are left alone: `granwave analyse` reads
+// an annotated results file, and `granwave run` an annotated packing.
+TEST(BadInputRun, AnnotatedFilesAreReadAsIfTheAnnotationsWereNotThere) {
+  const fs::path sandbox = fresh_sandbox("annotated");
+  copy_fixture("good/results.h5", sandbox / "run" / "results.h5");
+  annotate(sandbox / "run" / "results.h5");
+  const Outcome analyse = run_granwave("analyse run", sandbox);
+  EXPECT_EQ(analyse.code, 0) << analyse.err;
+  EXPECT_EQ(read_file(sandbox / "run" / "analysis.h5").empty(), false);
+  const Outcome info = run_granwave("info run/results.h5", sandbox);
+  EXPECT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("user_note"), std::string::npos) << info.out;
+  write_file(sandbox / "case.toml", kGoodCase);
+  copy_fixture("good/packing.h5", sandbox / "p" / "packing.h5");
+  {
+    H5::H5File f((sandbox / "p" / "packing.h5").string(), H5F_ACC_RDWR);
+    h5::attribute(f, "user_note", std::string("relaxed on the cluster"));
+    H5::Group user = f.createGroup("user");
+    h5::attribute(user, "by", std::string("a user"));
+  }
+  const Outcome run = run_granwave("run case.toml --packing p/packing.h5 --out out --quiet --threads 1", sandbox);
+  EXPECT_EQ(run.code, 0) << run.err;
+  if (!HasFailure()) fs::remove_all(sandbox);
+}
+
+// A packing without checksum runs with --accept-unchecked (and is still validated).
+TEST(BadInputRun, APackingWithoutChecksumRunsWithAcceptUnchecked) {
+  const fs::path sandbox = fresh_sandbox("unchecked");
+  write_file(sandbox / "case.toml", kGoodCase);
+  copy_fixture("good/packing.h5", sandbox / "p" / "packing.h5");
+  drop_checksum(sandbox / "p" / "packing.h5");
+  const Outcome o = run_granwave("run case.toml --packing p/packing.h5 --out out --quiet --threads 1 --accept-unchecked", sandbox);
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(fs::exists(sandbox / "out" / "results.h5"));
+  if (!HasFailure()) fs::remove_all(sandbox);
+}
+
+// A full disk: `granwave run` on a small tmpfs (mounted in a private mount namespace, so nothing
+// outside the test sees it) exits 2 with a clear message, does not crash at exit (it did: a failed
+// HDF5 close left a file that crashed H5close), and leaves no temporary file. Sizes that fail a
+// checkpoint and the results file.
+TEST(BadInputRun, ARunOnAFullDiskExitsWithAClearMessageAndLeavesNoTemporary) {
+  if (std::system("unshare -m sh -c 'd=$(mktemp -d) && mount -t tmpfs -o size=64k tmpfs $d && umount $d; s=$?; rmdir $d; exit $s' "
+                  "> /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs in a private mount namespace here (needs root or user namespaces: unshare -m)";
+  }
+  const fs::path sandbox = fresh_sandbox("full-disk");
+  write_file(sandbox / "case.toml", kGoodCase);
+  copy_fixture("good/packing.h5", sandbox / "p" / "packing.h5");
+  fs::create_directories(sandbox / "full");
+  // (size, checkpoints): the first checkpoint does not fit; no checkpoints and the results do not fit
+  for (const auto& [size, options] : std::vector<std::pair<std::string, std::string>>{{"100k", ""}, {"600k", "--checkpoint-every -1"}}) {
+    const std::string inner = fmt::format(
+        "mount -t tmpfs -o size={} tmpfs full && {} run case.toml --packing p/packing.h5 --out full/out --quiet --threads 1 {} "
+        "2> err; echo $? > code; ls -A full/out > left", size, GRANWAVE_BINARY, options);
+    const std::string command = fmt::format("cd {} && unshare -m sh -c {}", quote(sandbox), quote(inner));
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    const std::string err = read_file(sandbox / "err"), left = read_file(sandbox / "left");
+    EXPECT_EQ(read_file(sandbox / "code"), "2\n") << size << ": " << err;
+    EXPECT_NE(err.find("full/out/"), std::string::npos) << err;
+    EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
+    EXPECT_NE(err.find("is the disk full"), std::string::npos) << err;
+    for (const char* noise : {"HDF5-DIAG", "#000:", "terminate called", "H5::", "Segmentation", "~"})
+      EXPECT_EQ(err.find(noise), std::string::npos) << err;
+    EXPECT_EQ(left.find(".tmp-"), std::string::npos) << "left on the full disk: " << left;
+    EXPECT_EQ(left.find("results.h5"), std::string::npos) << "left on the full disk: " << left;
+  }
   if (!HasFailure()) fs::remove_all(sandbox);
 }

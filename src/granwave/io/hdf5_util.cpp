@@ -84,6 +84,11 @@ bool stack_mentions(const char* what) {
 
 bool fletcher32_failed() { return stack_mentions("Fletcher32") || stack_mentions("fletcher32"); }
 
+std::string fletcher32_message(const std::string& dataset) {
+  return fmt::format("dataset '{}' is corrupted: its content does not match the checksum HDF5 wrote with it (fletcher32)",
+                     dataset.size() > 1 && dataset[0] == '/' ? dataset.substr(1) : dataset);
+}
+
 std::string detail(const H5::Exception& e) {
   const std::string inner = hdf5_error_detail();
   if (e.getFuncName() == "H5Dwrite" || e.getFuncName() == "H5Dcreate2" || e.getFuncName() == "H5Fflush") return e.getDetailMsg();  // ours, with HDF5's reason
@@ -126,10 +131,7 @@ Array<T> read_impl(const H5::Group& group, const std::string& name, const std::s
     if (total) set.read(out.data.data(), type);
     return out;
   } catch (const H5::Exception& e) {
-    if (fletcher32_failed()) {
-      throw Error(fmt::format("{}: dataset '{}' is corrupted: its bytes fail HDF5's fletcher32 check (changed or damaged "
-                              "after granwave wrote them)", file, name));
-    }
+    if (fletcher32_failed()) throw Error(fmt::format("{}: {}; the file was damaged after granwave wrote it", file, fletcher32_message(name)));
     throw Error(fmt::format("{}: dataset '{}' cannot be read ({}); the file may be truncated or corrupted", file, name, detail(e)));
   }
 }
@@ -215,7 +217,12 @@ void legacy_group(Fnv& f, const H5::Group& g, const std::string& path, bool root
       }
       if (set.getTypeClass() != H5T_STRING && total) {
         std::vector<unsigned char> buffer(static_cast<std::size_t>(total * element));
-        set.read(buffer.data(), dtype);
+        try {
+          set.read(buffer.data(), dtype);
+        } catch (const H5::Exception&) {
+          if (fletcher32_failed()) throw Error(fletcher32_message(path + name));
+          throw;
+        }
         f.bytes(buffer.data(), buffer.size());
       }
       legacy_attributes(f, set, path + name + "/", false);
@@ -320,8 +327,10 @@ void native_group(Fnv& f, const H5::Group& g, const std::string& path, bool root
       if (total) {
         const NativeType mem(dtype, "dataset '" + path + name + "'");
         std::vector<unsigned char> buffer(static_cast<std::size_t>(total * mem.size()));
-        if (H5Dread(set.getId(), mem.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0)
+        if (H5Dread(set.getId(), mem.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
+          if (fletcher32_failed()) throw Error(fletcher32_message(path + name));
           throw H5::DataSetIException("H5Dread", "reading a dataset failed");
+        }
         f.bytes(buffer.data(), buffer.size());
       }
       native_attributes(f, set, path + name + "/", false);
@@ -527,8 +536,15 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_fclose_degree(access, H5F_CLOSE_STRONG);
   H5Pset_fapl_core(access, std::size_t{16} << 20, 0);
-  const hid_t id = H5Fcreate(out.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access);
+  // Small B-tree nodes (chunk index and groups): the default ones are mostly empty, slack in
+  // which damage would go unseen by the checksum (granwave's datasets have few chunks, its groups
+  // few members).
+  const hid_t create = H5Pcreate(H5P_FILE_CREATE);
+  H5Pset_istore_k(create, 1);
+  H5Pset_sym_k(create, 2, 2);
+  const hid_t id = H5Fcreate(out.temporary().c_str(), H5F_ACC_TRUNC, create, access);
   H5Pclose(access);
+  H5Pclose(create);
   if (id < 0) throw Error(fmt::format("{}: cannot make the file ({}); is memory short?", path.string(), hdf5_error_detail()));
   std::string failure;
   std::vector<char> image;
@@ -664,13 +680,10 @@ H5::H5File open_granwave(const std::string& path, const std::vector<std::string>
       stored = read_string_attribute(file, "checksum", path);
       actual = stored.rfind("fnv1a64:", 0) == 0 ? legacy_content_checksum(file) : content_checksum(file);
     } catch (const H5::Exception& e) {
-      if (fletcher32_failed()) {
-        throw Error(fmt::format("{}: is corrupted: a dataset fails HDF5's fletcher32 check (its bytes were changed or "
-                                "damaged after granwave wrote them); {}", path, own_fix));
-      }
       throw Error(fmt::format("{}: its content cannot be read ({}); the file is truncated or corrupted; {}", path, detail(e), own_fix));
     } catch (const Error& e) {
-      throw Error(fmt::format("{}: its content cannot be read ({}); the file is truncated or corrupted; {}", path, e.what(), own_fix));
+      throw Error(fmt::format("{}: its content cannot be read ({}); the file is truncated or corrupted (changed after "
+                              "granwave wrote it); {}", path, e.what(), own_fix));
     }
     if (stored != actual) {
       throw Error(fmt::format("{}: the content does not match the checksum granwave wrote with it ({} != {}): the file is "
