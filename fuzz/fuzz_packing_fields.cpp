@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "granwave/core/error.hpp"
+#include "granwave/io/hdf5_util.hpp"
 #include "granwave/packing/fcc_lattice.hpp"
 #include "granwave/packing/packing_file.hpp"
 
@@ -185,6 +186,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   base = temporary("granwave-fuzz-base");
   scratch = temporary("granwave-fuzz-fields");
   std::atexit(remove_files);
+  granwave::h5::accept_files_without_checksum(true);  // the edits usually drop the checksum
   try {
     granwave::LatticeSpec spec;
     spec.nx = 3;
@@ -193,7 +195,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     spec.frozen_ends = false;
     const granwave::Packing packing = granwave::build_fcc_square_layers(spec);
     granwave::PackingInfo info;
-    info.config_toml = "name = \"fuzz\"\n";
+    // the case of this lattice: load_packing checks the packing against it
+    info.config_toml = "name = \"fuzz\"\n[packing]\nnx = 3\nny = 3\nlayers = 2\nboundary_z = \"free\"\n";
     info.stiffness = 1e5;
     info.relaxed = true;
     info.coordination_number = 12;

@@ -19,6 +19,10 @@
 #                        as warnings, its leaks suppressed (fuzz/lsan.supp).
 #   fuzz_packing_fields  granwave::load_packing on valid HDF5 files whose attributes/datasets
 #                        the input replaces (types, shapes, values): granwave's reader logic.
+#   fuzz_hdf5_structure  load_packing, read_case_data and describe_file on valid packing and
+#                        results files whose HDF5 structure the input changes: datatypes (class,
+#                        size, byte order, float layout), dataspaces, attributes and objects
+#                        added/removed/retyped, the checksum kept, dropped or recomputed.
 # The repository's corpus is read, never written: new inputs go to build-fuzz/corpus/<name>/
 # (the first corpus folder given to libFuzzer), and a failing input is saved as
 # build-fuzz/artifacts/<target>/crash-* (or leak-*, oom-*, timeout-*). Reproduce one with
@@ -28,7 +32,7 @@
 # interesting inputs into a seed folder without growing it much:
 #   build-fuzz/fuzz/<target> -merge=1 fuzz/corpus/<name> build-fuzz/corpus/<name>
 # Environment knobs: FUZZ_TIME (seconds per target, default 60), FUZZ_BUILD (default
-# build-fuzz), FUZZ_TARGETS (default all three), JOBS (build jobs, default nproc).
+# build-fuzz), FUZZ_TARGETS (default all four), JOBS (build jobs, default nproc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -42,7 +46,7 @@ done
 
 build="${FUZZ_BUILD:-build-fuzz}"
 time_per_target="${FUZZ_TIME:-60}"
-targets=(${FUZZ_TARGETS:-fuzz_config fuzz_packing fuzz_packing_fields})
+targets=(${FUZZ_TARGETS:-fuzz_config fuzz_packing fuzz_packing_fields fuzz_hdf5_structure})
 jobs="${JOBS:-$(nproc)}"
 
 scripts/install-deps.sh --fuzz

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "granwave/core/error.hpp"
+#include "granwave/io/file_schema.hpp"
 #include "granwave/io/hdf5_util.hpp"
 
 namespace granwave {
@@ -25,7 +26,7 @@ std::string attributes(const H5::H5Object& o, const std::string& file) {
   for (int a = 0; a < n; ++a) {
     H5::Attribute attr = o.openAttribute(static_cast<unsigned>(a));
     const std::string name = attr.getName();
-    if (name == "config") continue;
+    if (name == "config" || schema::is_annotation_attribute(name)) continue;
     const H5T_class_t cls = attr.getTypeClass();
     if (cls == H5T_STRING) out += fmt::format("  {} = {}\n", name, h5::read_string_attribute(o, name, file));
     else if (cls == H5T_INTEGER) out += fmt::format("  {} = {}\n", name, h5::read_int_attribute(o, name, file));
@@ -50,13 +51,24 @@ std::string describe_file(const std::filesystem::path& path) {
       const std::string obj = file.getObjnameByIdx(k);
       if (file.childObjType(obj) == H5O_TYPE_DATASET) {
         out += fmt::format("  {} {}\n", obj, dims_of(file, obj));
-      } else if (file.childObjType(obj) == H5O_TYPE_GROUP) {
+      } else if (file.childObjType(obj) == H5O_TYPE_GROUP && !schema::is_annotation_group("/", obj)) {
         H5::Group g = file.openGroup(obj);
         for (hsize_t m = 0; m < g.getNumObjs(); ++m) {
           const std::string sub = g.getObjnameByIdx(m);
           if (g.childObjType(sub) == H5O_TYPE_DATASET) out += fmt::format("  {}/{} {}\n", obj, sub, dims_of(g, sub));
         }
       }
+    }
+    // A user's annotations (attributes user_*, the group /user), not checked: only their names.
+    std::vector<std::string> notes;
+    for (int a = 0; a < file.getNumAttrs(); ++a) {
+      const std::string attr = file.openAttribute(static_cast<unsigned>(a)).getName();
+      if (schema::is_annotation_attribute(attr)) notes.push_back(attr);
+    }
+    if (file.nameExists("user")) notes.push_back("/user");
+    if (!notes.empty()) {
+      out += "annotations (user_* attributes and /user; not covered by the checksum):\n";
+      for (const auto& n : notes) out += "  " + n + "\n";
     }
     if (h5::has_attribute(file, "config")) out += "config:\n" + h5::read_string_attribute(file, "config", name);
     return out;
