@@ -110,6 +110,12 @@ void validate_packing(const Packing& packing, const std::string& config_toml, co
     cells[a] = std::clamp(static_cast<int>(extent / (2.0 * r_max)), 1, 1 << 10);
     width[a] = extent / cells[a];
   }
+  // A huge box (a corrupted one) must not make a huge grid: at most about 8 cells a particle.
+  while (static_cast<double>(cells[0]) * cells[1] * cells[2] > 8.0 * static_cast<double>(n) + 27.0) {
+    const int a = static_cast<int>(std::max_element(cells.begin(), cells.end()) - cells.begin());
+    cells[a] = std::max(1, cells[a] / 2);
+    width[a] = (box.hi[a] - box.lo[a] + 2.0 * a0) / cells[a];
+  }
   auto cell_of = [&](const Vec3& x, int a) { return std::clamp(static_cast<int>((x[a] - lo[a]) / width[a]), 0, cells[a] - 1); };
   const std::size_t total_cells = static_cast<std::size_t>(cells[0]) * cells[1] * cells[2];
   std::vector<std::size_t> start(total_cells + 1, 0), order(n);
@@ -127,23 +133,24 @@ void validate_packing(const Packing& packing, const std::string& config_toml, co
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& xi = p.position[i];
     const int ci[3] = {cell_of(xi, 0), cell_of(xi, 1), cell_of(xi, 2)};
-    std::array<std::vector<int>, 3> near;
+    // the neighbouring cells along each axis (at most 3, each once)
+    int near[3][3], count_near[3] = {0, 0, 0};
     for (int a = 0; a < 3; ++a) {
+      if (box.periodic[a] && cells[a] <= 3) {  // the edge cells touch through the wrap: all of them
+        for (int k = 0; k < cells[a]; ++k) near[a][count_near[a]++] = k;
+        continue;
+      }
       for (int d = -1; d <= 1; ++d) {
         int k = ci[a] + d;
         if (box.periodic[a]) k = (k % cells[a] + cells[a]) % cells[a];
         else if (k < 0 || k >= cells[a]) continue;
-        if (std::find(near[a].begin(), near[a].end(), k) == near[a].end()) near[a].push_back(k);
-      }
-      // along a periodic axis the box edge cells touch through the wrap: a box of few cells checks them all
-      if (box.periodic[a] && cells[a] <= 3) {
-        near[a].clear();
-        for (int k = 0; k < cells[a]; ++k) near[a].push_back(k);
+        near[a][count_near[a]++] = k;
       }
     }
-    for (int kz : near[2])
-      for (int ky : near[1])
-        for (int kx : near[0]) {
+    for (int iz = 0; iz < count_near[2]; ++iz)
+      for (int iy = 0; iy < count_near[1]; ++iy)
+        for (int ix = 0; ix < count_near[0]; ++ix) {
+          const int kx = near[0][ix], ky = near[1][iy], kz = near[2][iz];
           const std::size_t c_index = (static_cast<std::size_t>(kz) * cells[1] + ky) * cells[0] + kx;
           for (std::size_t s = start[c_index]; s < start[c_index + 1]; ++s) {
             const std::size_t j = order[s];
