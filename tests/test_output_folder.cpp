@@ -20,6 +20,7 @@
 
 #include "granwave/io/hdf5_util.hpp"
 #include "granwave/study/output_folder.hpp"
+#include "test_files.hpp"
 #include "test_process.hpp"
 
 namespace fs = std::filesystem;
@@ -29,32 +30,15 @@ using test::wait_for;
 
 namespace {
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_file(const fs::path& p, const std::string& text) {
-  if (p.has_parent_path()) fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
+using test::read_file;
+using test::snapshot;
+using test::write_file;
 
 fs::path sandbox(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / fmt::format("granwave-output-folder-{}-{}", ::getpid(), name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-// Every file under `dir` (relative path -> bytes).
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
-    files[fs::relative(it->path(), dir).string()] = it->is_directory() ? "<folder>" : read_file(it->path());
-  return files;
 }
 
 std::vector<std::string> temporaries(const fs::path& dir) {
