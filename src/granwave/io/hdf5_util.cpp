@@ -164,73 +164,6 @@ struct Fnv {
   void number(std::uint64_t v) { bytes(&v, sizeof v); }
 };
 
-void legacy_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, bool root) {
-  std::vector<std::string> names;
-  const int n = o.getNumAttrs();
-  for (int a = 0; a < n; ++a) names.push_back(o.openAttribute(static_cast<unsigned>(a)).getName());
-  std::sort(names.begin(), names.end());
-  for (const auto& name : names) {
-    if ((root && name == "checksum") || schema::is_annotation_attribute(name)) continue;
-    H5::Attribute attr = o.openAttribute(name);
-    f.text("A" + path + name);
-    if (attr.getTypeClass() == H5T_STRING) {
-      // granwave writes one string per attribute; read_string_attribute refuses anything else
-      // (many values, none, a null pointer) with an Error instead of writing past one string.
-      f.text(read_string_attribute(o, name, path));
-    } else {
-      const H5::DataType type = attr.getDataType();
-      const hsize_t points = attr.getSpace().getSimpleExtentNpoints();
-      std::vector<unsigned char> buffer(static_cast<std::size_t>(points * type.getSize()));
-      if (!buffer.empty()) attr.read(type, buffer.data());
-      f.number(buffer.size());
-      f.bytes(buffer.data(), buffer.size());
-    }
-  }
-}
-
-void legacy_group(Fnv& f, const H5::Group& g, const std::string& path, bool root) {
-  legacy_attributes(f, g, path, root);
-  std::vector<std::string> names;
-  for (hsize_t k = 0; k < g.getNumObjs(); ++k) names.push_back(g.getObjnameByIdx(k));
-  std::sort(names.begin(), names.end());
-  for (const auto& name : names) {
-    if (root && schema::is_annotation_group("/", name)) continue;
-    const H5O_type_t type = g.childObjType(name);
-    if (type == H5O_TYPE_GROUP) {
-      f.text("G" + path + name);
-      legacy_group(f, g.openGroup(name), path + name + "/", false);
-    } else if (type == H5O_TYPE_DATASET) {
-      H5::DataSet set = g.openDataSet(name);
-      f.text("D" + path + name);
-      H5::DataSpace space = set.getSpace();
-      std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(0, space.getSimpleExtentNdims())));
-      space.getSimpleExtentDims(dims.data());
-      hsize_t total = 1;
-      for (auto d : dims) {
-        f.number(d);
-        total *= d;
-      }
-      const H5::DataType dtype = set.getDataType();
-      const std::size_t element = dtype.getSize();
-      if (total != 0 && (element == 0 || total > set.getStorageSize() / element)) {
-        throw Error(fmt::format("dataset '{}{}' is larger than what the file stores", path, name));
-      }
-      if (set.getTypeClass() != H5T_STRING && total) {
-        std::vector<unsigned char> buffer(static_cast<std::size_t>(total * element));
-        try {
-          set.read(buffer.data(), dtype);
-        } catch (const H5::Exception&) {
-          if (fletcher32_failed()) throw Error(fletcher32_message(path + name));
-          throw;
-        }
-        f.bytes(buffer.data(), buffer.size());
-      }
-      legacy_attributes(f, set, path + name + "/", false);
-    }
-  }
-}
-
-
 // The native-value digest. A datatype is hashed as its description (class, size, byte order,
 // sign; for floats the bit fields, exponent bias, normalisation and padding), and values are read
 // in the native type of their class and size, so that the bytes hashed are the numbers a reader
@@ -270,7 +203,13 @@ struct NativeType {
   std::size_t size() const { return H5Tget_size(id); }
 };
 
-void native_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, bool root) {
+// The two digests walk the file alike, in name order: every attribute (name and value) and every
+// dataset (path, shape, values) but the root `checksum` and the annotations. The legacy one
+// (fnv1a64:, files of earlier builds) hashes values as the bytes of the file's own datatype; the
+// native one also hashes each datatype and reads the values in their native type.
+enum class Digest { Legacy, Native };
+
+void hash_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, bool root, Digest digest) {
   std::vector<std::string> names;
   const int n = o.getNumAttrs();
   for (int a = 0; a < n; ++a) names.push_back(o.openAttribute(static_cast<unsigned>(a)).getName());
@@ -280,23 +219,55 @@ void native_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, b
     H5::Attribute attr = o.openAttribute(name);
     f.text("A" + path + name);
     const H5::DataType type = attr.getDataType();
-    hash_type(f, type);
+    if (digest == Digest::Native) hash_type(f, type);
     if (attr.getTypeClass() == H5T_STRING) {
+      // granwave writes one string per attribute; read_string_attribute refuses anything else
+      // (many values, none, a null pointer) with an Error instead of writing past one string.
       f.text(read_string_attribute(o, name, path));
+      continue;
+    }
+    const hsize_t points = attr.getSpace().getSimpleExtentNpoints();
+    std::vector<unsigned char> buffer;
+    if (digest == Digest::Legacy) {
+      buffer.resize(static_cast<std::size_t>(points * type.getSize()));
+      if (!buffer.empty()) attr.read(type, buffer.data());
     } else {
       const NativeType mem(type, "attribute '" + path + name + "'");
-      const hsize_t points = attr.getSpace().getSimpleExtentNpoints();
-      std::vector<unsigned char> buffer(static_cast<std::size_t>(points * mem.size()));
+      buffer.resize(static_cast<std::size_t>(points * mem.size()));
       if (!buffer.empty() && H5Aread(attr.getId(), mem.id, buffer.data()) < 0)
         throw H5::AttributeIException("H5Aread", "reading an attribute failed");
-      f.number(buffer.size());
-      f.bytes(buffer.data(), buffer.size());
     }
+    f.number(buffer.size());
+    f.bytes(buffer.data(), buffer.size());
   }
 }
 
-void native_group(Fnv& f, const H5::Group& g, const std::string& path, bool root) {
-  native_attributes(f, g, path, root);
+void hash_dataset_values(Fnv& f, const H5::DataSet& set, const H5::DataType& dtype, hsize_t total, const std::string& where,
+                         Digest digest) {
+  std::vector<unsigned char> buffer;
+  if (digest == Digest::Legacy) {
+    if (set.getTypeClass() == H5T_STRING || !total) return;
+    buffer.resize(static_cast<std::size_t>(total * dtype.getSize()));
+    try {
+      set.read(buffer.data(), dtype);
+    } catch (const H5::Exception&) {
+      if (fletcher32_failed()) throw Error(fletcher32_message(where));
+      throw;
+    }
+  } else {
+    if (!total) return;
+    const NativeType mem(dtype, "dataset '" + where + "'");
+    buffer.resize(static_cast<std::size_t>(total * mem.size()));
+    if (H5Dread(set.getId(), mem.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
+      if (fletcher32_failed()) throw Error(fletcher32_message(where));
+      throw H5::DataSetIException("H5Dread", "reading a dataset failed");
+    }
+  }
+  f.bytes(buffer.data(), buffer.size());
+}
+
+void hash_group(Fnv& f, const H5::Group& g, const std::string& path, bool root, Digest digest) {
+  hash_attributes(f, g, path, root, digest);
   std::vector<std::string> names;
   for (hsize_t k = 0; k < g.getNumObjs(); ++k) names.push_back(g.getObjnameByIdx(k));
   std::sort(names.begin(), names.end());
@@ -305,16 +276,16 @@ void native_group(Fnv& f, const H5::Group& g, const std::string& path, bool root
     const H5O_type_t type = g.childObjType(name);
     if (type == H5O_TYPE_GROUP) {
       f.text("G" + path + name);
-      native_group(f, g.openGroup(name), path + name + "/", false);
+      hash_group(f, g.openGroup(name), path + name + "/", false, digest);
     } else if (type == H5O_TYPE_DATASET) {
       H5::DataSet set = g.openDataSet(name);
       f.text("D" + path + name);
       const H5::DataType dtype = set.getDataType();
-      hash_type(f, dtype);
+      if (digest == Digest::Native) hash_type(f, dtype);
       H5::DataSpace space = set.getSpace();
       std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(0, space.getSimpleExtentNdims())));
       space.getSimpleExtentDims(dims.data());
-      f.number(dims.size());
+      if (digest == Digest::Native) f.number(dims.size());
       hsize_t total = 1;
       for (auto d : dims) {
         f.number(d);
@@ -324,17 +295,9 @@ void native_group(Fnv& f, const H5::Group& g, const std::string& path, bool root
       if (total != 0 && (element == 0 || total > set.getStorageSize() / element)) {
         throw Error(fmt::format("dataset '{}{}' is larger than what the file stores", path, name));
       }
-      if (total) {
-        const NativeType mem(dtype, "dataset '" + path + name + "'");
-        std::vector<unsigned char> buffer(static_cast<std::size_t>(total * mem.size()));
-        if (H5Dread(set.getId(), mem.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
-          if (fletcher32_failed()) throw Error(fletcher32_message(path + name));
-          throw H5::DataSetIException("H5Dread", "reading a dataset failed");
-        }
-        f.bytes(buffer.data(), buffer.size());
-      }
-      native_attributes(f, set, path + name + "/", false);
-    } else {
+      hash_dataset_values(f, set, dtype, total, path + name, digest);
+      hash_attributes(f, set, path + name + "/", false, digest);
+    } else if (digest == Digest::Native) {
       f.text("O" + path + name);  // granwave writes none; the schema check refuses them
     }
   }
@@ -480,13 +443,13 @@ std::string read_string_attribute(const H5::H5Object& o, const std::string& name
 
 std::string content_checksum(const H5::H5File& file) {
   Fnv f;
-  native_group(f, file.openGroup("/"), "/", true);
+  hash_group(f, file.openGroup("/"), "/", true, Digest::Native);
   return fmt::format("fnv1a64-native:{:016x}", f.h);
 }
 
 std::string legacy_content_checksum(const H5::H5File& file) {
   Fnv f;
-  legacy_group(f, file.openGroup("/"), "/", true);
+  hash_group(f, file.openGroup("/"), "/", true, Digest::Legacy);
   return fmt::format("fnv1a64:{:016x}", f.h);
 }
 
