@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_support.hpp"
 #include "granwave/core/error.hpp"
 #include "granwave/io/config.hpp"
 #include "granwave/io/file_info.hpp"
@@ -338,38 +339,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const H5::Exception&) {
     }
   }
-  try {
+  granwave::fuzz::expect_success_or_error("fuzz_hdf5_structure", "a reader", [&] {
     if (packing) {
       granwave::PackingInfo info;
       (void)granwave::load_packing(scratch, &info);
     } else {
       (void)granwave::read_case_data(scratch);
     }
-  } catch (const granwave::Error&) {
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz_hdf5_structure: a reader threw a non-granwave exception: %s\n", e.what());
-    std::abort();
-  } catch (const H5::Exception& e) {
-    std::fprintf(stderr, "fuzz_hdf5_structure: a reader let an H5::Exception escape: %s: %s\n", e.getFuncName().c_str(),
-                 e.getDetailMsg().c_str());
-    std::abort();
-  } catch (...) {
-    std::fprintf(stderr, "fuzz_hdf5_structure: a reader threw an exception of unknown type\n");
-    std::abort();
-  }
-  try {
-    (void)granwave::describe_file(scratch);
-  } catch (const granwave::Error&) {
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz_hdf5_structure: describe_file threw a non-granwave exception: %s\n", e.what());
-    std::abort();
-  } catch (const H5::Exception& e) {
-    std::fprintf(stderr, "fuzz_hdf5_structure: describe_file let an H5::Exception escape: %s: %s\n",
-                 e.getFuncName().c_str(), e.getDetailMsg().c_str());
-    std::abort();
-  } catch (...) {
-    std::fprintf(stderr, "fuzz_hdf5_structure: describe_file threw an exception of unknown type\n");
-    std::abort();
-  }
+  });
+  granwave::fuzz::expect_success_or_error("fuzz_hdf5_structure", "describe_file", [&] { (void)granwave::describe_file(scratch); });
   return 0;
 }

@@ -20,6 +20,7 @@
 #include <exception>
 #include <string>
 
+#include "fuzz_support.hpp"
 #include "granwave/core/error.hpp"
 #include "granwave/packing/packing_file.hpp"
 
@@ -51,22 +52,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::perror("fuzz_packing: writing the scratch file");
     std::abort();
   }
-  try {
+  granwave::fuzz::expect_success_or_error("fuzz_packing", "load_packing", [] {
     granwave::PackingInfo info;
-    const granwave::Packing packing = granwave::load_packing(scratch, &info);
-    (void)packing;
-  } catch (const granwave::Error&) {
-    return 0;  // refused with a message: the expected outcome for a bad file
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz_packing: load_packing threw a non-granwave exception: %s\n", e.what());
-    std::abort();
-  } catch (const H5::Exception& e) {
-    std::fprintf(stderr, "fuzz_packing: load_packing let an H5::Exception escape: %s: %s\n", e.getFuncName().c_str(),
-                 e.getDetailMsg().c_str());
-    std::abort();
-  } catch (...) {
-    std::fprintf(stderr, "fuzz_packing: load_packing threw an exception of unknown type\n");
-    std::abort();
-  }
+    (void)granwave::load_packing(scratch, &info);
+  });
   return 0;
 }

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_support.hpp"
 #include "granwave/core/error.hpp"
 #include "granwave/io/hdf5_util.hpp"
 #include "granwave/packing/fcc_lattice.hpp"
@@ -229,22 +230,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::fprintf(stderr, "fuzz_packing_fields: cannot edit the scratch packing: %s\n", e.getDetailMsg().c_str());
     std::abort();
   }
-  try {
+  granwave::fuzz::expect_success_or_error("fuzz_packing_fields", "load_packing", [&] {
     granwave::PackingInfo info;
-    const granwave::Packing packing = granwave::load_packing(scratch, &info);
-    (void)packing;
-  } catch (const granwave::Error&) {
-    return 0;  // refused with a message: the expected outcome for a bad file
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz_packing_fields: load_packing threw a non-granwave exception: %s\n", e.what());
-    std::abort();
-  } catch (const H5::Exception& e) {
-    std::fprintf(stderr, "fuzz_packing_fields: load_packing let an H5::Exception escape: %s: %s\n",
-                 e.getFuncName().c_str(), e.getDetailMsg().c_str());
-    std::abort();
-  } catch (...) {
-    std::fprintf(stderr, "fuzz_packing_fields: load_packing threw an exception of unknown type\n");
-    std::abort();
-  }
+    (void)granwave::load_packing(scratch, &info);
+  });
   return 0;
 }
