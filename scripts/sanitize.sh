@@ -8,7 +8,8 @@
 #   scripts/sanitize.sh -R Config         # extra arguments go to ctest (here: only Config.*)
 #
 # What it runs: the whole ctest suite except the LAMMPS comparison (needs the reference code and
-# is slow; scripts/test.sh runs it). Build type RelWithDebInfo (-O2 -g, line numbers in reports):
+# is slow; scripts/test.sh runs it) and the interrupted-and-resumed study (two whole reference
+# studies, over 4 minutes under ASan; the study's code runs sanitized in Mpi.PaperOnTwoRanks...). Build type RelWithDebInfo (-O2 -g, line numbers in reports):
 # Debug + ASan would make the physics tests much slower for no extra checks.
 # Environment knobs:
 #   GRANWAVE_SANITIZE        sanitizer list (default address,undefined)
@@ -47,7 +48,7 @@ limit="${SANITIZE_TOTAL_TIMEOUT:-1200}"
 status=0
 timeout --signal=TERM --kill-after=30 "$limit" \
   ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout "${SANITIZE_TEST_TIMEOUT:-600}" \
-    -E '^Lammps\.' "$@" || status=$?
+    -E '^Lammps\.|^OutputFolder\.AnInterruptedPaper' "$@" || status=$?
 echo "sanitize: tests took $((SECONDS - start)) s"
 if [[ $status -eq 124 || $status -eq 137 ]]; then
   echo "sanitize: FAILED: the sanitized test run took over $limit s (SANITIZE_TOTAL_TIMEOUT)" >&2

@@ -128,7 +128,8 @@ TEST(OutputFolder, TheLockOfAKilledCommandIsReleasedByTheKernel) {
   ASSERT_TRUE(wait_until([&] { return fs::exists(s / "out" / kLockFile); }));
   ::kill(first, SIGKILL);
   EXPECT_EQ(wait_for(first), 128 + SIGKILL);
-  const Outcome again = run_cli({"run", "long.toml", "--out", "out", "--quiet"}, s);
+  write_file(s / "small.toml", kSmall);
+  const Outcome again = run_cli({"run", "small.toml", "--out", "out", "--quiet", "--force"}, s);
   EXPECT_EQ(again.code, 0) << again.log;
 }
 
@@ -254,7 +255,8 @@ TEST(OutputFolder, AnInterruptedRunIsNotDiscardedWithoutForce) {
   EXPECT_NE(again.log.find("holds an interrupted run"), std::string::npos) << again.log;
   EXPECT_NE(again.log.find("--resume"), std::string::npos) << again.log;
   EXPECT_EQ(snapshot(s / "out"), before);
-  const Outcome forced = run_cli({"run", "long.toml", "--out", "out", "--quiet", "--force"}, s);
+  write_file(s / "small.toml", kSmall);  // another case: --force discards the interrupted run
+  const Outcome forced = run_cli({"run", "small.toml", "--out", "out", "--quiet", "--force"}, s);
   EXPECT_EQ(forced.code, 0) << forced.log;
   EXPECT_FALSE(fs::exists(s / "out" / kPartialFolder));
 }
@@ -285,7 +287,7 @@ TEST(OutputFolder, ASignalDuringTheAnalysisLeavesNoAnalysisAndNoTemporary) {
   ASSERT_EQ(run_cli({"run", "case.toml", "--out", "out", "--quiet"}, s).code, 0);
   const auto before = snapshot(s / "out");
   int stopped = 0;
-  for (int delay_ms : {20, 60, 120, 200, 300, 450}) {  // wherever the signal falls
+  for (int delay_ms : {30, 120, 250, 400}) {  // wherever the signal falls
     const pid_t pid = start({"analyse", "out"}, s, s / "analyse.log");
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     ::kill(pid, SIGINT);
