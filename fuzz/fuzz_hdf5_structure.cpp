@@ -55,17 +55,7 @@ void remove_files() {
     if (!f->empty()) ::unlink(f->c_str());
 }
 
-std::string temporary(const char* name) {
-  const char* dir = std::getenv("TMPDIR");
-  std::string pattern = std::string(dir && *dir ? dir : "/tmp") + "/" + name + "-XXXXXX";
-  const int fd = ::mkstemp(pattern.data());
-  if (fd < 0) {
-    std::perror("fuzz_hdf5_structure: mkstemp");
-    std::abort();
-  }
-  ::close(fd);
-  return pattern;
-}
+std::string temporary(const char* name) { return granwave::fuzz::temporary("fuzz_hdf5_structure", name); }
 
 // A datatype the input chooses: granwave's own, other sizes and byte orders, or an IEEE double
 // with its bit fields, bias, precision or padding changed. The caller closes it.

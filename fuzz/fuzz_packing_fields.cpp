@@ -46,17 +46,7 @@ void remove_files() {
   if (!base.empty()) ::unlink(base.c_str());
 }
 
-std::string temporary(const char* name) {
-  const char* dir = std::getenv("TMPDIR");
-  std::string pattern = std::string(dir && *dir ? dir : "/tmp") + "/" + name + "-XXXXXX";
-  const int fd = ::mkstemp(pattern.data());
-  if (fd < 0) {
-    std::perror("fuzz_packing_fields: mkstemp");
-    std::abort();
-  }
-  ::close(fd);
-  return pattern;
-}
+std::string temporary(const char* name) { return granwave::fuzz::temporary("fuzz_packing_fields", name); }
 
 // One value written by an edit: its HDF5 type, dataspace and bytes.
 struct Value {

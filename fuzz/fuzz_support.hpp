@@ -3,14 +3,30 @@
 // (a message for a person). Anything else that escapes (another exception, an H5::Exception) is a
 // bug: the target aborts, naming itself and the call, so that libFuzzer keeps the input.
 #include <H5Cpp.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string>
 
 #include "granwave/core/error.hpp"
 
 namespace granwave::fuzz {
+
+// A new empty scratch file in $TMPDIR (or /tmp) named after `name`; aborts, naming `target`, if
+// none can be made.
+inline std::string temporary(const char* target, const char* name) {
+  const char* dir = std::getenv("TMPDIR");
+  std::string pattern = std::string(dir && *dir ? dir : "/tmp") + "/" + name + "-XXXXXX";
+  const int fd = ::mkstemp(pattern.data());
+  if (fd < 0) {
+    std::fprintf(stderr, "%s: mkstemp failed for %s\n", target, pattern.c_str());
+    std::abort();
+  }
+  ::close(fd);
+  return pattern;
+}
 
 template <class Call>
 void expect_success_or_error(const char* target, const char* what, Call&& call) {
