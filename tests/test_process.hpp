@@ -12,7 +12,10 @@
 
 namespace granwave::test {
 
+// The log is opened (and emptied) before the fork: whatever a caller reads from it after spawn
+// returns was written by this child, never left over from an earlier one.
 inline pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log = "/dev/null") {
+  const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::vector<char*> argv;
@@ -26,12 +29,12 @@ inline pid_t spawn(const std::vector<std::string>& args, const std::filesystem::
       const char* asan = std::getenv("ASAN_OPTIONS");
       ::setenv("ASAN_OPTIONS", (std::string(asan ? asan : "") + ":detect_leaks=0").c_str(), 1);
     }
-    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(out, 1);
     ::dup2(out, 2);
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }
+  if (out >= 0) ::close(out);
   return pid;
 }
 
