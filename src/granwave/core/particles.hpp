@@ -6,6 +6,7 @@
 #include <numbers>
 #include <vector>
 
+#include "granwave/core/sphere.hpp"
 #include "granwave/core/vec3.hpp"
 
 namespace granwave {
@@ -43,8 +44,8 @@ struct Particles {
 
   // Appends a solid sphere of the given radius and density at rest.
   void add(const Vec3& p, double r, double density, std::int32_t layer_index, bool is_frozen) {
-    const double m = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    const double inertia = 0.4 * m * r * r;
+    const double m = sphere_mass(r, density);
+    const double inertia = sphere_inertia(m, r);
     const bool rotations = has_rotations();
     position.push_back(p);
     velocity.push_back({});
@@ -61,7 +62,7 @@ struct Particles {
     frozen.push_back(is_frozen ? 1 : 0);
   }
 
-  double inertia(std::size_t i) const { return 0.4 * mass[i] * radius[i] * radius[i]; }
+  double inertia(std::size_t i) const { return sphere_inertia(mass[i], radius[i]); }
 };
 
 }  // namespace granwave
