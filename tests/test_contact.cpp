@@ -58,7 +58,7 @@ System head_on(const ContactLaw& law, double speed) {
 
 TEST(TwoSpheres, HeadOnContactDurationIsPiSqrtReducedMassOverK) {
   ContactLaw law;
-  law.normal.stiffness = kStiffness;
+  law.normal = LinearSpring{kStiffness};
   const double m = test::sphere_mass(kRadius, kDensity);
   const double expected = std::numbers::pi * std::sqrt(0.5 * m / kStiffness);
   System s = head_on(law, 0.1);
@@ -68,7 +68,7 @@ TEST(TwoSpheres, HeadOnContactDurationIsPiSqrtReducedMassOverK) {
 
 TEST(TwoSpheres, UndampedHeadOnRestoresTheRelativeSpeed) {
   ContactLaw law;
-  law.normal.stiffness = kStiffness;
+  law.normal = LinearSpring{kStiffness};
   const double m = test::sphere_mass(kRadius, kDensity);
   const double tc = std::numbers::pi * std::sqrt(0.5 * m / kStiffness);
   const double speed = 0.1;
@@ -84,8 +84,8 @@ TEST(TwoSpheres, DampedRestitutionMatchesLinearSpringDashpotFormula) {
   const double m_red = 0.5 * m;
   for (double zeta : {0.05, 0.2, 0.5}) {
     ContactLaw law;
-    law.normal.stiffness = kStiffness;
-    law.damping.coefficient = 2.0 * zeta * std::sqrt(kStiffness * m_red);
+    law.normal = LinearSpring{kStiffness};
+    law.damping = ConstantViscous{2.0 * zeta * std::sqrt(kStiffness * m_red)};
     const double omega0 = std::sqrt(kStiffness / m_red);
     const double expected_e = std::exp(-std::numbers::pi * zeta / std::sqrt(1 - zeta * zeta));
     const double expected_tc = std::numbers::pi / (omega0 * std::sqrt(1 - zeta * zeta));
@@ -100,31 +100,32 @@ TEST(TwoSpheres, DampedRestitutionMatchesLinearSpringDashpotFormula) {
 }
 
 TEST(TangentialSpring, SticksBelowAndSlidesAtTheCoulombLimit) {
-  TangentialSpring spring{2e4, 0.3};
+  const LinearTangential spring{2e4, 0.3};
+  const ContactPair pair{1e-6, 5e-4, 1e-5};
   const Vec3 n{0, 0, 1};
   const double fn = 1.0;  // N
   const double limit = spring.friction * fn;
-  const double stick_slip = limit / spring.stiffness;  // slip at which the limit is reached
+  const double stick_slip = limit / spring.spring;  // slip at which the limit is reached
   Vec3 history{};
   const Vec3 step{stick_slip / 20.0, 0, 0};
   // loading below the limit: the spring holds, f = -k_t * slip
   for (int k = 1; k < 20; ++k) {
-    const Vec3 f = spring.update(history, n, step, fn);
-    EXPECT_NEAR(f.x, -spring.stiffness * k * step.x, 1e-12);
+    const Vec3 f = spring.update(history, n, step, fn, pair);
+    EXPECT_NEAR(f.x, -spring.spring * k * step.x, 1e-12);
     EXPECT_LT(std::abs(f.x), limit);
   }
   // beyond it: sliding at |f| = mu f_n, the history stays at the limit
   for (int k = 0; k < 30; ++k) {
-    const Vec3 f = spring.update(history, n, step, fn);
+    const Vec3 f = spring.update(history, n, step, fn, pair);
     EXPECT_NEAR(norm(f), limit, 1e-12);
     EXPECT_NEAR(norm(history), stick_slip, 1e-15);
   }
   // reversing: the contact sticks again at once and unloads elastically
-  const Vec3 f = spring.update(history, n, -1.0 * step, fn);
-  EXPECT_NEAR(f.x, -limit + spring.stiffness * step.x, 1e-12);
+  const Vec3 f = spring.update(history, n, -1.0 * step, fn, pair);
+  EXPECT_NEAR(f.x, -limit + spring.spring * step.x, 1e-12);
   // a history out of the tangent plane is projected back, keeping its length
   Vec3 tilted{1e-6, 0, 1e-6};
-  spring.update(tilted, n, {}, 1e9);
+  spring.update(tilted, n, {}, 1e9, pair);
   EXPECT_NEAR(tilted.z, 0.0, 1e-20);
   EXPECT_NEAR(norm(tilted), std::sqrt(2.0) * 1e-6, 1e-18);
 }
@@ -153,9 +154,8 @@ double kinetic(const System& s) {
 
 Oblique oblique_impact(double friction, double tangential_speed, double normal_speed) {
   ContactLaw law;
-  law.normal.stiffness = kStiffness;
-  law.tangential.stiffness = kStiffness;
-  law.tangential.friction = friction;
+  law.normal = LinearSpring{kStiffness};
+  law.tangential = LinearTangential{kStiffness, friction};
   const double gap = 0.02 * kRadius;
   const double m = test::sphere_mass(kRadius, kDensity);
   const double tc = std::numbers::pi * std::sqrt(0.5 * m / kStiffness);

@@ -107,7 +107,7 @@ TEST(FccLattice, TooNarrowPeriodicBoxIsRefused) {
   System s;
   s.particles = packing.particles;
   s.box = packing.box;
-  s.law.normal.stiffness = 1e5;
+  s.law.normal = LinearSpring{1e5};
   s.neighbours = NeighbourList(5e-5);
   EXPECT_THROW(prepare_forces(s, 1e-7), Error);
 }

@@ -39,8 +39,8 @@ System hot_gas(double damping) {
         s.particles.velocity.back() = {6.0 * u(rng), 6.0 * u(rng), 6.0 * u(rng)};
       }
   s.particles.drop_rotations();
-  s.law.normal.stiffness = 1e5;
-  s.law.damping.coefficient = damping;
+  s.law.normal = LinearSpring{1e5};
+  if (damping > 0.0) s.law.damping = ConstantViscous{damping};
   s.neighbours = NeighbourList(0.05e-3);
   prepare_forces(s, 1e-7, nullptr, false);
   return s;

@@ -108,6 +108,7 @@ TEST(WaveRun, StandingWavesFollowTheChainDispersionRelation) {
 TEST(WaveRun, LinearMomentumIsConservedInAFullyPeriodicPackingWithFriction) {
   Config config = test::small_case(12, 2.0);
   config.packing.boundary_z = "periodic";
+  config.contact.tangential = "linear";
   config.contact.tangential_stiffness = 5e4;
   config.contact.friction = 0.3;
   config.contact.damping = 0.01;

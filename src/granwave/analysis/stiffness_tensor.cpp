@@ -22,6 +22,36 @@ StiffnessTensor stiffness_tensor(const ContactNetwork& network) {
   t.mass = network.mass;
   t.density = network.mass / network.volume;
   t.contacts = network.branch.size();
+  const bool per_contact = !network.normal_stiffness.empty();
+  if (per_contact && (network.normal_stiffness.size() != network.branch.size() ||
+                      network.tangential_stiffness.size() != network.branch.size())) {
+    throw Error(fmt::format("stiffness_tensor: {} branch vectors but {} normal and {} tangential stiffnesses; the contact "
+                            "network is inconsistent", network.branch.size(), network.normal_stiffness.size(),
+                            network.tangential_stiffness.size()));
+  }
+  if (per_contact) {
+    // C_abgf += (w / V) [k_n l^2 nnnn + k_t l^2 (T_abgf - nnnn)], T the minor-symmetrised
+    // (d_ag n_b n_f + d_af n_b n_g + d_bg n_a n_f + d_bf n_a n_g) / 4: the affine energy of the
+    // tangential spring, k_t |(eps l n)_t|^2 / 2, as a quadratic form in the symmetric strain.
+    for (std::size_t k = 0; k < network.branch.size(); ++k) {
+      const Vec3& b = network.branch[k];
+      const double l = norm(b);
+      if (!(l > 0.0)) continue;
+      const double w = network.weight[k] / network.volume;
+      const double kn = network.normal_stiffness[k], kt = network.tangential_stiffness[k];
+      auto delta = [](int i, int j) { return i == j ? 1.0 : 0.0; };
+      for (int a = 0; a < 3; ++a)
+        for (int bb = 0; bb < 3; ++bb)
+          for (int g = 0; g < 3; ++g)
+            for (int f = 0; f < 3; ++f) {
+              const double nnnn = b[a] * b[bb] * b[g] * b[f] / (l * l);
+              const double sym = 0.25 * (delta(a, g) * b[bb] * b[f] + delta(a, f) * b[bb] * b[g] + delta(bb, g) * b[a] * b[f] +
+                                         delta(bb, f) * b[a] * b[g]);
+              t.c[index4(a, bb, g, f)] += w * (kn * nnnn + kt * (sym - nnnn));
+            }
+    }
+    return t;
+  }
   // Per contact the dyad P_ab = b_a b_b / l (symmetric by construction), then
   // C_abgf += w k / V * P_ab P_gf = w k l^2 n_a n_b n_g n_f / V.
   const double scale = network.stiffness / network.volume;

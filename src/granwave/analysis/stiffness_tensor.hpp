@@ -8,7 +8,14 @@
 // n = branch / l_c, k the normal contact stiffness [N/m], w_c = 1 for a contact between two mobile
 // particles and 1/2 for one with a frozen boundary particle, V the volume of the mobile layers.
 // This is (1/V) sum_p sum_{c in p} k (l^2/2) nnnn counted from every mobile particle p. Only the
-// normal springs enter; the pre-stress (geometric) term, of relative order overlap/l, is left out.
+// normal springs enter for a uniform linear law; where the network holds per-contact stiffnesses
+// (any other law), each contact's tangent stiffness k_n = dF/ddelta and, with a tangential
+// spring, its k_t:
+//   C_abgf = (1/V) sum_c w_c l_c^2 [k_n nnnn + k_t (T_abgf - n_a n_b n_g n_f)],
+//   T_abgf = (d_ag n_b n_f + d_af n_b n_g + d_bg n_a n_f + d_bf n_a n_g) / 4,
+// the affine energy (k_t / 2) |(eps l n)_t|^2 of the tangential spring; along z of the lattice
+// C_zzzz = (k_n + k_t) / d. The pre-stress (geometric) term, of relative order overlap/l (for
+// Hertz: F/(l k_n) = (2/3) delta/l), is left out.
 // C has the major (ab <-> gf) and both minor (a <-> b, g <-> f) symmetries by construction.
 //
 // Storage: the full tensor as 81 doubles, index ((a*3 + b)*3 + g)*3 + f, a..f in {0,1,2} = x,y,z;

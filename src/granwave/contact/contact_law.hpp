@@ -1,65 +1,103 @@
 #pragma once
-// The contact law, as small orthogonal parts composed once from the config:
-//   LinearNormal      f_n = k * overlap                          (the reference law)
-//   ViscousDamping    f_n -= gamma_n * v_n                       (optional; v_n: normal approach rate)
-//   TangentialSpring  f_t = -k_t * xi, |f_t| <= mu * f_n         (optional; xi: spring history)
-// The force pass (engine/force_pass) is compiled for the combination in use, so a part that is
-// switched off costs nothing per contact.
-#include <algorithm>
-#include <cmath>
+// The contact law: one normal part, one damping part, one tangential part and one rolling
+// part, each a small evaluator type holding its pair formula in one place (force, energy,
+// tangent stiffness, what it needs). The law in use is chosen at run time from the config
+// (io/config.cpp: contact_law); the force pass turns it into one compiled kernel per
+// combination through visit_law, so a part that is switched off costs nothing per contact and
+// every combination has a kernel (std::visit is exhaustive: a part without a kernel is a
+// compile error, never a silent fallback).
+//
+// Adding a law part: one header here with its evaluator, one alternative in the variant below,
+// one config value in io/config.cpp. The kernels, the theory (stiffness tensor, time scales)
+// and the reference tests take it from the evaluator's interface:
+//   normal:     force(pair), energy(pair), tangent_stiffness(pair), needs_effective_radius
+//   damping:    coefficient(m*, k_n), active, needs_effective_mass
+//   tangential: stiffness(pair), update(history, n, slip, F_n, pair), energy(history, pair), active
+//   rolling:    update(history, n, v_r, dt, F_n), energy(history), active
+#include <string>
+#include <utility>
+#include <variant>
 
-#include "granwave/core/vec3.hpp"
+#include "granwave/contact/damping_viscous.hpp"
+#include "granwave/contact/normal_hertz.hpp"
+#include "granwave/contact/normal_linear.hpp"
+#include "granwave/contact/pair.hpp"
+#include "granwave/contact/rolling_sds.hpp"
+#include "granwave/contact/tangential_linear.hpp"
+#include "granwave/contact/tangential_mindlin.hpp"
 
 namespace granwave {
 
-struct LinearNormal {
-  double stiffness = 0.0;  // k [N/m]
-  double force(double overlap) const { return stiffness * overlap; }
-  double energy(double overlap) const { return 0.5 * stiffness * overlap * overlap; }
-};
-
-struct ViscousDamping {
-  double coefficient = 0.0;  // gamma_n [kg/s]
-  // Normal damping force along the normal that pushes particle i away from j.
-  // separation_rate = d|x_i - x_j|/dt (> 0 while the spheres move apart).
-  double force(double separation_rate) const { return -coefficient * separation_rate; }
-};
-
-struct TangentialSpring {
-  double stiffness = 0.0;  // k_t [N/m]
-  double friction = 0.0;   // Coulomb coefficient mu
-
-  // Advances the spring history by the tangential slip `slip` (relative tangential
-  // displacement of i against j over one step) and returns the tangential force on i.
-  // Sticking: f_t = -k_t xi. Sliding (|k_t xi| > mu f_n): |f_t| = mu f_n and xi is cut back
-  // to the length that the Coulomb limit allows.
-  Vec3 update(Vec3& history, const Vec3& normal, const Vec3& slip, double normal_force) const {
-    // Keep the history in the current tangent plane, with its length (contact rotation).
-    const double old_len2 = norm2(history);
-    history -= dot(history, normal) * normal;
-    const double new_len2 = norm2(history);
-    if (new_len2 > 0.0) history *= std::sqrt(old_len2 / new_len2);
-    history += slip;
-    Vec3 f = -stiffness * history;
-    const double limit = friction * std::max(normal_force, 0.0);
-    const double f2 = norm2(f);
-    if (f2 > limit * limit) {
-      const double scale = f2 > 0.0 ? limit / std::sqrt(f2) : 0.0;
-      f *= scale;
-      history = (-1.0 / stiffness) * f;
-    }
-    return f;
-  }
-  double energy(const Vec3& history) const { return 0.5 * stiffness * norm2(history); }
-};
+using NormalPart = std::variant<LinearSpring, HertzSpring>;
+using DampingPart = std::variant<NoDamping, ConstantViscous, RestitutionViscous>;
+using TangentialPart = std::variant<NoTangential, LinearTangential, MindlinTangential>;
+using RollingPart = std::variant<NoRolling, SdsRolling>;
 
 struct ContactLaw {
-  LinearNormal normal{};
-  ViscousDamping damping{};      // coefficient 0: off
-  TangentialSpring tangential{};  // stiffness 0: off
+  NormalPart normal = LinearSpring{};
+  DampingPart damping = NoDamping{};
+  TangentialPart tangential = NoTangential{};
+  RollingPart rolling = NoRolling{};
 
-  bool damped() const { return damping.coefficient > 0.0; }
-  bool has_tangential() const { return tangential.stiffness > 0.0; }
+  bool damped() const { return damping.index() != 0; }
+  bool has_tangential() const { return tangential.index() != 0; }
+  bool has_rolling() const { return rolling.index() != 0; }
+  // Forces that read velocities (or the spin) cannot be fused with the kicks.
+  bool reads_velocities() const { return damped() || has_tangential() || has_rolling(); }
+  // The reference law: linear spring alone (the vectorised kernel's).
+  bool is_linear_spring_only() const { return normal.index() == 0 && !reads_velocities(); }
+
+  // The normal elastic force, energy and tangent stiffness dF/ddelta of a pair.
+  double normal_force(const ContactPair& c) const {
+    return std::visit([&](const auto& n) { return n.force(c); }, normal);
+  }
+  double normal_energy(const ContactPair& c) const {
+    return std::visit([&](const auto& n) { return n.energy(c); }, normal);
+  }
+  double normal_stiffness(const ContactPair& c) const {
+    return std::visit([&](const auto& n) { return n.tangent_stiffness(c); }, normal);
+  }
+  double normal_energy_at_force(double force, double effective_radius) const {
+    return std::visit([&](const auto& n) { return n.energy_at_force(force, effective_radius); }, normal);
+  }
+  // The tangential spring's stiffness k_t of a pair (0 without a tangential part).
+  double tangential_stiffness(const ContactPair& c) const {
+    return std::visit([&](const auto& t) { return t.stiffness(c); }, tangential);
+  }
+  // The dashpot coefficient eta of a pair (0 undamped).
+  double damping_coefficient(const ContactPair& c) const {
+    const double k = normal_stiffness(c);
+    return std::visit([&](const auto& d) { return d.coefficient(c.effective_mass, k); }, damping);
+  }
+  // The tangential spring's energy for a history xi (0 without a tangential part).
+  double tangential_energy(const Vec3& history, const ContactPair& c) const {
+    return std::visit(
+        [&](const auto& t) {
+          if constexpr (std::decay_t<decltype(t)>::active) return t.energy(history, c);
+          else return 0.0;
+        },
+        tangential);
+  }
+  double rolling_energy(const Vec3& history) const {
+    return std::visit(
+        [&](const auto& r) {
+          if constexpr (std::decay_t<decltype(r)>::active) return r.energy(history);
+          else return 0.0;
+        },
+        rolling);
+  }
+  // "hertz + restitution + mindlin + sds", for messages and file attributes.
+  std::string describe() const {
+    auto name = [](const auto& v) { return std::visit([](const auto& p) { return std::string(p.name); }, v); };
+    return name(normal) + " normal, " + name(damping) + " damping, " + name(tangential) + " tangential, " + name(rolling) +
+           " rolling";
+  }
 };
+
+// Calls f(normal, damping, tangential, rolling) with the concrete part types of the law.
+template <class F>
+decltype(auto) visit_law(const ContactLaw& law, F&& f) {
+  return std::visit(std::forward<F>(f), law.normal, law.damping, law.tangential, law.rolling);
+}
 
 }  // namespace granwave

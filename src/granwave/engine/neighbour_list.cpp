@@ -32,7 +32,7 @@ int neighbour_cells(int c, int n, bool periodic, std::array<int, 3>& out) {
 
 }  // namespace
 
-void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3>* history, std::size_t rows,
+void NeighbourList::build_carrying(Particles& particles, const Box& box, std::span<std::vector<Vec3>* const> histories, std::size_t rows,
                           const std::uint32_t* order) {
   const std::size_t n = particles.size();
   rows = std::min(rows, n);
@@ -123,12 +123,12 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
   // Pass 1 counts (so that no temporary list of all pairs is held), pass 2 fills the
   // slot-major layout, sorts each particle's neighbours and pads with the particle itself.
   std::vector<std::uint32_t> old_counts, old_indices;
-  std::vector<Vec3> old_history;
+  std::vector<std::vector<Vec3>> old_history(histories.size());
   const std::size_t old_stride = stride_;
-  if (history) {
+  if (!histories.empty()) {
     old_counts.swap(counts_);
     old_indices.swap(indices_);
-    old_history.swap(*history);
+    for (std::size_t h = 0; h < histories.size(); ++h) old_history[h].swap(*histories[h]);
   }
   counts_.assign(rows, 0);
   std::size_t slots = 0;
@@ -205,16 +205,15 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
     }
   }
 
-  if (history) {
-    history->assign(slots * rows, Vec3{});
-    if (old_counts.size() == rows && !order) {
-      for (std::size_t a = 0; a < rows; ++a) {
-        std::uint32_t o = 0;
-        for (std::uint32_t s = 0; s < counts_[a]; ++s) {
-          const std::uint32_t b = indices_[s * rows + a];
-          while (o < old_counts[a] && old_indices[o * old_stride + a] < b) ++o;
-          if (o < old_counts[a] && old_indices[o * old_stride + a] == b) (*history)[s * rows + a] = old_history[o * old_stride + a];
-        }
+  for (std::vector<Vec3>* history : histories) history->assign(slots * rows, Vec3{});
+  if (!histories.empty() && old_counts.size() == rows && !order) {
+    for (std::size_t a = 0; a < rows; ++a) {
+      std::uint32_t o = 0;
+      for (std::uint32_t s = 0; s < counts_[a]; ++s) {
+        const std::uint32_t b = indices_[s * rows + a];
+        while (o < old_counts[a] && old_indices[o * old_stride + a] < b) ++o;
+        if (o < old_counts[a] && old_indices[o * old_stride + a] == b)
+          for (std::size_t h = 0; h < histories.size(); ++h) (*histories[h])[s * rows + a] = old_history[h][o * old_stride + a];
       }
     }
   }

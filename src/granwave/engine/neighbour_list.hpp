@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <climits>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "granwave/core/box.hpp"
@@ -36,7 +37,13 @@ class NeighbourList {
   // candidates only). order: if given, each list is sorted by order[neighbour] (a global id)
   // instead of by index, so that forces are summed in the same order as in one process.
   void build(Particles& particles, const Box& box, std::vector<Vec3>* history = nullptr,
-             std::size_t rows = static_cast<std::size_t>(-1), const std::uint32_t* order = nullptr);
+             std::size_t rows = static_cast<std::size_t>(-1), const std::uint32_t* order = nullptr) {
+    std::vector<Vec3>* one[1] = {history};
+    build_carrying(particles, box, std::span<std::vector<Vec3>* const>(one, history ? 1 : 0), rows, order);
+  }
+  // The same, carrying several per-entry histories (e.g. tangential and rolling springs).
+  void build_carrying(Particles& particles, const Box& box, std::span<std::vector<Vec3>* const> histories,
+                      std::size_t rows = static_cast<std::size_t>(-1), const std::uint32_t* order = nullptr);
 
   double skin() const { return skin_; }
   // A bound on how far any particle has moved since the build: the integrator adds dt x the

@@ -25,7 +25,8 @@ Measure measure(System& system) {
     kinetic += 0.5 * p.mass[i] * norm2(p.velocity[i]);
     ++mobile;
   }
-  const double scale_energy = 0.5 * mean_force * mean_force / system.law.normal.stiffness;
+  // the elastic energy of a contact carrying the mean force (R*: of two spheres of the first radius)
+  const double scale_energy = p.size() ? system.law.normal_energy_at_force(mean_force, 0.5 * p.radius[0]) : 0.0;
   Measure m{};
   m.mean_force = mean_force;
   m.residual_ratio = mean_force > 0 ? max_residual_force(p) / mean_force : 0.0;

@@ -21,6 +21,7 @@ struct System {
   ContactLaw law;
   NeighbourList neighbours{0.0};
   std::vector<Vec3> tangential_history;  // per neighbour-list entry (tangential law only)
+  std::vector<Vec3> rolling_history;     // per neighbour-list entry (rolling law only)
   // Work blocks: [block_start[b], block_start[b+1]) hold particles of one layer (at most a
   // fixed number each). Set up by the force pass; particles must be ordered by layer.
   std::vector<std::uint32_t> block_start;
@@ -48,8 +49,12 @@ struct System {
 
   // Rebuilds the neighbour list for the owned particles (carrying tangential histories).
   void rebuild_neighbours() {
-    neighbours.build(particles, box, law.has_tangential() ? &tangential_history : nullptr, owned(),
-                     global_id.empty() ? nullptr : global_id.data());
+    std::vector<Vec3>* histories[2];
+    std::size_t carried = 0;
+    if (law.has_tangential()) histories[carried++] = &tangential_history;
+    if (law.has_rolling()) histories[carried++] = &rolling_history;
+    neighbours.build_carrying(particles, box, std::span<std::vector<Vec3>* const>(histories, carried), owned(),
+                              global_id.empty() ? nullptr : global_id.data());
     if (lanes.fits(particles.size())) lanes.refresh(particles.position);  // the build wraps positions
     else lanes.current = false;
   }

@@ -17,7 +17,9 @@
 #include <unistd.h>
 
 #include "granwave/analysis/speed_fit.hpp"
+#include "granwave/contact/restitution.hpp"
 #include "granwave/core/error.hpp"
+#include "granwave/core/sphere.hpp"
 
 namespace granwave {
 
@@ -130,10 +132,19 @@ const std::vector<KeySpec>& schema() {
     k.push_back(plausible(real_key("packing", "polydispersity", "1", "half width da of the uniform radius distribution, in units of delta", [](Config& c) -> double& { return c.packing.polydispersity; }, 0.0, false), 1e-6, 1e10));
     k.push_back(integer_key<std::int64_t>("packing", "seed", "seed of the radius generator (any 31-bit value)", [](Config& c) -> std::int64_t& { return c.packing.seed; }, 0, 2'147'483'647));
     k.push_back(text_key("packing", "boundary_z", "z boundary: one frozen layer at each end, periodic (tests), or free ends", [](Config& c) -> std::string& { return c.packing.boundary_z; }, {"frozen_layers", "periodic", "free"}));
-    k.push_back(plausible(real_key("contact", "stiffness", "N/m", "normal spring k", [](Config& c) -> double& { return c.contact.stiffness; }, 0.0, true), 1e-3, 1e15));
-    k.push_back(plausible(real_key("contact", "damping", "kg/s", "normal viscous damping gamma_n (relaxation and wave run); at most the critical damping 2 sqrt(k m_red) of the lightest pair", [](Config& c) -> double& { return c.contact.damping; }, 0.0, false), 1e-15, 1e9));
-    k.push_back(plausible(real_key("contact", "tangential_stiffness", "N/m", "tangential spring k_t (0: frictionless)", [](Config& c) -> double& { return c.contact.tangential_stiffness; }, 0.0, false), 1e-3, 1e15));
-    k.push_back(plausible(real_key("contact", "friction", "1", "Coulomb friction coefficient mu", [](Config& c) -> double& { return c.contact.friction; }, 0.0, false), 1e-6, 10.0));
+    k.push_back(text_key("contact", "model", "normal law: linear spring k delta, or Hertz (4/3) E* sqrt(R*) delta^(3/2) from youngs_modulus and poisson_ratio", [](Config& c) -> std::string& { return c.contact.model; }, {"linear", "hertz"}));
+    k.push_back(plausible(real_key("contact", "stiffness", "N/m", "normal spring k (model = linear)", [](Config& c) -> double& { return c.contact.stiffness; }, 0.0, true), 1e-3, 1e15));
+    k.push_back(plausible(real_key("contact", "youngs_modulus", "Pa", "Young's modulus E of the grains (model = hertz, tangential = mindlin; required there)", [](Config& c) -> double& { return c.contact.youngs_modulus; }, 0.0, false), 1e-3, 1e13));
+    k.push_back(real_key("contact", "poisson_ratio", "1", "Poisson ratio nu of the grains (model = hertz, tangential = mindlin)", [](Config& c) -> double& { return c.contact.poisson_ratio; }, -1.0, true, 0.5));
+    k.back().hint = "a solid's Poisson ratio lies in (-1, 0.5]; sand and glass: 0.2 .. 0.3";
+    k.push_back(plausible(real_key("contact", "damping", "kg/s", "normal viscous damping gamma_n, a constant dashpot (relaxation and wave run); at most the critical damping 2 sqrt(k_n m_red) of the lightest pair", [](Config& c) -> double& { return c.contact.damping; }, 0.0, false), 1e-15, 1e9));
+    k.push_back(real_key("contact", "restitution", "1", "coefficient of restitution e of a head-on collision (1: undamped); < 1: a dashpot eta = alpha(e) sqrt(m* dF/ddelta), instead of damping", [](Config& c) -> double& { return c.contact.restitution; }, 0.0, true, 1.0));
+    k.push_back(text_key("contact", "tangential", "tangential law: none, linear (k_t = tangential_stiffness) or mindlin (k_t = 8 G* sqrt(R* delta), model = hertz); unset: linear where tangential_stiffness > 0, else none", [](Config& c) -> std::string& { return c.contact.tangential; }, {"none", "linear", "mindlin"}));
+    k.push_back(plausible(real_key("contact", "tangential_stiffness", "N/m", "tangential spring k_t (tangential = linear; 0: frictionless)", [](Config& c) -> double& { return c.contact.tangential_stiffness; }, 0.0, false), 1e-3, 1e15));
+    k.push_back(plausible(real_key("contact", "friction", "1", "Coulomb friction coefficient mu of the tangential spring", [](Config& c) -> double& { return c.contact.friction; }, 0.0, false), 1e-6, 10.0));
+    k.push_back(plausible(real_key("contact", "rolling_stiffness", "N/m", "rolling resistance spring k_r on the rolling displacement (0: none; as LAMMPS rolling sds)", [](Config& c) -> double& { return c.contact.rolling_stiffness; }, 0.0, false), 1e-3, 1e15));
+    k.push_back(plausible(real_key("contact", "rolling_damping", "kg/s", "rolling dashpot gamma_r on the rolling velocity R* (w_i - w_j) x n", [](Config& c) -> double& { return c.contact.rolling_damping; }, 0.0, false), 1e-15, 1e9));
+    k.push_back(plausible(real_key("contact", "rolling_friction", "1", "rolling friction coefficient mu_r: the rolling force stays below mu_r F_n (the torque below R* mu_r F_n)", [](Config& c) -> double& { return c.contact.rolling_friction; }, 0.0, false), 1e-6, 10.0));
     k.push_back(plausible(real_key("relaxation", "force_tolerance", "1", "stop when max |F| <= this x mean contact force", [](Config& c) -> double& { return c.relaxation.force_tolerance; }, 0.0, true, 1.0), 1e-16, 1.0));
     k.push_back(plausible(real_key("relaxation", "kinetic_tolerance", "1", "and kinetic energy per particle <= this x elastic energy of a mean contact", [](Config& c) -> double& { return c.relaxation.kinetic_tolerance; }, 0.0, true), 1e-30, 1.0));
     k.push_back(integer_key<std::int64_t>("relaxation", "max_steps", "give up after this many FIRE steps", [](Config& c) -> std::int64_t& { return c.relaxation.max_steps; }, 1, 1'000'000'000));
@@ -360,6 +371,9 @@ Config parse_config(const std::string& text, const std::string& origin) {
       assign(config, *spec, node, origin);
     }
   }
+  // contact.tangential, where unset, follows the keys of earlier releases: a tangential spring
+  // is on where it has a stiffness.
+  if (!table["contact"]["tangential"]) config.contact.tangential = config.contact.tangential_stiffness > 0.0 ? "linear" : "none";
   try {
     validate(config);
   } catch (const Error& e) {
@@ -383,38 +397,95 @@ Config load_config(const std::filesystem::path& path) {
   return parse_config(buffer.str(), path.string());
 }
 
-double smallest_mass(const Config& c) {
-  const double r = c.packing.radius - c.packing.half_width();
-  return c.packing.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+namespace {
+// TODO(merge): the lattice's one home of l = 2 a0 - delta
+double lattice_branch_length(double radius, double overlap) { return 2.0 * radius - overlap; }
+}  // namespace
+
+double smallest_mass(const Config& c) { return sphere_mass(c.packing.radius - c.packing.half_width(), c.packing.density); }
+
+ContactLaw contact_law(const Config& c) {
+  const ContactConfig& k = c.contact;
+  ContactLaw law;
+  const bool hertz = k.model == "hertz";
+  if (hertz) law.normal = HertzSpring{HertzSpring::effective_modulus(k.youngs_modulus, k.poisson_ratio)};
+  else law.normal = LinearSpring{k.stiffness};
+  if (k.damping > 0.0) law.damping = ConstantViscous{k.damping};
+  else if (k.restitution < 1.0)
+    law.damping = RestitutionViscous{hertz ? restitution_alpha_hertz(k.restitution) : restitution_alpha_linear(k.restitution)};
+  if (k.tangential == "linear" && k.tangential_stiffness > 0.0) law.tangential = LinearTangential{k.tangential_stiffness, k.friction};
+  else if (k.tangential == "mindlin")
+    law.tangential = MindlinTangential{MindlinTangential::effective_shear_modulus(k.youngs_modulus, k.poisson_ratio), k.friction};
+  if (k.rolling_stiffness > 0.0) law.rolling = SdsRolling{k.rolling_stiffness, k.rolling_damping, k.rolling_friction};
+  return law;
 }
 
-double contact_duration(const Config& c) {
-  return std::numbers::pi * std::sqrt(0.5 * smallest_mass(c) / c.contact.stiffness);
+namespace {
+
+// The lattice contact of the monodisperse packing: overlap delta, R* = a0 / 2, m* = m / 2.
+ContactPair lattice_pair(const Config& c) {
+  const double m = sphere_mass(c.packing.radius, c.packing.density);
+  return {c.packing.overlap(), 0.5 * c.packing.radius, 0.5 * m};
 }
+
+// The stiffest contact of the lattice: the largest radii, a0 + da, at the largest overlap,
+// delta + 2 da (what bounds the highest frequency; the same as lattice_pair for a linear law).
+ContactPair stiffest_pair(const Config& c) {
+  const double r = c.packing.radius + c.packing.half_width();
+  return {c.packing.overlap() + 2.0 * c.packing.half_width(), 0.5 * r, 0.5 * smallest_mass(c)};
+}
+
+double stiffest_normal(const Config& c) { return contact_law(c).normal_stiffness(stiffest_pair(c)); }
+
+}  // namespace
+
+double lattice_normal_stiffness(const Config& c) { return contact_law(c).normal_stiffness(lattice_pair(c)); }
+double lattice_tangential_stiffness(const Config& c) { return contact_law(c).tangential_stiffness(lattice_pair(c)); }
+
+std::string stiffness_summary(const Config& c) {
+  if (c.contact.model != "hertz") return fmt::format("k = {:.4g} N/m", c.contact.stiffness);
+  return fmt::format("Hertz, E = {:.4g} Pa, nu = {:.3g}: k_n = {:.4g} N/m at the stiffest lattice contact", c.contact.youngs_modulus,
+                     c.contact.poisson_ratio, stiffest_normal(c));
+}
+
+double contact_duration(const Config& c) { return std::numbers::pi * std::sqrt(0.5 * smallest_mass(c) / stiffest_normal(c)); }
 
 double stability_limit(const Config& c) {
-  // Gershgorin bound on the highest angular frequency of 12 springs of stiffness k + k_t on the
-  // lightest sphere: omega_max^2 <= 2 * 12 * (k + k_t) / m_min; velocity Verlet needs dt < 2/omega.
-  const double omega2 = 24.0 * (c.contact.stiffness + c.contact.tangential_stiffness) / smallest_mass(c);
-  if (!(c.contact.damping > 0.0)) return 2.0 / std::sqrt(omega2);
-  // With the normal dashpots: the same Gershgorin bound on M^-1 C (12 dashpots gamma_n on the
+  const ContactLaw law = contact_law(c);
+  const ContactPair pair = stiffest_pair(c);
+  const double k_n = law.normal_stiffness(pair), k_t = law.tangential_stiffness(pair);
+  // Gershgorin bound on the highest angular frequency of 12 springs of stiffness k_n + k_t on the
+  // lightest sphere: omega_max^2 <= 2 * 12 * (k_n + k_t) / m_min; velocity Verlet needs dt < 2/omega.
+  double omega2 = 24.0 * (k_n + k_t) / smallest_mass(c);
+  if (law.has_rolling()) {
+    // The spin of the lightest sphere (I = 2/5 m r^2) under 12 tangential springs at arm r and
+    // 12 rolling springs (torque R*^2 k_r per unit rotation): the same bound on M^-1 K.
+    const double r = c.packing.radius - c.packing.half_width();
+    const double inertia = sphere_inertia(smallest_mass(c), r);
+    const double rolling = std::get<SdsRolling>(law.rolling).spring;
+    omega2 = std::max(omega2, 24.0 * (k_t * r * r + rolling * pair.effective_radius * pair.effective_radius) / inertia);
+  }
+  const double eta = law.damping_coefficient({pair.overlap, pair.effective_radius, smallest_mass(c)});
+  if (!(eta > 0.0)) return 2.0 / std::sqrt(omega2);
+  // With the normal dashpots: the same Gershgorin bound on M^-1 C (12 dashpots eta on the
   // lightest sphere) bounds the damping rate of any mode, x'' + r x' + omega^2 x = 0, by
-  // r_max = 24 gamma_n / m_min. The force pass takes the dashpot force from the velocity it finds,
+  // r_max = 24 eta / m_min. The force pass takes the dashpot force from the velocity it finds,
   // the half-step one: v+ = v_n + h a_n / 2, x_n+1 = x_n + h v+, a_n+1 = -omega^2 x_n+1 - r v+. In
   // x alone that is x_n+1 - 2 x_n + x_n-1 = -h^2 omega^2 x_n - r h (x_n - x_n-1), with the
   // characteristic polynomial z^2 - (2 - h^2 omega^2 - r h) z + (1 - r h); Jury's conditions
   // (|1 - r h| < 1, and P(-1) = 4 - h^2 omega^2 - 2 r h > 0) give
   //   h < 2 / (sqrt(omega^2 + r^2 / 4) + r / 2) = (2 / omega) (sqrt(1 + zeta^2) - zeta),  zeta = r / (2 omega),
   // which shrinks as omega or r grows: the two bounds give a safe limit (and 2/omega at r = 0).
-  const double half_rate = 12.0 * c.contact.damping / smallest_mass(c);
+  // (A restitution dashpot's eta is taken for m* = m_min, above that of any pair.)
+  const double half_rate = 12.0 * eta / smallest_mass(c);
   return 2.0 / (std::sqrt(omega2 + half_rate * half_rate) + half_rate);
 }
 
-double critical_damping(const Config& c) { return 2.0 * std::sqrt(c.contact.stiffness * 0.5 * smallest_mass(c)); }
+double critical_damping(const Config& c) { return 2.0 * std::sqrt(stiffest_normal(c) * 0.5 * smallest_mass(c)); }
 
 double relaxation_time_step(const Config& c) {
   if (c.relaxation.time_step > 0) return c.relaxation.time_step;
-  const double step = 0.03 * std::sqrt(smallest_mass(c) / c.contact.stiffness);
+  const double step = 0.03 * std::sqrt(smallest_mass(c) / stiffest_normal(c));
   // FIRE grows the step to 10x: where that would pass the stability limit (strong damping, stiff
   // tangential springs), 9 % of the limit instead (the 0.03 rule is kept wherever it is stable).
   const double limit = stability_limit(c);
@@ -422,14 +493,16 @@ double relaxation_time_step(const Config& c) {
 }
 
 double theory_speed_monodisperse(const Config& c) {
-  const double l = 2.0 * c.packing.radius - c.packing.overlap();
-  const double m = c.packing.density * 4.0 / 3.0 * std::numbers::pi * std::pow(c.packing.radius, 3);
-  return l * std::sqrt(c.contact.stiffness / m);
+  // Plane P wave along z of the square-layer FCC: C_zzzz = (l^2 / V) (k_n + k_t) per sphere
+  // (8 inclined contacts, n_z^2 = 1/2: sum n_z^4 = 2, sum n_z^2 - n_z^4 = 2), rho = m / V.
+  const double l = lattice_branch_length(c.packing.radius, c.packing.overlap());
+  const double m = sphere_mass(c.packing.radius, c.packing.density);
+  return l * std::sqrt((lattice_normal_stiffness(c) + lattice_tangential_stiffness(c)) / m);
 }
 
 double wave_duration(const Config& c) {
   if (c.wave.duration > 0) return c.wave.duration;
-  const double d = (2.0 * c.packing.radius - c.packing.overlap()) / std::numbers::sqrt2;
+  const double d = lattice_branch_length(c.packing.radius, c.packing.overlap()) / std::numbers::sqrt2;
   return 1.15 * c.packing.layers * d / theory_speed_monodisperse(c);
 }
 
@@ -497,16 +570,16 @@ std::size_t physical_memory_bytes() {
 std::string instability_advice(const Config& c) {
   const double dt = c.wave.time_step, limit = stability_limit(c);
   if (dt < 0.5 * limit) {
-    return fmt::format("wave.time_step = {:.3g} s is well below the stability limit ({:.3g} s for k = {:.3g} N/m, "
+    return fmt::format("wave.time_step = {:.3g} s is well below the stability limit ({:.3g} s for {}, "
                        "k_t = {:.3g} N/m, gamma_n = {:.3g} kg/s), so the time step is probably not the cause: check "
                        "that the packing was relaxed with this contact law (granwave relax), contact.damping (critical "
                        "damping {:.3g} kg/s) and the size of wave.velocity",
-                       dt, limit, c.contact.stiffness, c.contact.tangential_stiffness, c.contact.damping, critical_damping(c));
+                       dt, limit, stiffness_summary(c), lattice_tangential_stiffness(c), c.contact.damping, critical_damping(c));
   }
   const double safe = std::min({0.5 * dt, 0.5 * limit, contact_duration(c) / 50.0});
-  return fmt::format("Likely cause: wave.time_step = {:.3g} s is too large for k = {:.3g} N/m (stability limit {:.3g} s); "
+  return fmt::format("Likely cause: wave.time_step = {:.3g} s is too large for {} (stability limit {:.3g} s); "
                      "try wave.time_step = {:.3g} s, or the packing was not relaxed with this contact law",
-                     dt, c.contact.stiffness, limit, safe);
+                     dt, stiffness_summary(c), limit, safe);
 }
 
 double minimum_analysed_duration(const Config& c) {
@@ -516,7 +589,7 @@ double minimum_analysed_duration(const Config& c) {
   const long first = std::clamp(fit.first < 0 ? entries + fit.first : fit.first, 0L, entries);
   const long last = std::clamp(fit.last < 0 ? entries + fit.last : fit.last, 0L, entries);
   if (last <= first) return 0.0;
-  const double d = (2.0 * c.packing.radius - c.packing.overlap()) / std::numbers::sqrt2;
+  const double d = lattice_branch_length(c.packing.radius, c.packing.overlap()) / std::numbers::sqrt2;
   return static_cast<double>(last - 1) * d / theory_speed_monodisperse(c);
 }
 
@@ -541,6 +614,56 @@ std::string analysis_duration_problem(const Config& c) {
                      needed, wave_duration(automatic));
 }
 
+namespace {
+
+// The contact keys that only make sense together: each combination the law cannot mean is
+// refused with the keys to change.
+void validate_contact_law(const Config& c) {
+  const ContactConfig& k = c.contact;
+  const bool hertz = k.model == "hertz";
+  if (hertz && !(k.youngs_modulus > 0.0)) {
+    throw Error("contact.model = \"hertz\" needs the grains' Young's modulus: set contact.youngs_modulus [Pa] (e.g. 7e10 for "
+                "glass or quartz) and contact.poisson_ratio (default 0.25)");
+  }
+  if (k.tangential == "mindlin" && !hertz) {
+    throw Error("contact.tangential = \"mindlin\" is the tangential law of Hertzian spheres: use contact.model = \"hertz\" "
+                "(with youngs_modulus and poisson_ratio), or contact.tangential = \"linear\" with tangential_stiffness");
+  }
+  if (k.tangential == "none" && k.tangential_stiffness > 0.0) {
+    throw Error(fmt::format("contact.tangential_stiffness = {:.4g} N/m but contact.tangential = \"none\": set "
+                            "contact.tangential = \"linear\" for a tangential spring, or tangential_stiffness = 0",
+                            k.tangential_stiffness));
+  }
+  if (k.tangential == "linear" && !(k.tangential_stiffness > 0.0)) {
+    throw Error("contact.tangential = \"linear\" needs a spring: set contact.tangential_stiffness > 0 [N/m], or "
+                "contact.tangential = \"none\"");
+  }
+  if (k.tangential == "mindlin" && k.tangential_stiffness > 0.0) {
+    throw Error(fmt::format("contact.tangential_stiffness = {:.4g} N/m with contact.tangential = \"mindlin\": the Mindlin "
+                            "stiffness 8 G* sqrt(R* delta) follows from youngs_modulus and poisson_ratio; remove "
+                            "tangential_stiffness (or set it to 0), or use tangential = \"linear\"", k.tangential_stiffness));
+  }
+  if (!hertz && k.youngs_modulus > 0.0 && k.tangential != "mindlin") {
+    throw Error(fmt::format("contact.youngs_modulus = {:.4g} Pa is not used by contact.model = \"linear\" (its stiffness is "
+                            "contact.stiffness): set contact.model = \"hertz\", or remove youngs_modulus", k.youngs_modulus));
+  }
+  if (k.damping > 0.0 && k.restitution < 1.0) {
+    throw Error(fmt::format("contact.damping = {:.4g} kg/s and contact.restitution = {:.4g} both set the normal dashpot: keep "
+                            "one (damping: a constant coefficient; restitution: the rebound of a head-on collision)",
+                            k.damping, k.restitution));
+  }
+  if (k.rolling_stiffness > 0.0 && !(k.rolling_friction > 0.0)) {
+    throw Error("contact.rolling_stiffness > 0 needs contact.rolling_friction > 0 (mu_r: the rolling force stays below "
+                "mu_r F_n; with 0 no rolling resistance acts); set rolling_friction, e.g. 0.1, or rolling_stiffness = 0");
+  }
+  if (!(k.rolling_stiffness > 0.0) && (k.rolling_damping > 0.0 || k.rolling_friction > 0.0)) {
+    throw Error("contact.rolling_damping or rolling_friction is set but contact.rolling_stiffness = 0 (no rolling "
+                "resistance): set rolling_stiffness > 0 [N/m], or remove the rolling keys");
+  }
+}
+
+}  // namespace
+
 void validate(const Config& c, Purpose purpose) {
   const auto& p = c.packing;
   if (p.half_width() >= p.radius) {
@@ -556,13 +679,14 @@ void validate(const Config& c, Purpose purpose) {
     throw Error(fmt::format("wave.excited_layer = {}: must be below packing.layers = {}; use a layer 0 .. {} (0: the first mobile layer)",
                             c.wave.excited_layer, p.layers, p.layers - 1));
   }
+  validate_contact_law(c);
   // Damping: above the critical damping of a contact, 2 sqrt(k m_red) of the lightest pair, the
   // contacts are overdamped (no wave crosses them) and the explicit step turns unstable.
   if (c.contact.damping > critical_damping(c)) {
     throw Error(fmt::format("contact.damping = {:.4g} kg/s is above the critical damping of a contact, 2 sqrt(k m_red) = {:.4g} kg/s "
-                            "(k = {:.4g} N/m, m_red = {:.4g} kg of the lightest pair): the contacts would be overdamped; use "
+                            "({}, m_red = {:.4g} kg of the lightest pair): the contacts would be overdamped; use "
                             "contact.damping <= {:.4g} kg/s, e.g. {:.3g} kg/s (10 % of critical), or 0 (undamped)",
-                            c.contact.damping, critical_damping(c), c.contact.stiffness, 0.5 * smallest_mass(c), critical_damping(c),
+                            c.contact.damping, critical_damping(c), stiffness_summary(c), 0.5 * smallest_mass(c), critical_damping(c),
                             0.1 * critical_damping(c)));
   }
   const double limit = stability_limit(c);
@@ -581,9 +705,9 @@ void validate(const Config& c, Purpose purpose) {
               ? fmt::format(", below the plausible steps (>= {:.0e} s): use softer contacts (contact.stiffness) or heavier "
                             "spheres (packing.radius, packing.density)", *step_spec.plausible_lo)
               : "";
-      throw Error(fmt::format("{} = {:.4g} s is above the stability limit of velocity Verlet ({:.4g} s for k = {:.4g} N/m{} "
+      throw Error(fmt::format("{} = {:.4g} s is above the stability limit of velocity Verlet ({:.4g} s for {}{} "
                               "and the lightest sphere, m = {:.4g} kg){}; a safe value is {:.3g} s ({}){}",
-                              key, wave ? dt : dt / 10.0, limit, c.contact.stiffness, damping, smallest_mass(c),
+                              key, wave ? dt : dt / 10.0, limit, stiffness_summary(c), damping, smallest_mass(c),
                               wave ? "" : " (FIRE grows it to 10x)", safe,
                               wave ? wave_safe_why : "9 % of the stability limit", out_of_reach));
     }

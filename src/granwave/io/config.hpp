@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "granwave/contact/contact_law.hpp"
+
 namespace granwave {
 
 struct PackingConfig {
@@ -26,10 +28,18 @@ struct PackingConfig {
 };
 
 struct ContactConfig {
-  double stiffness = 1e5;             // k [N/m]
-  double damping = 0.0;               // gamma_n [kg/s]
-  double tangential_stiffness = 0.0;  // k_t [N/m]
+  std::string model = "linear";       // normal law: linear | hertz
+  double stiffness = 1e5;             // k [N/m] (linear)
+  double youngs_modulus = 0.0;        // E [Pa] (hertz, mindlin; required there)
+  double poisson_ratio = 0.25;        // nu (hertz, mindlin)
+  double damping = 0.0;               // gamma_n [kg/s], a constant dashpot
+  double restitution = 1.0;           // e; < 1: a dashpot that rebounds with e (instead of damping)
+  std::string tangential = "none";    // none | linear | mindlin (unset: linear where tangential_stiffness > 0)
+  double tangential_stiffness = 0.0;  // k_t [N/m] (tangential = linear)
   double friction = 0.0;              // mu
+  double rolling_stiffness = 0.0;     // k_r [N/m] (0: no rolling resistance)
+  double rolling_damping = 0.0;       // gamma_r [kg/s]
+  double rolling_friction = 0.0;      // mu_r
 };
 
 struct RelaxationConfig {
@@ -83,14 +93,26 @@ std::string to_toml(const Config& config);
 // The schema as a Markdown table: section, key, type, unit, default, allowed values, meaning.
 std::string config_reference();
 
-// Derived quantities used by validation and the study.
+// The contact law the configuration describes (parts and their constants).
+ContactLaw contact_law(const Config& config);
+
+// Derived quantities used by validation and the study; for a law whose stiffness depends on
+// the overlap (Hertz, Mindlin), taken at the stiffest lattice contact (largest radii and
+// overlap, delta + 2 da) where a bound is needed, and at the monodisperse lattice contact for
+// the theory speed.
 double smallest_mass(const Config& config);     // [kg]
-double contact_duration(const Config& config);  // pi sqrt(m_red / k) of the lightest pair [s]
+double contact_duration(const Config& config);  // pi sqrt(m_red / k_n) of the lightest pair [s]
+// The normal and tangential tangent stiffnesses of the monodisperse lattice contact
+// (overlap delta, R* = a0 / 2) [N/m].
+double lattice_normal_stiffness(const Config& config);
+double lattice_tangential_stiffness(const Config& config);
+// "k = 1e+05 N/m" or "Hertz, E* = ... Pa (k_n = ... N/m at delta)": the law in messages.
+std::string stiffness_summary(const Config& config);
 double stability_limit(const Config& config);   // largest stable velocity-Verlet step [s]
 double relaxation_time_step(const Config& config);
-double theory_speed_monodisperse(const Config& config);  // l sqrt(k/m) [m/s]
+double theory_speed_monodisperse(const Config& config);  // l sqrt((k_n + k_t)/m) [m/s]
 double wave_duration(const Config& config);     // the configured or automatic duration [s]
-// Critical damping of the lightest pair's contact, 2 sqrt(k m_red) with m_red = m_min / 2 [kg/s].
+// Critical damping of the lightest pair's contact, 2 sqrt(k_n m_red) with m_red = m_min / 2 [kg/s].
 double critical_damping(const Config& config);
 
 // The wave run's counts, one home for validation and the run (validate() has checked that they

@@ -53,7 +53,7 @@ std::vector<Entry> results() {
   auto e = common();
   for (const char* s : {"name", "config", "packing_file"}) e.push_back(attr(s, T::String));
   for (const char* s : {"seed", "excited_layer", "steps", "layers", "mpi_ranks"}) e.push_back(attr(s, T::Int64));
-  for (const char* s : {"polydispersity", "radius", "overlap", "density", "stiffness", "velocity", "time_step",
+  for (const char* s : {"polydispersity", "radius", "overlap", "density", "stiffness", "tangential_stiffness", "velocity", "time_step",
                         "sample_interval", "layer_spacing", "sigma_zz0", "coordination_number", "elastic_energy0",
                         "injected_energy", "stepping_seconds", "output_seconds", "communication_seconds"})
     e.push_back(attr(s, T::Float64));
@@ -64,6 +64,8 @@ std::vector<Entry> results() {
       group("equilibrium"), data("equilibrium/stress", T::Float64, 2), data("equilibrium/layer_stress", T::Float64, 3),
       group("contacts"), data("contacts/branch", T::Float64, 2), data("contacts/weight", T::Float64, 1),
       attr("contacts/stiffness", T::Float64), attr("contacts/volume", T::Float64), attr("contacts/mass", T::Float64),
+      data("contacts/normal_stiffness", T::Float64, 1), data("contacts/tangential_stiffness", T::Float64, 1),
+      attr("contact_law", T::String),
   });
   return e;
 }

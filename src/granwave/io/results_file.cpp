@@ -20,7 +20,10 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::attribute(file, "radius", config.packing.radius);
     h5::attribute(file, "overlap", config.packing.overlap());
     h5::attribute(file, "density", config.packing.density);
-    h5::attribute(file, "stiffness", config.contact.stiffness);
+    // the lattice contact's tangent stiffnesses (the linear law's k; Hertz: dF/ddelta at delta)
+    h5::attribute(file, "stiffness", lattice_normal_stiffness(config));
+    h5::attribute(file, "tangential_stiffness", lattice_tangential_stiffness(config));
+    h5::attribute(file, "contact_law", contact_law(config).describe());
     h5::attribute(file, "velocity", config.wave.velocity);
     h5::attribute(file, "excited_layer", static_cast<std::int64_t>(config.wave.excited_layer));
     h5::attribute(file, "time_step", r.time_step);
@@ -68,6 +71,10 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::write(net, "branch", branch, {nc, 3});
     h5::write(net, "weight", r.network.weight, {nc});
     h5::attribute(net, "stiffness", r.network.stiffness);
+    if (!r.network.normal_stiffness.empty()) {
+      h5::write(net, "normal_stiffness", r.network.normal_stiffness, {nc});
+      h5::write(net, "tangential_stiffness", r.network.tangential_stiffness, {nc});
+    }
     h5::attribute(net, "volume", r.network.volume);
     h5::attribute(net, "mass", r.network.mass);
   });

@@ -85,6 +85,11 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   const Particles& p = full.particles;
   const int ranks = comm.size();
   total_ = p.size();
+  if (ranks > 1 && full.law.has_rolling()) {
+    throw Error(fmt::format("mpirun -np {}: the rolling resistance (contact.rolling_stiffness > 0) keeps a spring history "
+                            "per contact, which is not carried across ranks yet; run it on one rank (OpenMP threads "
+                            "still work), or set contact.rolling_stiffness = 0", ranks));
+  }
   if (ranks > 1 && full.law.has_tangential()) {
     throw Error(fmt::format("mpirun -np {}: the tangential contact law (contact.tangential_stiffness > 0) keeps a spring "
                             "history per contact, which is not carried across ranks yet; run it on one rank "

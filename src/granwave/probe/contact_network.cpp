@@ -1,5 +1,7 @@
 #include "granwave/probe/contact_network.hpp"
 
+#include "granwave/core/sphere.hpp"
+
 #include <cmath>
 
 namespace granwave {
@@ -27,7 +29,9 @@ void for_each_contact(const System& system, Visit&& visit) {
 ContactNetwork extract_contact_network(const System& system, double volume) {
   ContactNetwork network;
   const auto& p = system.particles;
-  network.stiffness = system.law.normal.stiffness;
+  const ContactLaw& law = system.law;
+  const bool uniform = std::holds_alternative<LinearSpring>(law.normal) && !law.has_tangential();
+  if (uniform) network.stiffness = std::get<LinearSpring>(law.normal).stiffness;
   network.volume = volume;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!p.frozen[i]) network.mass += p.mass[i];
@@ -36,6 +40,12 @@ ContactNetwork extract_contact_network(const System& system, double volume) {
     if (mobile == 0) return;
     network.branch.push_back(branch);
     network.weight.push_back(mobile == 2 ? 1.0 : 0.5);
+    if (!uniform) {
+      const ContactPair pair{p.radius[a] + p.radius[b] - norm(branch), reduced(p.radius[a], p.radius[b]),
+                             reduced(p.mass[a], p.mass[b])};
+      network.normal_stiffness.push_back(law.normal_stiffness(pair));
+      network.tangential_stiffness.push_back(law.tangential_stiffness(pair));
+    }
   });
   return network;
 }
@@ -57,10 +67,14 @@ double mean_contact_force(const System& system) {
       const double overlap = p.radius[a] + p.radius[b] - r;
       if (overlap <= 0.0 || (p.frozen[a] && p.frozen[b])) continue;
       const Vec3 normal = (1.0 / r) * d;
-      double fn = law.normal.force(overlap);
-      if (law.damped()) fn += law.damping.force(dot(p.velocity[a] - p.velocity[b], normal));
+      ContactPair pair;
+      pair.overlap = overlap;
+      pair.effective_radius = reduced(p.radius[a], p.radius[b]);
+      pair.effective_mass = reduced(p.mass[a], p.mass[b]);
+      double fn = law.normal_force(pair);
+      if (law.damped()) fn += dashpot_force(law.damping_coefficient(pair), dot(p.velocity[a] - p.velocity[b], normal));
       Vec3 f = fn * normal;
-      if (tangential) f += -law.tangential.stiffness * system.tangential_history[e];
+      if (tangential) f += -law.tangential_stiffness(pair) * system.tangential_history[e];
       sum += std::abs(dot(f, normal));
       ++n;
     }

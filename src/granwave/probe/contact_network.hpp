@@ -14,7 +14,11 @@ namespace granwave {
 struct ContactNetwork {
   std::vector<Vec3> branch;     // centre-to-centre vector [m]
   std::vector<double> weight;   // 1 or 1/2 (see above)
-  double stiffness = 0.0;       // k [N/m]
+  double stiffness = 0.0;       // k [N/m]: the normal stiffness of every contact, where uniform
+  // Per contact, where the law's stiffness depends on the pair or a tangential spring acts
+  // (empty otherwise: `stiffness` for all, no tangential spring): the tangent stiffnesses
+  // dF_n/ddelta and k_t of each contact's present overlap [N/m].
+  std::vector<double> normal_stiffness, tangential_stiffness;
   double volume = 0.0;          // volume the mobile particles fill, Lx * Ly * layers * d [m^3]
   double mass = 0.0;            // total mass of the mobile particles [kg]
 };

@@ -1,5 +1,6 @@
 #include "granwave/probe/layer_probes.hpp"
 
+#include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_pass.hpp"
 
 #include <algorithm>
@@ -55,8 +56,10 @@ Energies energies(const Particles& particles, const ContactList& contacts, const
   const bool tangential = law.has_tangential() && contacts.history.size() == contacts.size();
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     if (contacts.overlap[k] <= 0.0) continue;
-    e.elastic += law.normal.energy(contacts.overlap[k]);
-    if (tangential) e.elastic += law.tangential.energy(contacts.history[k]);
+    const double ri = particles.radius[contacts.i[k]], rj = particles.radius[contacts.j[k]];
+    const ContactPair pair{contacts.overlap[k], reduced(ri, rj), 0.0};
+    e.elastic += law.normal_energy(pair);
+    if (tangential) e.elastic += law.tangential_energy(contacts.history[k], pair);
   }
   return e;
 }

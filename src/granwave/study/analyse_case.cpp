@@ -25,6 +25,8 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.overlap = h5::read_double_attribute(file, "overlap", name);
     d.density = h5::read_double_attribute(file, "density", name);
     d.stiffness = h5::read_double_attribute(file, "stiffness", name);
+    if (h5::has_attribute(file, "tangential_stiffness"))  // (files of earlier releases: no tangential spring in the theory)
+      d.tangential_stiffness = h5::read_double_attribute(file, "tangential_stiffness", name);
     d.polydispersity = h5::read_double_attribute(file, "polydispersity", name);
     d.velocity = h5::read_double_attribute(file, "velocity", name);
     d.sigma_zz0 = h5::read_double_attribute(file, "sigma_zz0", name);
@@ -66,6 +68,10 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     for (std::size_t c = 0; c < nc; ++c) d.network.branch[c] = {branch.data[3 * c], branch.data[3 * c + 1], branch.data[3 * c + 2]};
     d.network.weight = std::move(weight.data);
     d.network.stiffness = h5::read_double_attribute(net, "stiffness", name);
+    if (net.nameExists("normal_stiffness")) {
+      d.network.normal_stiffness = h5::read_doubles(net, "normal_stiffness", name).data;
+      d.network.tangential_stiffness = h5::read_doubles(net, "tangential_stiffness", name).data;
+    }
     d.network.volume = h5::read_double_attribute(net, "volume", name);
     d.network.mass = h5::read_double_attribute(net, "mass", name);
   } catch (const H5::Exception& e) {
@@ -115,7 +121,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   th.minor_asymmetry = analysis::minor_asymmetry(th.tensor.c);
   th.lattice_spacing = 2.0 * data.radius - data.overlap;
   th.particle_mass = data.density * 4.0 / 3.0 * std::numbers::pi * std::pow(data.radius, 3);
-  th.lattice_speed = th.lattice_spacing * std::sqrt(data.stiffness / th.particle_mass);
+  th.lattice_speed = th.lattice_spacing * std::sqrt((data.stiffness + data.tangential_stiffness) / th.particle_mass);
   th.reflection_speed = settings.reflection_margin * std::max(th.lattice_speed, th.p_speed_z);
 
   // Geometry and reflection cut-off.

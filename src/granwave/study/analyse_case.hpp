@@ -78,7 +78,8 @@ struct CaseData {
   double sigma_zz0 = 0.0;          // mean rest sigma_zz [Pa]
   double sample_interval = 0.0;    // dt [s], from the time axis (checked uniform)
   double layer_spacing = 0.0;      // d [m]
-  double radius = 0.0, overlap = 0.0, density = 0.0, stiffness = 0.0;  // a0, delta [m], rho_p, k
+  double radius = 0.0, overlap = 0.0, density = 0.0, stiffness = 0.0;  // a0, delta [m], rho_p, k_n
+  double tangential_stiffness = 0.0;  // k_t of the lattice contact [N/m]
   double polydispersity = 0.0, velocity = 0.0;
   int excited_layer = 0;
   ContactNetwork network;

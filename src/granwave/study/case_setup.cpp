@@ -21,15 +21,6 @@ LatticeSpec lattice_spec(const Config& c) {
   return s;
 }
 
-ContactLaw contact_law(const Config& c) {
-  ContactLaw law;
-  law.normal.stiffness = c.contact.stiffness;
-  law.damping.coefficient = c.contact.damping;
-  law.tangential.stiffness = c.contact.tangential_stiffness;
-  law.tangential.friction = c.contact.friction;
-  return law;
-}
-
 Packing build_packing(const Config& c) {
   Packing packing = build_fcc_square_layers(lattice_spec(c));
   assign_uniform_radii(packing, c.packing.radius, c.packing.half_width(), static_cast<std::uint64_t>(c.packing.seed));
@@ -41,7 +32,7 @@ System make_system(Packing packing, const Config& c) {
   system.particles = std::move(packing.particles);
   system.box = packing.box;
   system.law = contact_law(c);
-  if (!system.law.has_tangential()) {
+  if (!system.law.has_tangential() && !system.law.has_rolling()) {
     const std::size_t freed = 56 * system.particles.size();
     system.particles.drop_rotations();  // nothing exerts a torque
 #ifdef __GLIBC__

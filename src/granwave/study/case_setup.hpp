@@ -8,7 +8,6 @@
 namespace granwave {
 
 LatticeSpec lattice_spec(const Config& config);
-ContactLaw contact_law(const Config& config);
 // The lattice with the configured polydispersity, not yet relaxed.
 Packing build_packing(const Config& config);
 // A system holding the packing's particles and box, with the configured law and skin.

@@ -357,10 +357,12 @@ void check_packing_matches(const PackingInfo& info, const Config& config, const 
   if (!info.relaxed) {
     throw Error(fmt::format("--packing {}: this packing was not relaxed; run `granwave relax` first", packing_file));
   }
-  if (std::abs(info.stiffness - config.contact.stiffness) > 1e-12 * config.contact.stiffness) {
-    throw Error(fmt::format("--packing {}: relaxed with contact.stiffness = {:.6g} N/m but the case has {:.6g} N/m; "
-                            "the packing would not be in equilibrium. Relax again with this case",
-                            packing_file, info.stiffness, config.contact.stiffness));
+  const double stiffness = lattice_normal_stiffness(config);
+  if (std::abs(info.stiffness - stiffness) > 1e-12 * stiffness) {
+    const std::string name = config.contact.model == "linear" ? "contact.stiffness = " : "a normal contact stiffness of ";
+    throw Error(fmt::format("--packing {}: relaxed with {}{:.6g} N/m but the case has {:.6g} N/m ({}); the packing would "
+                            "not be in equilibrium. Relax again with this case",
+                            packing_file, name, info.stiffness, stiffness, stiffness_summary(config)));
   }
   Config relaxed = parse_config(info.config_toml, packing_file + " (config attribute)");
   const auto& a = relaxed.packing;

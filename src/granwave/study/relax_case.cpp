@@ -45,7 +45,7 @@ RelaxedCase relax_case(const Config& config, Progress& progress) {
   prepare_forces(system, settings.time_step, &sample, /*snapshot=*/false);
   result.stress = mean_layer_stress(sample);
   result.info.config_toml = to_toml(config);
-  result.info.stiffness = config.contact.stiffness;
+  result.info.stiffness = lattice_normal_stiffness(config);  // k, or Hertz dF/ddelta at delta
   result.info.relaxed = true;
   result.info.relaxation_steps = result.report.steps;
   result.info.residual_ratio = result.report.residual_ratio;

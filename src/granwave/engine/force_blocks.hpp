@@ -1,0 +1,109 @@
+#pragma once
+// What the force-pass kernels share (engine-internal; not for probes or studies): the work
+// blocks, the minimum image, and the per-block tally a sampling pass fills for the recorder.
+//
+// The tally: a sampling pass writes, per layer block, kTallyValues sums in this layout, and
+// finish_sample (force_pass.cpp) adds the blocks up layer by layer, in block order (the same
+// numbers for any number of threads or ranks). One layout, defined here only:
+//   [kTallyStress, +9)   Love-Weber stress sums arm f_a n_b, row-major (mobile particles of
+//                        recorded layers)
+//   kTallyElastic        elastic energy of the block's pairs (half of each pair)
+//   [kTallyMotion, +5)   BlockMotion::store: 3 velocity sums, count, kinetic energy
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <fmt/format.h>
+#include <span>
+#include <vector>
+
+#include "granwave/core/error.hpp"
+#include "granwave/engine/force_pass.hpp"
+
+namespace granwave::force_detail {
+
+inline constexpr int kTallyStress = 0;
+inline constexpr int kTallyElastic = 9;
+inline constexpr int kTallyMotion = 10;
+static_assert(kTallyMotion + 5 == kBlockValues, "the tally layout fills kBlockValues (force_pass.hpp)");
+
+constexpr std::uint32_t kMaxBlock = 256;
+// Packings of at most this many particles (ghosts included) keep the lane copy of the positions.
+constexpr std::size_t kLaneParticles = 8192;
+
+// Runs of particles of equal layer, cut into blocks of at most kMaxBlock (cut from each run's
+// start: the same blocks however the layers are shared out between processes).
+inline void layer_blocks(const std::vector<std::int32_t>& layer, std::uint32_t n, std::vector<std::uint32_t>& starts) {
+  starts.clear();
+  std::uint32_t start = 0;
+  while (start < n) {
+    std::uint32_t end = start + 1;
+    while (end < n && layer[end] == layer[start] && end - start < kMaxBlock) ++end;
+    if (end < n && layer[end] < layer[start]) {
+      throw Error(fmt::format("particles must be ordered by layer (particle {} of layer {} follows layer {}); "
+                              "packings built or saved by granwave are", end, layer[end], layer[start]));
+    }
+    starts.push_back(start);
+    start = end;
+  }
+  starts.push_back(n);
+}
+
+inline void ensure_blocks(System& s) {
+  const std::uint32_t n = static_cast<std::uint32_t>(s.owned());  // ghosts get no forces
+  if (!s.block_start.empty() && s.block_start.back() == n) return;
+  layer_blocks(s.particles.layer, n, s.block_start);
+  s.wide_block_start.clear();
+  for (std::uint32_t a = 0; a < n; a += kMaxBlock) s.wide_block_start.push_back(a);
+  s.wide_block_start.push_back(n);
+  // thin layers (the reference packing's 16 spheres) share a work block: fewer, longer loops
+  s.layer_block_groups.clear();
+  const std::uint32_t layer_blocks = static_cast<std::uint32_t>(s.block_start.size() - 1);
+  for (std::uint32_t b = 0; b < layer_blocks; ++b) {
+    if (s.layer_block_groups.empty() || s.block_start[b + 1] - s.block_start[s.layer_block_groups.back()] > kMaxBlock)
+      s.layer_block_groups.push_back(b);
+  }
+  s.layer_block_groups.push_back(layer_blocks);
+}
+
+// What the recorder needs of the motion, summed over one layer block in particle order.
+struct BlockMotion {
+  double velocity[3] = {0.0, 0.0, 0.0};  // mobile particles of a recorded layer
+  double count = 0.0;
+  double kinetic = 0.0;  // mobile particles
+  // particle a of layer `layer`, moving with velocity u (translation; rotation as stored)
+  void add(const Particles& p, std::size_t a, const Vec3& u, int layer, int layers, bool rotations) {
+    if (p.frozen[a]) return;
+    const double translation = 0.5 * p.mass[a] * speed2(u);
+    kinetic += rotations ? translation + 0.5 * p.inertia(a) * speed2(p.angular_velocity[a]) : translation;
+    if (layer < 0 || layer >= layers) return;
+    velocity[0] += u.x, velocity[1] += u.y, velocity[2] += u.z;
+    count += 1.0;
+  }
+  void store(double* out) const {
+    out[0] = velocity[0], out[1] = velocity[1], out[2] = velocity[2], out[3] = count, out[4] = kinetic;
+  }
+};
+
+// Adds a block's motion sums (as BlockMotion::store wrote them) to the layer_motion sums.
+inline void add_block_motion(const double* block, int layer, int layers, std::span<double> out) {
+  const std::size_t L = static_cast<std::size_t>(layers);
+  out[3 * L + L + static_cast<std::size_t>(std::clamp(layer + 1, 0, layers + 1))] += block[4];
+  if (layer < 0 || layer >= layers) return;
+  for (int c = 0; c < 3; ++c) out[3 * static_cast<std::size_t>(layer) + c] += block[c];
+  out[3 * L + static_cast<std::size_t>(layer)] += block[3];
+}
+
+// Minimum-image separation along the periodic axes (exactly antisymmetric in i, j).
+struct Periodicity {
+  bool px, py, pz;
+  double lx, ly, lz, ilx, ily, ilz;
+  explicit Periodicity(const Box& b)
+      : px(b.periodic[0]), py(b.periodic[1]), pz(b.periodic[2]), lx(b.length(0)), ly(b.length(1)), lz(b.length(2)),
+        ilx(1.0 / lx), ily(1.0 / ly), ilz(1.0 / lz) {}
+  void apply(Vec3& d) const {
+    if (px) d.x -= lx * std::nearbyint(d.x * ilx);
+    if (py) d.y -= ly * std::nearbyint(d.y * ily);
+    if (pz) d.z -= lz * std::nearbyint(d.z * ilz);
+  }
+};
+}  // namespace granwave::force_detail
