@@ -42,6 +42,8 @@ struct ContactLaw {
   bool damped() const { return damping.index() != 0; }
   bool has_tangential() const { return tangential.index() != 0; }
   bool has_rolling() const { return rolling.index() != 0; }
+  // Parts that exert torques (the spheres then rotate).
+  bool makes_torques() const { return has_tangential() || has_rolling(); }
   // Forces that read velocities (or the spin) cannot be fused with the kicks.
   bool reads_velocities() const { return damped() || has_tangential() || has_rolling(); }
   // The reference law: linear spring alone (the vectorised kernel's).

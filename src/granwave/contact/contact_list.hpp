@@ -20,6 +20,7 @@ struct ContactList {
   std::vector<Vec3> normal;       // unit vector from j to i
   std::vector<Vec3> force;        // force on i [N]
   std::vector<Vec3> history;      // tangential spring history of i against j [m] (tangential law only)
+  std::vector<Vec3> rolling_history;  // rolling spring history [m] (rolling law only)
 
   std::size_t size() const { return i.size(); }
 

@@ -75,7 +75,7 @@ void compute_forces(System& s, double dt, double half_kick, ForceSample* sample)
   // a particle would see a neighbour's velocity already kicked.
   if (half_kick > 0.0 && s.law.reads_velocities()) {
     compute_forces(s, dt, 0.0, sample);
-    kick(s.particles, s.owned(), half_kick, s.law.has_tangential() || s.law.has_rolling());
+    kick(s.particles, s.owned(), half_kick, s.law.makes_torques());
     return;
   }
   prepare_pass(s, sample);
@@ -125,6 +125,7 @@ void collect_contacts(System& s) {
   const auto& nbr = s.neighbours.indices();
   const std::size_t stride = s.neighbours.stride();
   const bool tangential = s.law.has_tangential() && s.tangential_history.size() == s.neighbours.entries();
+  const bool rolling = s.law.has_rolling() && s.rolling_history.size() == s.neighbours.entries();
   const ContactLaw& law = s.law;
   for (std::uint32_t a = 0; a < s.neighbours.counts().size(); ++a) {
     for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
@@ -155,6 +156,7 @@ void collect_contacts(System& s) {
       c.normal.push_back(n);
       c.force.push_back(f);
       if (tangential) c.history.push_back(s.tangential_history[e]);
+      if (rolling) c.rolling_history.push_back(s.rolling_history[e]);
     }
   }
 }

@@ -120,7 +120,7 @@ DriftReport open_step(System& system, double dt) {
     system.opening_kick_done = false;
     report = drift(system.particles, system.owned(), dt, system.kicked_max_speed2, system.neighbours, system.box, lanes);
   } else {
-    report = kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.has_tangential(), system.neighbours,
+    report = kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.makes_torques(), system.neighbours,
                         system.box, lanes);
   }
   system.lanes.current = lanes && system.ghosts == 0;

@@ -132,7 +132,7 @@ std::vector<Entry> checkpoint() {
       data("position", T::Float64, 2), data("velocity", T::Float64, 2), data("angular_velocity", T::Float64, 2),
       data("force", T::Float64, 2), data("torque", T::Float64, 2),
       group("tangential"), data("tangential/first", T::Int32, 1), data("tangential/second", T::Int32, 1),
-      data("tangential/history", T::Float64, 2),
+      data("tangential/history", T::Float64, 2), data("tangential/rolling_history", T::Float64, 2),
       group("recording"), attr("recording/layers", T::Int64), data("recording/time", T::Float64, 1),
       data("recording/stress", T::Float64, 3), data("recording/layer_velocity", T::Float64, 3),
       data("recording/kinetic", T::Float64, 1), data("recording/elastic", T::Float64, 1),

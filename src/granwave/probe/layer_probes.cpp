@@ -54,12 +54,14 @@ Energies energies(const Particles& particles, const ContactList& contacts, const
   Energies e;
   e.kinetic = kinetic_energy(particles);
   const bool tangential = law.has_tangential() && contacts.history.size() == contacts.size();
+  const bool rolling = law.has_rolling() && contacts.rolling_history.size() == contacts.size();
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     if (contacts.overlap[k] <= 0.0) continue;
     const double ri = particles.radius[contacts.i[k]], rj = particles.radius[contacts.j[k]];
     const ContactPair pair{contacts.overlap[k], reduced(ri, rj), 0.0};
     e.elastic += law.normal_energy(pair);
     if (tangential) e.elastic += law.tangential_energy(contacts.history[k], pair);
+    if (rolling) e.elastic += law.rolling_energy(contacts.rolling_history[k]);
   }
   return e;
 }

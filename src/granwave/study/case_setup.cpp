@@ -32,7 +32,7 @@ System make_system(Packing packing, const Config& c) {
   system.particles = std::move(packing.particles);
   system.box = packing.box;
   system.law = contact_law(c);
-  if (!system.law.has_tangential() && !system.law.has_rolling()) {
+  if (!system.law.makes_torques()) {
     const std::size_t freed = 56 * system.particles.size();
     system.particles.drop_rotations();  // nothing exerts a torque
 #ifdef __GLIBC__

@@ -22,16 +22,21 @@ std::vector<Vec3> unflatten(const h5::Array<double>& a, std::size_t n, const std
 
 // The non-zero tangential spring histories of the neighbour list, as (first, second, history)
 // in (particle, slot) order, i.e. sorted by pair.
+// With rolling resistance also the rolling histories of the same pairs (a pair is kept where
+// either is non-zero).
 void gather_histories(const System& system, Checkpoint& c) {
-  if (system.tangential_history.empty()) return;
+  const bool tangential = !system.tangential_history.empty(), rolling = !system.rolling_history.empty();
+  if (!tangential && !rolling) return;
   const auto& nl = system.neighbours;
   for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
     for (std::uint32_t s = 0; s < nl.count(a); ++s) {
       const std::size_t e = s * nl.stride() + a;
-      if (norm2(system.tangential_history[e]) == 0.0) continue;
+      const Vec3 t = tangential ? system.tangential_history[e] : Vec3{}, r = rolling ? system.rolling_history[e] : Vec3{};
+      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
       c.first.push_back(a);
       c.second.push_back(nl.indices()[e]);
-      c.history.push_back(system.tangential_history[e]);
+      c.history.push_back(t);
+      if (rolling) c.rolling_history.push_back(r);
     }
 }
 
@@ -70,10 +75,15 @@ void restore_checkpoint(const Checkpoint& c, System& system, const std::string& 
   p.position = c.position;
   p.velocity = c.velocity;
   if (p.has_rotations()) p.angular_velocity = c.angular_velocity;
-  const bool tangential = system.law.has_tangential();
-  system.neighbours.build(p, system.box, tangential ? &system.tangential_history : nullptr);
-  if (tangential) {
-    system.tangential_history.assign(system.neighbours.entries(), Vec3{});
+  const bool tangential = system.law.has_tangential(), rolling = system.law.has_rolling();
+  if (rolling && c.rolling_history.size() != c.first.size()) {
+    throw Error(fmt::format("{}: holds no rolling spring histories but this run's contact law has rolling resistance; it "
+                            "belongs to another run", origin));
+  }
+  system.neighbours.build(p, system.box);
+  if (tangential) system.tangential_history.assign(system.neighbours.entries(), Vec3{});
+  if (rolling) system.rolling_history.assign(system.neighbours.entries(), Vec3{});
+  if (tangential || rolling) {
     const auto& nl = system.neighbours;
     // c.first/c.second are in (a, slot) order, i.e. sorted by (a, b)
     std::size_t k = 0;
@@ -81,7 +91,10 @@ void restore_checkpoint(const Checkpoint& c, System& system, const std::string& 
       for (std::uint32_t s = 0; s < nl.count(a); ++s) {
         const std::uint32_t b = nl.indices()[s * nl.stride() + a];
         while (k < c.first.size() && std::tie(c.first[k], c.second[k]) < std::tie(a, b)) ++k;
-        if (k < c.first.size() && c.first[k] == a && c.second[k] == b) system.tangential_history[s * nl.stride() + a] = c.history[k];
+        if (k < c.first.size() && c.first[k] == a && c.second[k] == b) {
+          if (tangential) system.tangential_history[s * nl.stride() + a] = c.history[k];
+          if (rolling) system.rolling_history[s * nl.stride() + a] = c.rolling_history[k];
+        }
       }
   }
   // The forces of the last step as they were (recomputing them would advance the histories).
@@ -104,7 +117,7 @@ void write_vec3(H5::Group& g, const std::string& name, const Vec3* data, hsize_t
 
 void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const std::vector<std::uint32_t>& first,
                            const std::vector<std::uint32_t>& second, const std::vector<Vec3>& history,
-                           const Recording& rec, std::int64_t step, const std::string& config_toml,
+                           const std::vector<Vec3>& rolling_history, const Recording& rec, std::int64_t step, const std::string& config_toml,
                            const std::string& packing_file) {
   h5::write_file_atomically(path, "granwave-checkpoint", [&](H5::H5File& file) {
     h5::attribute(file, "config", config_toml);
@@ -122,6 +135,7 @@ void write_checkpoint_file(const std::filesystem::path& path, const StateView& s
     h5::write(t, "first", a, {m});
     h5::write(t, "second", b, {m});
     write_vec3(t, "history", history.data(), m);
+    if (!rolling_history.empty()) write_vec3(t, "rolling_history", rolling_history.data(), m);
     H5::Group r = file.createGroup("recording");
     const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);
     h5::attribute(r, "layers", static_cast<std::int64_t>(rec.layers));
@@ -140,7 +154,7 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
                         {c.position.size(), c.position.data(), c.velocity.data(),
                          c.angular_velocity.empty() ? nullptr : c.angular_velocity.data(), c.force.data(),
                          c.torque.empty() ? nullptr : c.torque.data()},
-                        c.first, c.second, c.history, c.recording, c.step, c.config_toml, c.packing_file);
+                        c.first, c.second, c.history, c.rolling_history, c.recording, c.step, c.config_toml, c.packing_file);
 }
 
 void save_checkpoint(const std::filesystem::path& path, const System& system, const Recording& recording,
@@ -153,7 +167,7 @@ void save_checkpoint(const std::filesystem::path& path, const System& system, co
                         {p.size(), p.position.data(), p.velocity.data(),
                          p.has_rotations() ? p.angular_velocity.data() : nullptr, p.force.data(),
                          p.has_rotations() ? p.torque.data() : nullptr},
-                        histories.first, histories.second, histories.history, recording, step, config_toml,
+                        histories.first, histories.second, histories.history, histories.rolling_history, recording, step, config_toml,
                         packing_file);
 }
 
@@ -181,6 +195,8 @@ Checkpoint load_checkpoint(const std::filesystem::path& path) {
     c.first.assign(first.data.begin(), first.data.end());
     c.second.assign(second.data.begin(), second.data.end());
     c.history = unflatten(h5::read_doubles(t, "history", name), c.first.size(), "tangential/history", name);
+    if (t.nameExists("rolling_history"))
+      c.rolling_history = unflatten(h5::read_doubles(t, "rolling_history", name), c.first.size(), "tangential/rolling_history", name);
     H5::Group r = file.openGroup("recording");
     auto& rec = c.recording;
     rec.layers = static_cast<int>(h5::read_int_attribute(r, "layers", name));

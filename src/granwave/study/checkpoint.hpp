@@ -23,6 +23,7 @@ struct Checkpoint {
   // tangential spring histories: pairs (first[k], second[k]) of the neighbour list with history[k]
   std::vector<std::uint32_t> first, second;
   std::vector<Vec3> history;
+  std::vector<Vec3> rolling_history;  // the same pairs' rolling spring histories (rolling law only)
   Recording recording;
 };
 
