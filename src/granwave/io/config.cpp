@@ -820,6 +820,15 @@ std::vector<KeyInfo> schema_keys() {
   return keys;
 }
 
+namespace {
+// A Markdown table cell: a '|' would end it.
+std::string markdown_cell(const std::string& text) {
+  std::string out;
+  for (const char ch : text) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  return out;
+}
+}  // namespace
+
 std::string config_reference() {
   Config defaults;
   std::string out = "| key | type | unit | default | allowed | plausible | meaning |\n|---|---|---|---|---|---|---|\n";
@@ -833,7 +842,7 @@ std::string config_reference() {
     std::string plausible = s.plausible().empty() ? "-" : s.plausible();
     if (s.kind == Kind::Integer) plausible = "(allowed)";
     out += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", s.name(), type, s.unit.empty() ? "-" : s.unit, value,
-                       s.range().empty() ? "any" : s.range(), plausible, s.meaning);
+                       s.range().empty() ? "any" : markdown_cell(s.range()), markdown_cell(plausible), markdown_cell(s.meaning));
   }
   return out;
 }
