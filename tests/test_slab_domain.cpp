@@ -111,7 +111,7 @@ TEST(SlabDomain, TooManyRanksForTheLayersAreRefused) {
     if (s.particles.layer[i] < 2) small.add(s.particles.position[i], s.particles.radius[i], 2000.0, s.particles.layer[i], false);
   small.drop_rotations();
   s.particles = small;
-  s.block_start.clear();
+  s.cache.block_start.clear();
   prepare_forces(s, 1e-7, nullptr, false);
   try {
     SlabDomain d(comm, s);

@@ -252,12 +252,12 @@ TEST_P(FusedKicks, GiveTheSameNumbersAsPlainSteps) {
 #endif
   for (int step = 1; step <= steps; ++step) {
     velocity_verlet_step(fused, dt, nullptr, step % 7 != 0 && step < steps);  // synchronised every 7th step
-    if (step % 7 == 0) EXPECT_FALSE(fused.opening_kick_done);
+    if (step % 7 == 0) EXPECT_FALSE(fused.stepping.opening_kick_done);
   }
 #ifdef GRANWAVE_HAVE_OPENMP
   omp_set_num_threads(saved);
 #endif
-  EXPECT_FALSE(fused.opening_kick_done);
+  EXPECT_FALSE(fused.stepping.opening_kick_done);
   EXPECT_GT(plain.neighbours.builds(), 5u);
   EXPECT_EQ(plain.neighbours.builds(), fused.neighbours.builds());
   ASSERT_EQ(plain.particles.size(), fused.particles.size());
@@ -302,7 +302,7 @@ TEST(Stepping, FusedStepsRecordTheVelocitiesOfTheClosedStep) {
     if (!sampling) continue;
     ASSERT_TRUE(sample_plain.has_motion);
     ASSERT_TRUE(sample_fused.has_motion);
-    fused_samples += fused.opening_kick_done;
+    fused_samples += fused.stepping.opening_kick_done;
     EXPECT_EQ(sample_plain.layer_motion, sample_fused.layer_motion) << "step " << step;
     std::vector<double> after(motion_values(layers));
     motion_sums(plain, layers, after);

@@ -50,19 +50,19 @@ inline void layer_blocks(const std::vector<std::int32_t>& layer, std::uint32_t n
 
 inline void ensure_blocks(System& s) {
   const std::uint32_t n = static_cast<std::uint32_t>(s.owned());  // ghosts get no forces
-  if (!s.block_start.empty() && s.block_start.back() == n) return;
-  layer_blocks(s.particles.layer, n, s.block_start);
-  s.wide_block_start.clear();
-  for (std::uint32_t a = 0; a < n; a += kMaxBlock) s.wide_block_start.push_back(a);
-  s.wide_block_start.push_back(n);
+  if (!s.cache.block_start.empty() && s.cache.block_start.back() == n) return;
+  layer_blocks(s.particles.layer, n, s.cache.block_start);
+  s.cache.wide_block_start.clear();
+  for (std::uint32_t a = 0; a < n; a += kMaxBlock) s.cache.wide_block_start.push_back(a);
+  s.cache.wide_block_start.push_back(n);
   // thin layers (the reference packing's 16 spheres) share a work block: fewer, longer loops
-  s.layer_block_groups.clear();
-  const std::uint32_t layer_blocks = static_cast<std::uint32_t>(s.block_start.size() - 1);
+  s.cache.layer_block_groups.clear();
+  const std::uint32_t layer_blocks = static_cast<std::uint32_t>(s.cache.block_start.size() - 1);
   for (std::uint32_t b = 0; b < layer_blocks; ++b) {
-    if (s.layer_block_groups.empty() || s.block_start[b + 1] - s.block_start[s.layer_block_groups.back()] > kMaxBlock)
-      s.layer_block_groups.push_back(b);
+    if (s.cache.layer_block_groups.empty() || s.cache.block_start[b + 1] - s.cache.block_start[s.cache.layer_block_groups.back()] > kMaxBlock)
+      s.cache.layer_block_groups.push_back(b);
   }
-  s.layer_block_groups.push_back(layer_blocks);
+  s.cache.layer_block_groups.push_back(layer_blocks);
 }
 
 // What the recorder needs of the motion, summed over one layer block in particle order.

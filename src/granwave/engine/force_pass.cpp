@@ -35,14 +35,14 @@ void kick(Particles& p, std::size_t n, double h, bool rotations) {
 
 // Layer sums of a sampling pass, from its per-block values (in block order: thread-independent).
 void finish_sample(const System& s, ForceSample& sample) {
-  const std::size_t blocks = s.block_start.size() - 1;
+  const std::size_t blocks = s.cache.block_start.size() - 1;
   const int layers = sample.geometry.layers;
   sample.layer_stress.assign(9 * static_cast<std::size_t>(layers), 0.0);
   sample.layer_elastic.assign(static_cast<std::size_t>(layers) + 2, 0.0);
   sample.layer_motion.assign(sample.has_motion ? motion_values(layers) : 0, 0.0);
   const double inv_volume = 1.0 / sample.geometry.volume;
   for (std::size_t b = 0; b < blocks; ++b) {
-    const int l = s.particles.layer[s.block_start[b]];
+    const int l = s.particles.layer[s.cache.block_start[b]];
     const double* values = sample.block_values.data() + kBlockValues * b;
     sample.layer_elastic[static_cast<std::size_t>(std::clamp(l + 1, 0, layers + 1))] += values[kTallyElastic];
     if (sample.has_motion) add_block_motion(values + kTallyMotion, l, layers, sample.layer_motion);
@@ -63,7 +63,7 @@ void prepare_pass(System& s, ForceSample* sample) {
     s.rolling_history.assign(s.neighbours.entries(), Vec3{});
   }
   if (sample) {
-    sample->block_values.assign(kBlockValues * (s.block_start.size() - 1), 0.0);
+    sample->block_values.assign(kBlockValues * (s.cache.block_start.size() - 1), 0.0);
     sample->has_motion = false;  // unless the pass closes the step
   }
 }
@@ -103,9 +103,9 @@ void motion_sums(const System& s, int layers, std::span<double> out) {
   std::fill(out.begin(), out.end(), 0.0);
   const std::uint32_t n = static_cast<std::uint32_t>(s.owned());
   std::vector<std::uint32_t> own;
-  const bool current = !s.block_start.empty() && s.block_start.back() == n;
+  const bool current = !s.cache.block_start.empty() && s.cache.block_start.back() == n;
   if (!current) layer_blocks(s.particles.layer, n, own);
-  const auto& starts = current ? s.block_start : own;
+  const auto& starts = current ? s.cache.block_start : own;
   const Particles& p = s.particles;
   const bool rotations = p.has_rotations();
   for (std::size_t b = 0; b + 1 < starts.size(); ++b) {

@@ -114,22 +114,22 @@ bool needs_rebuild(System& system, const DriftReport& drift, double dt) {
 DriftReport open_step(System& system, double dt) {
   // the lane copy of the positions, if the force pass keeps one: written along (complete, and
   // so current, when there are no ghosts; a distributed run refreshes the ghosts' part)
-  LanePositions* lanes = system.lanes.fits(system.particles.size()) ? &system.lanes : nullptr;
+  LanePositions* lanes = system.cache.lanes.fits(system.particles.size()) ? &system.cache.lanes : nullptr;
   DriftReport report;
-  if (system.opening_kick_done) {
-    system.opening_kick_done = false;
-    report = drift(system.particles, system.owned(), dt, system.kicked_max_speed2, system.neighbours, system.box, lanes);
+  if (system.stepping.opening_kick_done) {
+    system.stepping.opening_kick_done = false;
+    report = drift(system.particles, system.owned(), dt, system.stepping.kicked_max_speed2, system.neighbours, system.box, lanes);
   } else {
     report = kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.makes_torques(), system.neighbours,
                         system.box, lanes);
   }
-  system.lanes.current = lanes && system.ghosts == 0;
+  system.cache.lanes.current = lanes && system.ghosts == 0;
   return report;
 }
 
 void close_step(System& system, double dt, ForceSample* sample, bool next_step_follows) {
   if (next_step_follows && compute_forces_kicking_twice(system, 0.5 * dt, sample)) {
-    system.opening_kick_done = true;
+    system.stepping.opening_kick_done = true;
     return;
   }
   compute_forces(system, dt, 0.5 * dt, sample);

@@ -45,8 +45,8 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
   Vec3* __restrict history = kTangential ? s.tangential_history.data() : nullptr;
   Vec3* __restrict roll_history = kRolling ? s.rolling_history.data() : nullptr;
   const Periodicity period(s.box);
-  const std::size_t blocks = s.block_start.size() - 1;
-  const std::uint32_t* block_start = s.block_start.data();
+  const std::size_t blocks = s.cache.block_start.size() - 1;
+  const std::uint32_t* block_start = s.cache.block_start.data();
   double* block_values = Sampling ? sample->block_values.data() : nullptr;
 
 #pragma omp parallel for schedule(static) if (blocks > 1 && p.size() > 1024)

@@ -290,10 +290,10 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
   // Work blocks: when sampling, groups of whole layer blocks (the sums are per layer block);
   // otherwise the wide blocks (the forces are the same: each particle sums its own neighbours
   // in slot order, whatever the blocks).
-  const std::uint32_t* layer_block_start = s.block_start.data();
-  const std::uint32_t* groups = s.layer_block_groups.data();
-  const std::size_t blocks = Sampling ? s.layer_block_groups.size() - 1 : s.wide_block_start.size() - 1;
-  const std::uint32_t* wide_start = s.wide_block_start.data();
+  const std::uint32_t* layer_block_start = s.cache.block_start.data();
+  const std::uint32_t* groups = s.cache.layer_block_groups.data();
+  const std::size_t blocks = Sampling ? s.cache.layer_block_groups.size() - 1 : s.cache.wide_block_start.size() - 1;
+  const std::uint32_t* wide_start = s.cache.wide_block_start.data();
   double* block_values = Sampling ? sample->block_values.data() : nullptr;
   const int recorded_layers = Sampling ? sample->geometry.layers : 0;
   const bool rotations = p.has_rotations();
@@ -307,10 +307,10 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
   // second copy of the positions costs more than the loads it saves. Measured (1 thread, a
   // whole step): 3,232 particles 8 % faster, 51,200 8 % slower, 323,200 16 % slower.
   const bool use_lanes = p.size() <= kLaneParticles;
-  if (!use_lanes && !s.lanes.x.empty()) s.lanes.release();
-  if (use_lanes && !s.lanes.current) s.lanes.refresh(p.position);
-  s.lanes.current = false;  // until something that moves the particles writes it again
-  const double *lane_x = s.lanes.x.data(), *lane_y = s.lanes.y.data(), *lane_z = s.lanes.z.data();
+  if (!use_lanes && !s.cache.lanes.x.empty()) s.cache.lanes.release();
+  if (use_lanes && !s.cache.lanes.current) s.cache.lanes.refresh(p.position);
+  s.cache.lanes.current = false;  // until something that moves the particles writes it again
+  const double *lane_x = s.cache.lanes.x.data(), *lane_y = s.cache.lanes.y.data(), *lane_z = s.cache.lanes.z.data();
 #endif
   (void)images, (void)periodic, (void)uniform;
   const bool prefetch_kicks = (KickTwice || half_kick > 0.0) && p.size() > kLaneParticles;
@@ -451,7 +451,7 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
       }
     }
   }
-  if constexpr (KickTwice) s.kicked_max_speed2 = max_speed2;
+  if constexpr (KickTwice) s.stepping.kicked_max_speed2 = max_speed2;
 }
 template void linear_spring_pass<false, false>(System&, double, ForceSample*);
 template void linear_spring_pass<true, false>(System&, double, ForceSample*);

@@ -15,13 +15,9 @@
 
 namespace granwave {
 
-struct System {
-  Particles particles;
-  Box box;
-  ContactLaw law;
-  NeighbourList neighbours{0.0};
-  std::vector<Vec3> tangential_history;  // per neighbour-list entry (tangential law only)
-  std::vector<Vec3> rolling_history;     // per neighbour-list entry (rolling law only)
+// What the force pass keeps between passes to avoid recomputing it (rebuilt when the particle
+// count changes): no physics, only layout.
+struct EngineCaches {
   // Work blocks: [block_start[b], block_start[b+1]) hold particles of one layer (at most a
   // fixed number each). Set up by the force pass; particles must be ordered by layer.
   std::vector<std::uint32_t> block_start;
@@ -32,6 +28,28 @@ struct System {
   std::vector<std::uint32_t> layer_block_groups;
   // The positions as x, y, z arrays, for the vector force pass (lane_positions.hpp).
   LanePositions lanes;
+};
+
+// Where the integrator stands between two steps.
+struct StepState {
+  // Set by a step that did the next step's opening kick already (close_step with
+  // next_step_follows): velocity holds v(n + 1/2), force is stale, and the next open_step
+  // only drifts. False between steps otherwise, and whenever anything else reads the state.
+  bool opening_kick_done = false;
+  double kicked_max_speed2 = 0.0;  // with opening_kick_done: the largest |v|^2 after that kick
+};
+
+struct System {
+  // the physical state
+  Particles particles;
+  Box box;
+  ContactLaw law;
+  NeighbourList neighbours{0.0};
+  std::vector<Vec3> tangential_history;  // per neighbour-list entry (tangential law only)
+  std::vector<Vec3> rolling_history;     // per neighbour-list entry (rolling law only)
+  // the engine's
+  EngineCaches cache;
+  StepState stepping;
   // Snapshot of the pairs, made by prepare_forces and collect_contacts (not while stepping).
   ContactList contacts;
   // Distributed runs (parallel/slab_domain.hpp): the last `ghosts` particles are copies of
@@ -39,11 +57,6 @@ struct System {
   // integration. global_id (one per particle) orders every particle's neighbours as in one
   // process. Zero and empty in a single-process run.
   std::size_t ghosts = 0;
-  // Set by a step that did the next step's opening kick already (close_step with
-  // next_step_follows): velocity holds v(n + 1/2), force is stale, and the next open_step
-  // only drifts. False between steps otherwise, and whenever anything else reads the state.
-  bool opening_kick_done = false;
-  double kicked_max_speed2 = 0.0;  // with opening_kick_done: the largest |v|^2 after that kick
   std::vector<std::uint32_t> global_id;
   std::size_t owned() const { return particles.size() - ghosts; }
 
@@ -55,8 +68,8 @@ struct System {
     if (law.has_rolling()) histories[carried++] = &rolling_history;
     neighbours.build_carrying(particles, box, std::span<std::vector<Vec3>* const>(histories, carried), owned(),
                               global_id.empty() ? nullptr : global_id.data());
-    if (lanes.fits(particles.size())) lanes.refresh(particles.position);  // the build wraps positions
-    else lanes.current = false;
+    if (cache.lanes.fits(particles.size())) cache.lanes.refresh(particles.position);  // the build wraps positions
+    else cache.lanes.current = false;
   }
 };
 

@@ -231,9 +231,9 @@ void SlabDomain::refresh_ghosts() {
   store(in_down_, owned);
   store(in_up_, owned + from_down_);
   // the drift wrote the owned part of the lane copy (if there is one)
-  if (local_.lanes.fits(q.size())) {
-    local_.lanes.copy(q.position, owned, q.size());
-    local_.lanes.current = true;
+  if (local_.cache.lanes.fits(q.size())) {
+    local_.cache.lanes.copy(q.position, owned, q.size());
+    local_.cache.lanes.current = true;
   }
 }
 
@@ -243,7 +243,7 @@ void SlabDomain::rebuild() {
   for (std::size_t i = 0; i < owned; ++i) p.position[i] = local_.box.wrap(p.position[i]);  // as the 1-process build does
   migrate();
   choose_ghosts();
-  local_.block_start.clear();
+  local_.cache.block_start.clear();
   local_.rebuild_neighbours();
 }
 
