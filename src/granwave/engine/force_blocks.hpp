@@ -86,11 +86,11 @@ struct BlockMotion {
 
 // Adds a block's motion sums (as BlockMotion::store wrote them) to the layer_motion sums.
 inline void add_block_motion(const double* block, int layer, int layers, std::span<double> out) {
-  const std::size_t L = static_cast<std::size_t>(layers);
-  out[3 * L + L + static_cast<std::size_t>(std::clamp(layer + 1, 0, layers + 1))] += block[4];
+  const MotionLayout at(layers);
+  out[at.kinetic(static_cast<std::size_t>(std::clamp(layer + 1, 0, layers + 1)))] += block[4];
   if (layer < 0 || layer >= layers) return;
-  for (int c = 0; c < 3; ++c) out[3 * static_cast<std::size_t>(layer) + c] += block[c];
-  out[3 * L + static_cast<std::size_t>(layer)] += block[3];
+  for (int c = 0; c < 3; ++c) out[at.velocity(static_cast<std::size_t>(layer), c)] += block[c];
+  out[at.count(static_cast<std::size_t>(layer))] += block[3];
 }
 
 // Minimum-image separation along the periodic axes (exactly antisymmetric in i, j).

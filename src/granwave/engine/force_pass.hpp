@@ -33,6 +33,17 @@ inline constexpr int kBlockValues = 15;
 // The size of ForceSample::layer_motion (and of that part of the recorder's layer sums).
 inline std::size_t motion_values(int layers) { return 3 * static_cast<std::size_t>(layers) + layers + layers + 2; }
 
+// Where each motion sum lives in layer_motion (the recorder reads them through this too):
+// [layers][3] velocity sums, [layers] counts, [layers + 2] kinetic energies of layers -1 .. layers.
+struct MotionLayout {
+  std::size_t layers;
+  explicit MotionLayout(int l) : layers(static_cast<std::size_t>(l)) {}
+  std::size_t velocity(std::size_t layer, int axis) const { return 3 * layer + static_cast<std::size_t>(axis); }
+  std::size_t count(std::size_t layer) const { return 3 * layers + layer; }
+  // slot: layer + 1, 0 .. layers + 1 (the boundary layers at the ends)
+  std::size_t kinetic(std::size_t slot) const { return 3 * layers + layers + slot; }
+};
+
 // The motion sums of layer_motion from the particles' present velocities, summed as the force
 // pass sums them (per layer block in particle order, then block by block): the same numbers.
 void motion_sums(const System& system, int layers, std::span<double> out);

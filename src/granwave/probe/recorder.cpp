@@ -61,17 +61,18 @@ void LayerSums::fill(const System& system, const ForceSample& forces, int layers
 void Recorder::append(const LayerSums& sums, double time) {
   const std::size_t L = static_cast<std::size_t>(geometry_.layers);
   const double* stress = sums.values.data();
-  const double* velocity = stress + 9 * L;
-  const double* count = velocity + 3 * L;
-  const double* kinetic = count + L;
-  const double* elastic = kinetic + (L + 2);
+  const double* motion = stress + 9 * L;
+  const double* elastic = motion + motion_values(geometry_.layers);
+  const MotionLayout at(geometry_.layers);
   auto& r = recording_;
   r.time.push_back(time);
   r.stress.insert(r.stress.end(), stress, stress + 9 * L);
-  for (std::size_t l = 0; l < L; ++l)
-    for (int a = 0; a < 3; ++a) r.layer_velocity.push_back(count[l] > 0 ? velocity[3 * l + a] / count[l] : 0.0);
+  for (std::size_t l = 0; l < L; ++l) {
+    const double count = motion[at.count(l)];
+    for (int a = 0; a < 3; ++a) r.layer_velocity.push_back(count > 0 ? motion[at.velocity(l, a)] / count : 0.0);
+  }
   double k = 0.0, e = 0.0;
-  for (std::size_t l = 0; l < L + 2; ++l) k += kinetic[l], e += elastic[l];
+  for (std::size_t l = 0; l < L + 2; ++l) k += motion[at.kinetic(l)], e += elastic[l];
   r.kinetic.push_back(k);
   r.elastic.push_back(e);
 }
