@@ -3,7 +3,7 @@
 // (io/atomic_file.hpp); layout in docs/hdf5-layout.md.
 #include <filesystem>
 
-#include "granwave/study/analyse_case.hpp"
+#include "granwave/io/analysis_result.hpp"
 
 namespace granwave {
 

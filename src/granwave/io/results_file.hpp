@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "granwave/io/config.hpp"
-#include "granwave/study/wave_experiment.hpp"
+#include "granwave/io/wave_result.hpp"
 
 namespace granwave {
 
