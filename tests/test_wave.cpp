@@ -11,6 +11,7 @@
 #include "granwave/core/progress.hpp"
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/integrator.hpp"
+#include "granwave/engine/relaxation.hpp"
 #include "granwave/probe/layer_probes.hpp"
 #include "granwave/probe/recorder.hpp"
 #include "granwave/study/case_setup.hpp"

@@ -4,8 +4,7 @@
 #include <cmath>
 
 #include "granwave/engine/integrator.hpp"
-#include "granwave/probe/contact_network.hpp"
-#include "granwave/probe/layer_probes.hpp"
+#include "granwave/engine/pair_walk.hpp"
 
 namespace granwave {
 
@@ -34,6 +33,15 @@ Measure measure(System& system) {
 }
 
 }  // namespace
+
+double max_residual_force(const Particles& particles) {
+  double m2 = 0.0;
+  for (std::size_t p = 0; p < particles.size(); ++p) {
+    if (particles.frozen[p]) continue;
+    m2 = std::max(m2, norm2(particles.force[p]));
+  }
+  return std::sqrt(m2);
+}
 
 RelaxationReport relax_fire(System& system, const RelaxationSettings& settings,
                             const std::function<void(std::int64_t, double)>& progress) {

@@ -4,7 +4,8 @@
 // positive, and stopped, with a shorter step, when it turns negative.
 //
 // Stop criterion (both must hold, checked every `check_interval` steps):
-//   residual:  max_p |F_p| <= force_tolerance * <|f_c|>          (<|f_c|>: mean contact force)
+//   residual:  max_p |F_p| <= force_tolerance * <|f_c|>          (<|f_c|>: mean contact force,
+//                                                                 engine/pair_walk.hpp)
 //   kinetic:   E_kin / N_mobile <= kinetic_tolerance * <|f_c|>^2 / (2 k)  (the elastic energy of a
 //              mean contact)
 #include <cstdint>
@@ -29,6 +30,9 @@ struct RelaxationReport {
   double kinetic_ratio = 0.0;   // (E_kin / N) / (<|f_c|>^2 / 2k) at the end
   double mean_contact_force = 0.0;
 };
+
+// Largest net force on a mobile particle [N]: the residual of the stop criterion.
+double max_residual_force(const Particles& particles);
 
 // progress(step, residual_ratio) is called at each check; it may be empty.
 RelaxationReport relax_fire(System& system, const RelaxationSettings& settings,

@@ -1,6 +1,6 @@
 #include "granwave/probe/contact_network.hpp"
 
-#include <cmath>
+#include "granwave/engine/pair_walk.hpp"
 
 namespace granwave {
 
@@ -9,17 +9,10 @@ namespace {
 // Calls visit(a, b, branch a -> b) for every touching pair a < b of the neighbour list.
 template <class Visit>
 void for_each_contact(const System& system, Visit&& visit) {
-  const auto& p = system.particles;
-  const auto& nl = system.neighbours;
-  for (std::uint32_t a = 0; a < nl.counts().size(); ++a) {
-    for (std::uint32_t slot = 0; slot < nl.count(a); ++slot) {
-      const std::uint32_t b = nl.indices()[slot * nl.stride() + a];
-      if (b < a) continue;
-      const Vec3 d = p.position[a] - (p.position[b] + system.box.image_offset(p.position[a], p.position[b]));
-      if (norm(d) >= p.radius[a] + p.radius[b]) continue;
-      visit(a, b, -1.0 * d);
-    }
-  }
+  for_each_listed_pair(system, [&](const ListedPair& pair) {
+    if (pair.overlap <= 0.0) return;
+    visit(pair.a, pair.b, -1.0 * pair.separation);
+  });
 }
 
 }  // namespace
@@ -38,34 +31,6 @@ ContactNetwork extract_contact_network(const System& system, double volume) {
     network.weight.push_back(mobile == 2 ? 1.0 : 0.5);
   });
   return network;
-}
-
-double mean_contact_force(const System& system) {
-  const auto& p = system.particles;
-  const ContactLaw& law = system.law;
-  const bool tangential = law.has_tangential() && system.tangential_history.size() == system.neighbours.entries();
-  double sum = 0.0;
-  long n = 0;
-  // the same pairs, order and arithmetic as collect_contacts + mean_contact_force(particles, contacts)
-  for (std::uint32_t a = 0; a < system.neighbours.counts().size(); ++a) {
-    for (std::uint32_t slot = 0; slot < system.neighbours.count(a); ++slot) {
-      const std::size_t e = slot * system.neighbours.stride() + a;
-      const std::uint32_t b = system.neighbours.indices()[e];
-      if (b < a) continue;
-      const Vec3 d = p.position[a] - (p.position[b] + system.box.image_offset(p.position[a], p.position[b]));
-      const double r = norm(d);
-      const double overlap = p.radius[a] + p.radius[b] - r;
-      if (overlap <= 0.0 || (p.frozen[a] && p.frozen[b])) continue;
-      const Vec3 normal = (1.0 / r) * d;
-      double fn = law.normal.force(overlap);
-      if (law.damped()) fn += law.damping.force(dot(p.velocity[a] - p.velocity[b], normal));
-      Vec3 f = fn * normal;
-      if (tangential) f += -law.tangential.stiffness * system.tangential_history[e];
-      sum += std::abs(dot(f, normal));
-      ++n;
-    }
-  }
-  return n ? sum / n : 0.0;
 }
 
 double coordination_number(const System& system) {

@@ -23,13 +23,9 @@ struct ContactNetwork {
 ContactNetwork extract_contact_network(const System& system, double volume);
 
 // Mean number of contacts (overlap > 0) per mobile particle, over all mobile particles
-// (rattlers included), from the neighbour list.
-// Mean number of contacts per mobile particle, over all mobile particles (rattlers included),
-// from the neighbour list: no contact snapshot needed.
+// (rattlers included), from the neighbour list: no contact snapshot needed.
 double coordination_number(const System& system);
 
-// Mean magnitude of the normal force over the contacts that touch a mobile particle [N], from
-// the neighbour list (the same number as from a contact snapshot, without its memory).
-double mean_contact_force(const System& system);
+// (The mean contact force from the neighbour list: engine/pair_walk.hpp.)
 
 }  // namespace granwave

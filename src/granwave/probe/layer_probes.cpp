@@ -94,13 +94,4 @@ double mean_contact_force(const Particles& particles, const ContactList& contact
   return n ? sum / n : 0.0;
 }
 
-double max_residual_force(const Particles& particles) {
-  double m2 = 0.0;
-  for (std::size_t p = 0; p < particles.size(); ++p) {
-    if (particles.frozen[p]) continue;
-    m2 = std::max(m2, norm2(particles.force[p]));
-  }
-  return std::sqrt(m2);
-}
-
 }  // namespace granwave

@@ -46,7 +46,4 @@ double coordination_number(const Particles& particles, const ContactList& contac
 // Mean magnitude of the normal force over the contacts that touch a mobile particle [N].
 double mean_contact_force(const Particles& particles, const ContactList& contacts);
 
-// Largest net force on a mobile particle [N].
-double max_residual_force(const Particles& particles);
-
 }  // namespace granwave
