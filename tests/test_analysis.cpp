@@ -16,7 +16,9 @@
 #include "granwave/analysis/speed_fit.hpp"
 #include "granwave/analysis/stiffness_tensor.hpp"
 #include "granwave/core/error.hpp"
+#include "granwave/core/lattice.hpp"
 #include "granwave/core/progress.hpp"
+#include "granwave/core/sphere.hpp"
 #include "granwave/engine/system.hpp"
 #include "granwave/io/analysis_file.hpp"
 #include "granwave/io/config.hpp"
@@ -385,8 +387,8 @@ TEST(analysis, StiffnessOfTheMonodisperseLattice) {
   const StiffnessTensor c = stiffness_tensor(network);
 
   const double a0 = config.packing.radius, delta = config.packing.overlap(), k = config.contact.stiffness;
-  const double l = 2 * a0 - delta, d = l / std::numbers::sqrt2;
-  const double m = config.packing.density * 4.0 / 3.0 * kPi * a0 * a0 * a0;
+  const double l = lattice_branch_length(a0, delta), d = lattice_layer_spacing(a0, delta);
+  const double m = sphere_mass(a0, config.packing.density);
   EXPECT_NEAR(c.density / (m / (l * l * d)), 1.0, 1e-9);
   EXPECT_NEAR(c(2, 2, 2, 2) / (k / d), 1.0, 1e-9);
   EXPECT_NEAR(p_wave_speed_z(c) / (l * std::sqrt(k / m)), 1.0, 1e-9);

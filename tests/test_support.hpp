@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/integrator.hpp"
 #include "granwave/engine/system.hpp"
@@ -10,9 +11,8 @@
 
 namespace granwave::test {
 
-inline double sphere_mass(double radius, double density) {
-  return density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
-}
+// The tests' sphere mass is granwave's own (core/sphere.hpp).
+using granwave::sphere_mass;
 
 // Two spheres in an open (non-periodic) box, no contact law parts beyond `law`.
 inline System two_spheres(const ContactLaw& law, double radius, double density, Vec3 xa, Vec3 xb, Vec3 va, Vec3 vb,

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/lattice.hpp"
 #include "granwave/io/vtk_writer.hpp"
 #include "granwave/probe/particle_stress.hpp"
 #include "granwave/study/case_setup.hpp"
@@ -208,7 +209,7 @@ Lattice lattice(int layers, double polydispersity) {
 TEST(Vtk, ParticleStressOfTheMonodisperseLatticeIsTheClosedForm) {
   Lattice l = lattice(20, 0.0);
   const double k = l.config.contact.stiffness, delta = l.config.packing.overlap();
-  const double spacing = 2.0 * l.config.packing.radius - delta;
+  const double spacing = lattice_branch_length(l.config.packing.radius, delta);
   const double sigma_zz0 = 2.0 * std::sqrt(2.0) * k * delta / (spacing * spacing);
   // the layer-volume share of the lattice: l^2 d = l^3 / sqrt(2)
   EXPECT_NEAR(l.volume_per_particle / (spacing * spacing * spacing / std::sqrt(2.0)), 1.0, 1e-12);

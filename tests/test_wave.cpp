@@ -8,7 +8,9 @@
 #include <random>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/lattice.hpp"
 #include "granwave/core/progress.hpp"
+#include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/integrator.hpp"
 #include "granwave/engine/relaxation.hpp"
@@ -95,9 +97,9 @@ double standing_wave_frequency(int layers, int mode, double dt) {
 TEST(WaveRun, StandingWavesFollowTheChainDispersionRelation) {
   const int layers = 40;
   Config config = test::small_case(layers);
-  const double m = test::sphere_mass(config.packing.radius, config.packing.density);
+  const double m = sphere_mass(config.packing.radius, config.packing.density);
   const double k = config.contact.stiffness;
-  const double d = (2 * config.packing.radius - config.packing.overlap()) / std::numbers::sqrt2;
+  const double d = lattice_layer_spacing(config.packing.radius, config.packing.overlap());
   for (int mode : {1, 3, 7, 12, 20}) {
     const double q = 2.0 * std::numbers::pi * mode / (layers * d);
     const double expected = 2.0 * std::sqrt(2.0 * k / m) * std::abs(std::sin(q * d / 2.0));

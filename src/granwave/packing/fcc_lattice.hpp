@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "granwave/core/box.hpp"
+#include "granwave/core/lattice.hpp"
 #include "granwave/core/particles.hpp"
 
 namespace granwave {
@@ -24,8 +25,8 @@ struct LatticeSpec {
   bool periodic_z = false;       // true: periodic along z, no boundary layers
   bool frozen_ends = true;       // false: no boundary layers (free ends; the packing expands)
 
-  double spacing() const { return 2.0 * radius - overlap; }           // l
-  double layer_spacing() const { return spacing() / 1.4142135623730951; }  // d = l / sqrt(2)
+  double spacing() const { return lattice_branch_length(radius, overlap); }        // l
+  double layer_spacing() const { return lattice_layer_spacing(radius, overlap); }  // d = l / sqrt(2)
 };
 
 struct Packing {

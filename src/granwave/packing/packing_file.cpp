@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/lattice.hpp"
 #include "granwave/core/version.hpp"
 #include "granwave/io/atomic_file.hpp"
 #include "granwave/io/config.hpp"
@@ -55,7 +56,7 @@ void validate_packing(const Packing& packing, const std::string& config_toml, co
     refuse(fmt::format("attribute layers = {}, but its case has packing.layers = {}", packing.layers, c.layers));
   if (!close_to(packing.density, c.density, 1e-12))
     refuse(fmt::format("attribute density = {} kg/m^3, but its case has packing.density = {} kg/m^3", packing.density, c.density));
-  const double spacing = (2.0 * a0 - delta) / 1.4142135623730951;
+  const double spacing = lattice_layer_spacing(a0, delta);
   if (!close_to(packing.layer_spacing, spacing, 1e-9))
     refuse(fmt::format("attribute layer_spacing = {} m, but its case gives (2 a0 - delta)/sqrt(2) = {} m", packing.layer_spacing, spacing));
   const bool periodic_z = c.boundary_z == "periodic", frozen_ends = c.boundary_z == "frozen_layers";

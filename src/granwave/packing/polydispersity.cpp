@@ -1,10 +1,10 @@
 #include "granwave/packing/polydispersity.hpp"
 
 #include <fmt/format.h>
-#include <numbers>
 #include <random>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/sphere.hpp"
 
 namespace granwave {
 
@@ -19,11 +19,11 @@ void assign_uniform_radii(Packing& packing, double mean_radius, double half_widt
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double u = static_cast<double>(generator() >> 11) * 0x1.0p-53;  // [0, 1)
     const double r = mean_radius + half_width * (2.0 * u - 1.0);
-    const double m = packing.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const double m = sphere_mass(r, packing.density);
     p.radius[i] = r;
     p.mass[i] = m;
     p.inv_mass[i] = p.frozen[i] ? 0.0 : 1.0 / m;
-    if (p.has_rotations()) p.inv_inertia[i] = p.frozen[i] ? 0.0 : 1.0 / (0.4 * m * r * r);
+    if (p.has_rotations()) p.inv_inertia[i] = p.frozen[i] ? 0.0 : 1.0 / sphere_inertia(m, r);
   }
 }
 

@@ -7,6 +7,8 @@
 #include <span>
 
 #include "granwave/core/error.hpp"
+#include "granwave/core/lattice.hpp"
+#include "granwave/core/sphere.hpp"
 #include "granwave/core/stop.hpp"
 #include "granwave/io/hdf5_util.hpp"
 
@@ -113,8 +115,8 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   th.christoffel = analysis::christoffel_speeds_xyz(th.tensor);
   th.major_asymmetry = analysis::major_asymmetry(th.tensor.c);
   th.minor_asymmetry = analysis::minor_asymmetry(th.tensor.c);
-  th.lattice_spacing = 2.0 * data.radius - data.overlap;
-  th.particle_mass = data.density * 4.0 / 3.0 * std::numbers::pi * std::pow(data.radius, 3);
+  th.lattice_spacing = lattice_branch_length(data.radius, data.overlap);
+  th.particle_mass = sphere_mass_by_pow(data.radius, data.density);
   th.lattice_speed = th.lattice_spacing * std::sqrt(data.stiffness / th.particle_mass);
   th.reflection_speed = settings.reflection_margin * std::max(th.lattice_speed, th.p_speed_z);
 
