@@ -11,9 +11,8 @@
 // periodic_z (tests only; nz must be even) there are no boundary layers.
 #include <cstdint>
 
-#include "granwave/core/box.hpp"
 #include "granwave/core/lattice.hpp"
-#include "granwave/core/particles.hpp"
+#include "granwave/packing/packing.hpp"
 
 namespace granwave {
 
@@ -27,14 +26,6 @@ struct LatticeSpec {
 
   double spacing() const { return lattice_branch_length(radius, overlap); }        // l
   double layer_spacing() const { return lattice_layer_spacing(radius, overlap); }  // d = l / sqrt(2)
-};
-
-struct Packing {
-  Particles particles;
-  Box box;
-  int layers = 0;            // mobile layers, indexed 0 .. layers-1
-  double layer_spacing = 0;  // d [m]
-  double density = 0;        // particle density [kg/m^3]
 };
 
 // The lattice at its ideal positions, every sphere of radius a0, all at rest.

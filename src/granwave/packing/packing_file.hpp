@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "granwave/packing/fcc_lattice.hpp"
+#include "granwave/packing/packing.hpp"
 
 namespace granwave {
 

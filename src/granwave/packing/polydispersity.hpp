@@ -5,7 +5,7 @@
 // the uniform variate is built from its bits here, not by the standard library's distribution.
 #include <cstdint>
 
-#include "granwave/packing/fcc_lattice.hpp"
+#include "granwave/packing/packing.hpp"
 
 namespace granwave {
 

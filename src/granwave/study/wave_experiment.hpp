@@ -12,7 +12,7 @@
 #include "granwave/io/vtk_writer.hpp"
 #include "granwave/io/wave_result.hpp"
 #include "granwave/parallel/communicator.hpp"
-#include "granwave/packing/fcc_lattice.hpp"
+#include "granwave/packing/packing.hpp"
 
 namespace granwave {
 
