@@ -30,116 +30,162 @@ int neighbour_cells(int c, int n, bool periodic, std::array<int, 3>& out) {
   return count;
 }
 
-}  // namespace
-
-void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3>* history, std::size_t rows,
-                          const std::uint32_t* order) {
-  const std::size_t n = particles.size();
-  rows = std::min(rows, n);
-  const double max_radius = n ? *std::max_element(particles.radius.begin(), particles.radius.end()) : 0.0;
-  cutoff_ = 2.0 * max_radius + skin_;
-  uniform_radius_ = n > 0 && *std::min_element(particles.radius.begin(), particles.radius.end()) == max_radius;
-
+// Throws Error if a periodic axis is too short for every pair to have one nearest image.
+void check_periodic_lengths(const Box& box, double cutoff) {
   for (int axis = 0; axis < 3; ++axis) {
-    if (box.periodic[axis] && box.length(axis) <= 2.0 * cutoff_) {
+    if (box.periodic[axis] && box.length(axis) <= 2.0 * cutoff) {
       throw Error(fmt::format(
           "box: the periodic length along {} ({:.6g} m) must exceed twice the contact cut-off "
           "({:.6g} m = 2 x largest diameter + skin) so that every pair has one nearest image; "
           "use more particles across that axis or a smaller neighbour skin",
-          "xyz"[axis], box.length(axis), 2.0 * cutoff_));
+          "xyz"[axis], box.length(axis), 2.0 * cutoff));
     }
   }
+}
 
-  for (auto& p : particles.position) p = box.wrap(p);  // exact no-op for positions inside
+}  // namespace
 
-  // Grid extent: the box along periodic axes, the particles' bounding box along bounded ones.
+// The cell grid of one build: cells at least a cut-off wide, spanning the box along periodic
+// axes and the particles' bounding box along bounded ones.
+struct NeighbourList::CellGrid {
   std::array<double, 3> lo{}, len{};
   std::array<int, 3> ncell{};
-  for (int axis = 0; axis < 3; ++axis) {
-    if (box.periodic[axis]) {
-      lo[axis] = box.lo[axis];
-      len[axis] = box.length(axis);
-    } else {
-      double mn = 0.0, mx = 0.0;
-      if (n) {
-        mn = mx = particles.position[0][axis];
-        for (const auto& p : particles.position) {
-          mn = std::min(mn, p[axis]);
-          mx = std::max(mx, p[axis]);
+
+  CellGrid(const Particles& particles, const Box& box, double cutoff) {
+    const std::size_t n = particles.size();
+    for (int axis = 0; axis < 3; ++axis) {
+      if (box.periodic[axis]) {
+        lo[axis] = box.lo[axis];
+        len[axis] = box.length(axis);
+      } else {
+        double mn = 0.0, mx = 0.0;
+        if (n) {
+          mn = mx = particles.position[0][axis];
+          for (const auto& p : particles.position) {
+            mn = std::min(mn, p[axis]);
+            mx = std::max(mx, p[axis]);
+          }
         }
+        lo[axis] = mn;
+        len[axis] = std::max(mx - mn, cutoff);
       }
-      lo[axis] = mn;
-      len[axis] = std::max(mx - mn, cutoff_);
+      ncell[axis] = std::max(1, static_cast<int>(std::floor(len[axis] / cutoff)));
     }
-    ncell[axis] = std::max(1, static_cast<int>(std::floor(len[axis] / cutoff_)));
   }
-  const std::size_t total_cells = static_cast<std::size_t>(ncell[0]) * ncell[1] * ncell[2];
-  auto cell_coord = [&](const Vec3& p, int axis) {
+  std::size_t cells() const { return static_cast<std::size_t>(ncell[0]) * ncell[1] * ncell[2]; }
+  int coord(const Vec3& p, int axis) const {
     const int c = static_cast<int>(std::floor((p[axis] - lo[axis]) / len[axis] * ncell[axis]));
     return std::clamp(c, 0, ncell[axis] - 1);
-  };
-  auto cell_index = [&](int cx, int cy, int cz) {
+  }
+  std::size_t index(int cx, int cy, int cz) const {
     return (static_cast<std::size_t>(cz) * ncell[1] + cy) * ncell[0] + cx;
-  };
+  }
+};
 
-  // Counting sort of particles into cells.
+// The lists of the previous build, kept while the new one is made (to carry the history over).
+struct NeighbourList::PreviousLists {
+  std::vector<std::uint32_t> counts, indices;
+  std::vector<Vec3> history;
+  std::size_t stride = 0;
+};
+
+void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3>* history, std::size_t rows,
+                          const std::uint32_t* order) {
+  rows = std::min(rows, particles.size());
+  set_cutoff(particles);
+  check_periodic_lengths(box, cutoff_);
+  for (auto& p : particles.position) p = box.wrap(p);  // exact no-op for positions inside
+  const CellGrid grid(particles, box, cutoff_);
+  sort_into_cells(particles, grid);
+
+  // Pass 1 counts (so that no temporary list of all pairs is held), pass 2 fills the
+  // slot-major layout, sorts each particle's neighbours and pads with the particle itself.
+  PreviousLists previous;
+  previous.stride = stride_;
+  if (history) {
+    previous.counts.swap(counts_);
+    previous.indices.swap(indices_);
+    previous.history.swap(*history);
+  }
+  count_neighbours(particles, box, grid, rows);
+  fill_lists(particles, box, grid, order);
+  mark_groups();
+  pack_groups();
+  if (history) carry_history(previous, *history, order);
+
+  drift_bound_ = 0.0;
+  ++builds_;
+}
+
+void NeighbourList::set_cutoff(const Particles& particles) {
+  const std::size_t n = particles.size();
+  const double max_radius = n ? *std::max_element(particles.radius.begin(), particles.radius.end()) : 0.0;
+  cutoff_ = 2.0 * max_radius + skin_;
+  uniform_radius_ = n > 0 && *std::min_element(particles.radius.begin(), particles.radius.end()) == max_radius;
+}
+
+// Counting sort of particles into cells.
+void NeighbourList::sort_into_cells(const Particles& particles, const CellGrid& grid) {
+  const std::size_t n = particles.size();
   particle_cell_.resize(n);
-  cell_start_.assign(total_cells + 1, 0);
+  cell_start_.assign(grid.cells() + 1, 0);
   for (std::size_t p = 0; p < n; ++p) {
     const auto& x = particles.position[p];
-    particle_cell_[p] = static_cast<std::uint32_t>(cell_index(cell_coord(x, 0), cell_coord(x, 1), cell_coord(x, 2)));
+    particle_cell_[p] = static_cast<std::uint32_t>(grid.index(grid.coord(x, 0), grid.coord(x, 1), grid.coord(x, 2)));
     ++cell_start_[particle_cell_[p] + 1];
   }
   std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
   cell_particles_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = static_cast<std::uint32_t>(p);
-  }
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t p = 0; p < n; ++p) cell_particles_[fill[particle_cell_[p]]++] = static_cast<std::uint32_t>(p);
+}
 
-  // Visits the listed neighbours of particle a (any order).
-  auto for_each_neighbour = [&](std::size_t a, auto&& visit) {
-    const Vec3 xa = particles.position[a];
-    const int cx = cell_coord(xa, 0), cy = cell_coord(xa, 1), cz = cell_coord(xa, 2);
-    std::array<int, 3> nx{}, ny{}, nz{};
-    const int kx = neighbour_cells(cx, ncell[0], box.periodic[0], nx);
-    const int ky = neighbour_cells(cy, ncell[1], box.periodic[1], ny);
-    const int kz = neighbour_cells(cz, ncell[2], box.periodic[2], nz);
-    for (int iz = 0; iz < kz; ++iz)
-      for (int iy = 0; iy < ky; ++iy)
-        for (int ix = 0; ix < kx; ++ix) {
-          const std::size_t c = cell_index(nx[ix], ny[iy], nz[iz]);
-          for (std::size_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-            const std::uint32_t b = cell_particles_[s];
-            if (b == a) continue;
-            const Vec3 xb = particles.position[b];
-            const Vec3 d = xa - (xb + box.image_offset(xa, xb));
-            const double reach = particles.radius[a] + particles.radius[b] + skin_;
-            if (norm2(d) < reach * reach) visit(b);
-          }
+// Visits the listed neighbours of particle a (any order): the particles of the neighbouring
+// cells within the sum of radii plus the skin.
+template <class Visit>
+void NeighbourList::for_each_neighbour(const Particles& particles, const Box& box, const CellGrid& grid,
+                                       std::size_t a, Visit&& visit) const {
+  const Vec3 xa = particles.position[a];
+  const int cx = grid.coord(xa, 0), cy = grid.coord(xa, 1), cz = grid.coord(xa, 2);
+  std::array<int, 3> nx{}, ny{}, nz{};
+  const int kx = neighbour_cells(cx, grid.ncell[0], box.periodic[0], nx);
+  const int ky = neighbour_cells(cy, grid.ncell[1], box.periodic[1], ny);
+  const int kz = neighbour_cells(cz, grid.ncell[2], box.periodic[2], nz);
+  for (int iz = 0; iz < kz; ++iz)
+    for (int iy = 0; iy < ky; ++iy)
+      for (int ix = 0; ix < kx; ++ix) {
+        const std::size_t c = grid.index(nx[ix], ny[iy], nz[iz]);
+        for (std::size_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
+          const std::uint32_t b = cell_particles_[s];
+          if (b == a) continue;
+          const Vec3 xb = particles.position[b];
+          const Vec3 d = xa - (xb + box.image_offset(xa, xb));
+          const double reach = particles.radius[a] + particles.radius[b] + skin_;
+          if (norm2(d) < reach * reach) visit(b);
         }
-  };
+      }
+}
 
-  // Pass 1 counts (so that no temporary list of all pairs is held), pass 2 fills the
-  // slot-major layout, sorts each particle's neighbours and pads with the particle itself.
-  std::vector<std::uint32_t> old_counts, old_indices;
-  std::vector<Vec3> old_history;
-  const std::size_t old_stride = stride_;
-  if (history) {
-    old_counts.swap(counts_);
-    old_indices.swap(indices_);
-    old_history.swap(*history);
-  }
+// Pass 1: the neighbours of each particle with a list, and the slots (the largest count).
+void NeighbourList::count_neighbours(const Particles& particles, const Box& box, const CellGrid& grid,
+                                     std::size_t rows) {
   counts_.assign(rows, 0);
   std::size_t slots = 0;
   for (std::size_t a = 0; a < rows; ++a) {
     std::uint32_t count = 0;
-    for_each_neighbour(a, [&](std::uint32_t) { ++count; });
+    for_each_neighbour(particles, box, grid, a, [&](std::uint32_t) { ++count; });
     counts_[a] = count;
     slots = std::max<std::size_t>(slots, count);
   }
   slots_ = slots;
   stride_ = rows;
+}
+
+// Pass 2: the slot-major lists, each sorted (by index, or by order[neighbour]) and padded with
+// the particle itself, and the image axes of each particle's pairs.
+void NeighbourList::fill_lists(const Particles& particles, const Box& box, const CellGrid& grid,
+                               const std::uint32_t* order) {
+  const std::size_t rows = stride_, slots = slots_;
   // 24 entries of padding past the end: the vector kernel reads whole groups of 8 (lanes past
   // a block's end are masked out of the arithmetic but their entries are read), and the
   // entries of the group two ahead, to prefetch their positions.
@@ -148,7 +194,7 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
   std::vector<std::uint32_t> mine;
   for (std::size_t a = 0; a < rows; ++a) {
     mine.clear();
-    for_each_neighbour(a, [&](std::uint32_t b) { mine.push_back(b); });
+    for_each_neighbour(particles, box, grid, a, [&](std::uint32_t b) { mine.push_back(b); });
     for (const std::uint32_t b : mine) {
       // between builds a listed pair's separation changes by at most a skin (half from each side)
       const Vec3 offset = box.image_offset(particles.position[a], particles.position[b]);
@@ -164,7 +210,12 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
     for (std::size_t s = 0; s < slots; ++s)
       indices_[s * rows + a] = s < mine.size() ? mine[s] : static_cast<std::uint32_t>(a);
   }
+}
 
+// For each group of eight particles and slot: its window and whether it lists consecutive
+// neighbours (see windows() and consecutive_slots()).
+void NeighbourList::mark_groups() {
+  const std::size_t rows = stride_, slots = slots_;
   const std::size_t groups = (rows + 7) / 8;
   windows_.assign(groups * slots, kNoWindow);
   consecutive_.assign(groups, 0);
@@ -186,7 +237,12 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
       }
     }
   }
+}
 
+// The list packed group by group (see packed_indices()); left empty past 32-bit offsets.
+void NeighbourList::pack_groups() {
+  const std::size_t rows = stride_, slots = slots_;
+  const std::size_t groups = consecutive_.size();
   packed_.clear();
   packed_start_.clear();
   std::size_t packed_entries = 0;
@@ -204,23 +260,24 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
       }
     }
   }
+}
 
-  if (history) {
-    history->assign(slots * rows, Vec3{});
-    if (old_counts.size() == rows && !order) {
-      for (std::size_t a = 0; a < rows; ++a) {
-        std::uint32_t o = 0;
-        for (std::uint32_t s = 0; s < counts_[a]; ++s) {
-          const std::uint32_t b = indices_[s * rows + a];
-          while (o < old_counts[a] && old_indices[o * old_stride + a] < b) ++o;
-          if (o < old_counts[a] && old_indices[o * old_stride + a] == b) (*history)[s * rows + a] = old_history[o * old_stride + a];
-        }
-      }
+// One history entry per new list entry: a pair listed before keeps its entry, others start at
+// zero (all of them when the rows changed or the lists are in global order).
+void NeighbourList::carry_history(const PreviousLists& previous, std::vector<Vec3>& history,
+                                  const std::uint32_t* order) const {
+  const std::size_t rows = stride_;
+  history.assign(slots_ * rows, Vec3{});
+  if (previous.counts.size() != rows || order) return;
+  for (std::size_t a = 0; a < rows; ++a) {
+    std::uint32_t o = 0;
+    for (std::uint32_t s = 0; s < counts_[a]; ++s) {
+      const std::uint32_t b = indices_[s * rows + a];
+      while (o < previous.counts[a] && previous.indices[o * previous.stride + a] < b) ++o;
+      if (o < previous.counts[a] && previous.indices[o * previous.stride + a] == b)
+        history[s * rows + a] = previous.history[o * previous.stride + a];
     }
   }
-
-  drift_bound_ = 0.0;
-  ++builds_;
 }
 
 }  // namespace granwave

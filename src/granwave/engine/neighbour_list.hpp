@@ -84,6 +84,20 @@ class NeighbourList {
   std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 24 more, as padding)
 
  private:
+  // The steps of build (neighbour_list.cpp).
+  struct CellGrid;
+  struct PreviousLists;
+  void set_cutoff(const Particles& particles);
+  void sort_into_cells(const Particles& particles, const CellGrid& grid);
+  template <class Visit>
+  void for_each_neighbour(const Particles& particles, const Box& box, const CellGrid& grid, std::size_t a,
+                          Visit&& visit) const;
+  void count_neighbours(const Particles& particles, const Box& box, const CellGrid& grid, std::size_t rows);
+  void fill_lists(const Particles& particles, const Box& box, const CellGrid& grid, const std::uint32_t* order);
+  void mark_groups();
+  void pack_groups();
+  void carry_history(const PreviousLists& previous, std::vector<Vec3>& history, const std::uint32_t* order) const;
+
   double skin_;
   double cutoff_ = 0.0;
   std::size_t builds_ = 0;
