@@ -1,9 +1,11 @@
 #include "granwave/study/wave_experiment.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <optional>
+#include <vector>
 
 #include "granwave/core/error.hpp"
 #include "granwave/core/stop.hpp"
@@ -31,6 +33,229 @@ std::string locate_blow_up(const Particles& p) {
   return fmt::format("particle {} (layer {})", worst, p.layer[worst]);
 }
 
+// The mean z of each mobile layer's particles [m].
+std::vector<double> mean_layer_heights(const Particles& p, int layers) {
+  std::vector<double> z(layers, 0.0);
+  std::vector<int> count(layers, 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int l = p.layer[i];
+    if (p.frozen[i] || l < 0 || l >= layers) continue;
+    z[l] += p.position[i].z;
+    ++count[l];
+  }
+  for (int l = 0; l < layers; ++l) z[l] /= std::max(count[l], 1);
+  return z;
+}
+
+// The state at rest, from the force pass that sampled it: stresses, energy, coordination, the
+// contact network (when asked for) and the heights of the layers.
+void record_equilibrium(const System& system, const ForceSample& sample, const LayerGeometry& geometry,
+                        bool contact_network, WaveResult& result) {
+  result.equilibrium_stress = sample.layer_stress;
+  result.mean_equilibrium_stress = mean_layer_stress(sample);
+  result.sigma_zz0 = result.mean_equilibrium_stress[8];
+  result.elastic_energy0 = sample.elastic_energy;
+  result.coordination_number = coordination_number(system);
+  if (contact_network) result.network = extract_contact_network(system, geometry.volume * geometry.layers);
+  result.layer_z = mean_layer_heights(system.particles, geometry.layers);
+}
+
+// The excitation: every mobile particle of the excited layer gets v_z = v0. Returns the kinetic
+// energy given [J].
+double kick_excited_layer(Particles& p, const WaveConfig& wave) {
+  double injected = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.frozen[i] && p.layer[i] == wave.excited_layer) {
+      p.velocity[i].z = wave.velocity;
+      injected += 0.5 * p.mass[i] * wave.velocity * wave.velocity;
+    }
+  }
+  return injected;
+}
+
+// --resume: the state and the samples of the checkpoint, which must be of this case and run.
+// Returns the first step still to do.
+std::int64_t resume_from_checkpoint(const std::filesystem::path& path, const Config& config,
+                                    const std::string& config_toml, std::int64_t steps, int layers, System& system,
+                                    Recorder& recorder, Progress& progress) {
+  const double dt = config.wave.time_step;
+  const Checkpoint checkpoint = load_checkpoint(path);
+  if (checkpoint.config_toml != config_toml) {
+    throw Error(fmt::format("--resume: {} was written for another configuration; resume with the case it was made "
+                            "from, or start afresh without --resume", path.string()));
+  }
+  if (checkpoint.step > steps || checkpoint.recording.layers != layers) {
+    throw Error(fmt::format("--resume: {} does not fit this run (step {} of {})", path.string(),
+                            checkpoint.step, steps));
+  }
+  restore_checkpoint(checkpoint, system, path.string());
+  recorder.restore(checkpoint.recording);
+  progress.note(fmt::format("resuming {} at step {} of {} (t = {:.6g} s)", config.name, checkpoint.step, steps,
+                            checkpoint.step * dt));
+  return checkpoint.step + 1;
+}
+
+// A blow-up: the total energy grows past what is there (at rest plus injected) by 1000x the
+// injected energy plus 1e-6 of a scale that does not vanish without a kick (the energy at rest,
+// plus the injected, plus one lattice contact's pre-compression energy k delta^2 / 2): the
+// rounding noise of the total is ~1e-16 of that per term, and an unstable step grows the energy
+// exponentially, past this within a few dozen steps. Returns that bound [J].
+double runaway_energy(const Config& config, const WaveResult& result) {
+  const double delta = config.packing.overlap();
+  const double energy_scale =
+      std::abs(result.elastic_energy0) + result.injected_energy + 0.5 * config.contact.stiffness * delta * delta;
+  return result.elastic_energy0 + 1e3 * result.injected_energy + 1e-6 * energy_scale;
+}
+
+// The time stepping after the kick: in one process, or, with several MPI ranks, each rank its
+// slab (the whole system is let go), with the samples, checkpoints, VTK frames and stop
+// requests that fall between the steps.
+class WaveStepping {
+ public:
+  WaveStepping(System& system, ForceSample& sample, Recorder& recorder, const LayerGeometry& geometry,
+               const Config& config, const WaveOptions& options, const std::string& config_toml)
+      : system_(system), sample_(sample), recorder_(recorder), geometry_(geometry), config_(config),
+        options_(options), config_toml_(config_toml), dt_(config.wave.time_step), every_(sample_every(config)),
+        // Checkpoints fall on sampling steps, right after the blow-up check: a checkpoint is a good state.
+        checkpoint_every_(options.checkpoint_every > 0 ? ((options.checkpoint_every + every_ - 1) / every_) * every_ : 0),
+        // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
+        vtk_(options.vtk, dt_, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny)),
+        comm_(options.comm ? *options.comm : single_process_) {
+    if (!options.resume) vtk_.at_step(system_, 0);  // the state just after the kick
+    if (comm_.distributed()) {
+      if (vtk_.enabled()) {
+        throw Error("--vtk-times/--vtk-every/--vtk-contacts: VTK frames are written by single-process runs only; "
+                    "run without mpirun, or without the VTK options");
+      }
+      domain_.emplace(comm_, system_);
+      system_ = System{};
+    }
+  }
+
+  int ranks() const { return comm_.size(); }
+
+  // Steps first_step .. steps and fills the timings and counts of `result`. Throws
+  // InstabilityError when the energy runs away, Interrupted on a stop request (after a checkpoint).
+  void run(std::int64_t first_step, std::int64_t steps, WaveResult& result, Progress& progress) {
+    const double runaway = runaway_energy(config_, result);
+    progress.begin(fmt::format("wave {}", config_.name), steps, "steps");
+    const auto start = std::chrono::steady_clock::now();
+    const double communication_before = comm_.communication_seconds();
+    for (std::int64_t step = first_step; step <= steps; ++step) {
+      const bool sampling = step % every_ == 0;
+      const bool stop_here = options_.stop && options_.stop->load(std::memory_order_relaxed);
+      const bool checkpointing = !options_.checkpoint.empty() && checkpoint_every_ > 0;
+      // Nothing reads the state after this step (no frame, checkpoint, stop or end): the force
+      // pass may do the next step's opening kick too (the same numbers, one pass fewer). A sample
+      // takes the closed step's velocities from that pass, which sums them before the second kick.
+      const bool next_step_follows = step < steps && !stop_here && !vtk_.due(step) &&
+                                     !(checkpointing && step % checkpoint_every_ == 0);
+      const bool stop = advance(sampling, stop_here, next_step_follows);
+      if (sampling) {
+        record_sample(step);
+        check_energy(step, runaway, result);
+      }
+      if (vtk_.enabled()) timed([&] { vtk_.at_step(system_, step); });
+      if (step % 256 == 0) progress.update(step);
+      if (checkpointing && step % checkpoint_every_ == 0 && step < steps) write_checkpoint(step);
+      if (stop) stop_at(step, steps);
+    }
+    result.output_seconds = output_seconds_;
+    result.stepping_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - output_seconds_;
+    result.communication_seconds = comm_.communication_seconds() - communication_before;
+    result.neighbour_builds = domain_ ? domain_->system().neighbours.builds() : system_.neighbours.builds();
+  }
+
+ private:
+  // One velocity-Verlet step. Returns true when the run must stop after it (any rank's request
+  // stops all).
+  bool advance(bool sampling, bool stop_here, bool next_step_follows) {
+    if (domain_) return domain_->step(dt_, sampling ? &sample_ : nullptr, stop_here, next_step_follows);
+    velocity_verlet_step(system_, dt_, sampling ? &sample_ : nullptr, next_step_follows);
+    return stop_here;
+  }
+
+  void record_sample(std::int64_t step) {
+    if (domain_) {
+      domain_->layer_sums(sample_, geometry_.layers, sums_);
+      recorder_.append(sums_, step * dt_);
+    } else {
+      recorder_.sample(system_, sample_, step * dt_);
+    }
+  }
+
+  // Throws InstabilityError when the last sample's total energy is not finite or past `runaway`.
+  void check_energy(std::int64_t step, double runaway, const WaveResult& result) const {
+    const auto& r = recorder_.recording();
+    const double total = r.kinetic.back() + r.elastic.back();
+    if (!std::isfinite(total) || total > runaway) {
+      throw InstabilityError(fmt::format(
+          "the wave run of '{}' blew up at t = {:.6g} s (step {}): total energy {:.4g} J against {:.4g} J at rest plus "
+          "{:.4g} J injected; worst at {}. {}",
+          config_.name, step * dt_, step, total, result.elastic_energy0, result.injected_energy,
+          locate_blow_up(domain_ ? domain_->system().particles : system_.particles), instability_advice(config_)));
+    }
+  }
+
+  // Output inside the loop (checkpoints, VTK frames) is timed apart from the stepping.
+  template <class Write>
+  void timed(Write&& write) {
+    const auto t0 = std::chrono::steady_clock::now();
+    write();
+    output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  void write_checkpoint(std::int64_t step) {
+    timed([&] {
+      if (!domain_) {
+        save_checkpoint(options_.checkpoint, system_, recorder_.recording(), step, config_toml_, options_.packing_file);
+        return;
+      }
+      // the same file as one process writes: the whole state in global order, from the root
+      SlabDomain::State state = domain_->gather();
+      on_root(comm_, [&] {
+        Checkpoint c;
+        c.config_toml = config_toml_;
+        c.packing_file = options_.packing_file;
+        c.step = step;
+        c.position = std::move(state.position);
+        c.velocity = std::move(state.velocity);
+        c.force = std::move(state.force);
+        c.recording = recorder_.recording();
+        save_checkpoint(options_.checkpoint, c);
+      });
+    });
+  }
+
+  // A stop request: a checkpoint when the run has a checkpoint file, then Interrupted.
+  [[noreturn]] void stop_at(std::int64_t step, std::int64_t steps) {
+    if (!options_.checkpoint.empty()) write_checkpoint(step);
+    throw Interrupted(fmt::format("stopped by {} at step {} of {} (t = {:.6g} s){}", stop_signal_name(), step, steps, step * dt_,
+                                  options_.checkpoint.empty() ? ""
+                                                              : fmt::format("; checkpoint {} written: continue "
+                                                                            "with the same command and --resume",
+                                                                            options_.checkpoint.string())));
+  }
+
+  System& system_;
+  ForceSample& sample_;
+  Recorder& recorder_;
+  const LayerGeometry& geometry_;
+  const Config& config_;
+  const WaveOptions& options_;
+  const std::string& config_toml_;
+  const double dt_;
+  const std::int64_t every_;
+  const std::int64_t checkpoint_every_;
+  double output_seconds_ = 0.0;
+  VtkRecorder vtk_;
+  const Communicator single_process_;
+  const Communicator& comm_;
+  std::optional<SlabDomain> domain_;
+  LayerSums sums_;
+};
+
 }  // namespace
 
 WaveResult run_wave(Packing packing, const Config& config, Progress& progress, const WaveOptions& options) {
@@ -44,34 +269,8 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   ForceSample sample;
   sample.geometry = geometry;
   prepare_forces(system, dt, &sample, /*snapshot=*/false);
-
-  // Equilibrium state.
-  result.equilibrium_stress = sample.layer_stress;
-  result.mean_equilibrium_stress = mean_layer_stress(sample);
-  result.sigma_zz0 = result.mean_equilibrium_stress[8];
-  result.elastic_energy0 = sample.elastic_energy;
-  result.coordination_number = coordination_number(system);
-  if (options.contact_network) result.network = extract_contact_network(system, geometry.volume * geometry.layers);
-  result.layer_z.assign(geometry.layers, 0.0);
-  {
-    std::vector<int> count(geometry.layers, 0);
-    for (std::size_t i = 0; i < system.particles.size(); ++i) {
-      const int l = system.particles.layer[i];
-      if (system.particles.frozen[i] || l < 0 || l >= geometry.layers) continue;
-      result.layer_z[l] += system.particles.position[i].z;
-      ++count[l];
-    }
-    for (int l = 0; l < geometry.layers; ++l) result.layer_z[l] /= std::max(count[l], 1);
-  }
-
-  // Excitation.
-  auto& p = system.particles;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!p.frozen[i] && p.layer[i] == config.wave.excited_layer) {
-      p.velocity[i].z = config.wave.velocity;
-      result.injected_energy += 0.5 * p.mass[i] * config.wave.velocity * config.wave.velocity;
-    }
-  }
+  record_equilibrium(system, sample, geometry, options.contact_network, result);
+  result.injected_energy = kick_excited_layer(system.particles, config.wave);
 
   // The counts validate() checked (one home, io/config): throws Error if they do not fit.
   const std::int64_t steps = wave_steps(config);
@@ -81,138 +280,16 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   Recorder recorder(geometry, static_cast<std::size_t>(wave_samples(config)));
   recorder.sample(system, sample, 0.0);  // the kick changes velocities only
 
-  std::int64_t first_step = 1;
   const std::string config_toml = to_toml(config);
-  if (options.resume) {
-    const Checkpoint checkpoint = load_checkpoint(options.checkpoint);
-    if (checkpoint.config_toml != config_toml) {
-      throw Error(fmt::format("--resume: {} was written for another configuration; resume with the case it was made "
-                              "from, or start afresh without --resume", options.checkpoint.string()));
-    }
-    if (checkpoint.step > steps || checkpoint.recording.layers != geometry.layers) {
-      throw Error(fmt::format("--resume: {} does not fit this run (step {} of {})", options.checkpoint.string(),
-                              checkpoint.step, steps));
-    }
-    restore_checkpoint(checkpoint, system, options.checkpoint.string());
-    recorder.restore(checkpoint.recording);
-    first_step = checkpoint.step + 1;
-    progress.note(fmt::format("resuming {} at step {} of {} (t = {:.6g} s)", config.name, checkpoint.step, steps,
-                              checkpoint.step * dt));
-  }
-  // Checkpoints fall on sampling steps, right after the blow-up check: a checkpoint is a good state.
-  const std::int64_t checkpoint_every =
-      options.checkpoint_every > 0 ? ((options.checkpoint_every + every - 1) / every) * every : 0;
-  // Output inside the loop (checkpoints, VTK frames) is timed apart from the stepping.
-  double output_seconds = 0.0;
-  auto timed = [&output_seconds](auto&& write) {
-    const auto t0 = std::chrono::steady_clock::now();
-    write();
-    output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
-  VtkRecorder vtk(options.vtk, dt, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny));
-  if (!options.resume) vtk.at_step(system, 0);  // the state just after the kick
-
-  // With several MPI ranks, each steps its slab from here on and the whole system is let go.
-  const Communicator single_process;
-  const Communicator& comm = options.comm ? *options.comm : single_process;
+  const std::int64_t first_step =
+      options.resume ? resume_from_checkpoint(options.checkpoint, config, config_toml, steps, geometry.layers, system,
+                                              recorder, progress)
+                     : 1;
   const std::size_t total_particles = system.particles.size();
-  std::optional<SlabDomain> domain;
-  if (comm.distributed()) {
-    if (vtk.enabled()) {
-      throw Error("--vtk-times/--vtk-every/--vtk-contacts: VTK frames are written by single-process runs only; "
-                  "run without mpirun, or without the VTK options");
-    }
-    domain.emplace(comm, system);
-    system = System{};
-  }
-  result.ranks = comm.size();
-  LayerSums sums;
+  WaveStepping stepping(system, sample, recorder, geometry, config, options, config_toml);
+  result.ranks = stepping.ranks();
+  stepping.run(first_step, steps, result, progress);
 
-  auto write_checkpoint = [&](std::int64_t step) {
-    timed([&] {
-      if (!domain) {
-        save_checkpoint(options.checkpoint, system, recorder.recording(), step, config_toml, options.packing_file);
-        return;
-      }
-      // the same file as one process writes: the whole state in global order, from the root
-      SlabDomain::State state = domain->gather();
-      on_root(comm, [&] {
-        Checkpoint c;
-        c.config_toml = config_toml;
-        c.packing_file = options.packing_file;
-        c.step = step;
-        c.position = std::move(state.position);
-        c.velocity = std::move(state.velocity);
-        c.force = std::move(state.force);
-        c.recording = recorder.recording();
-        save_checkpoint(options.checkpoint, c);
-      });
-    });
-  };
-
-  // A blow-up: the total energy grows past what is there (at rest plus injected) by 1000x the
-  // injected energy plus 1e-6 of a scale that does not vanish without a kick (the energy at rest,
-  // plus the injected, plus one lattice contact's pre-compression energy k delta^2 / 2): the
-  // rounding noise of the total is ~1e-16 of that per term, and an unstable step grows the energy
-  // exponentially, past this within a few dozen steps.
-  const double delta = config.packing.overlap();
-  const double energy_scale =
-      std::abs(result.elastic_energy0) + result.injected_energy + 0.5 * config.contact.stiffness * delta * delta;
-  const double runaway = result.elastic_energy0 + 1e3 * result.injected_energy + 1e-6 * energy_scale;
-  progress.begin(fmt::format("wave {}", config.name), steps, "steps");
-  const auto start = std::chrono::steady_clock::now();
-  const double communication_before = comm.communication_seconds();
-  for (std::int64_t step = first_step; step <= steps; ++step) {
-    const bool sampling = step % every == 0;
-    const bool stop_here = options.stop && options.stop->load(std::memory_order_relaxed);
-    bool stop = stop_here;
-    const bool checkpointing = !options.checkpoint.empty() && checkpoint_every > 0;
-    // Nothing reads the state after this step (no frame, checkpoint, stop or end): the force
-    // pass may do the next step's opening kick too (the same numbers, one pass fewer). A sample
-    // takes the closed step's velocities from that pass, which sums them before the second kick.
-    const bool next_step_follows = step < steps && !stop_here && !vtk.due(step) &&
-                                   !(checkpointing && step % checkpoint_every == 0);
-    if (domain) {
-      // any rank's request stops all
-      stop = domain->step(dt, sampling ? &sample : nullptr, stop_here, next_step_follows);
-    } else {
-      velocity_verlet_step(system, dt, sampling ? &sample : nullptr, next_step_follows);
-    }
-    if (sampling) {
-      if (domain) {
-        domain->layer_sums(sample, geometry.layers, sums);
-        recorder.append(sums, step * dt);
-      } else {
-        recorder.sample(system, sample, step * dt);
-      }
-      const auto& r = recorder.recording();
-      const double total = r.kinetic.back() + r.elastic.back();
-      if (!std::isfinite(total) || total > runaway) {
-        throw InstabilityError(fmt::format(
-            "the wave run of '{}' blew up at t = {:.6g} s (step {}): total energy {:.4g} J against {:.4g} J at rest plus "
-            "{:.4g} J injected; worst at {}. {}",
-            config.name, step * dt, step, total, result.elastic_energy0, result.injected_energy,
-            locate_blow_up(domain ? domain->system().particles : p), instability_advice(config)));
-      }
-    }
-    if (vtk.enabled()) timed([&] { vtk.at_step(system, step); });
-    if (step % 256 == 0) progress.update(step);
-    if (checkpointing && step % checkpoint_every == 0 && step < steps) write_checkpoint(step);
-    if (stop) {
-      if (!options.checkpoint.empty()) write_checkpoint(step);
-      throw Interrupted(fmt::format("stopped by {} at step {} of {} (t = {:.6g} s){}", stop_signal_name(), step, steps, step * dt,
-                                    options.checkpoint.empty() ? ""
-                                                               : fmt::format("; checkpoint {} written: continue "
-                                                                             "with the same command and --resume",
-                                                                             options.checkpoint.string())));
-    }
-  }
-  result.output_seconds = output_seconds;
-  result.stepping_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - output_seconds;
-  result.communication_seconds = comm.communication_seconds() - communication_before;
-  result.neighbour_builds = domain ? domain->system().neighbours.builds() : system.neighbours.builds();
   result.recording = std::move(recorder.recording());
   progress.end(fmt::format("{} steps, {} samples, {:.3g} ns per particle-step", steps, result.recording.samples(),
                            1e9 * result.stepping_seconds / (static_cast<double>(steps) * total_particles)));
