@@ -82,15 +82,15 @@ struct NeighbourList::CellGrid {
   }
 };
 
-// The lists of the previous build, kept while the new one is made (to carry the history over).
+// The lists of the previous build, kept while the new one is made (to carry the histories over).
 struct NeighbourList::PreviousLists {
   std::vector<std::uint32_t> counts, indices;
-  std::vector<Vec3> history;
+  std::vector<std::vector<Vec3>> histories;
   std::size_t stride = 0;
 };
 
-void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3>* history, std::size_t rows,
-                          const std::uint32_t* order) {
+void NeighbourList::build_carrying(Particles& particles, const Box& box, std::span<std::vector<Vec3>* const> histories,
+                                   std::size_t rows, const std::uint32_t* order) {
   rows = std::min(rows, particles.size());
   set_cutoff(particles);
   check_periodic_lengths(box, cutoff_);
@@ -102,16 +102,17 @@ void NeighbourList::build(Particles& particles, const Box& box, std::vector<Vec3
   // slot-major layout, sorts each particle's neighbours and pads with the particle itself.
   PreviousLists previous;
   previous.stride = stride_;
-  if (history) {
+  previous.histories.resize(histories.size());
+  if (!histories.empty()) {
     previous.counts.swap(counts_);
     previous.indices.swap(indices_);
-    previous.history.swap(*history);
+    for (std::size_t h = 0; h < histories.size(); ++h) previous.histories[h].swap(*histories[h]);
   }
   count_neighbours(particles, box, grid, rows);
   fill_lists(particles, box, grid, order);
   mark_groups();
   pack_groups();
-  if (history) carry_history(previous, *history, order);
+  carry_histories(previous, histories, order);
 
   drift_bound_ = 0.0;
   ++builds_;
@@ -262,20 +263,21 @@ void NeighbourList::pack_groups() {
   }
 }
 
-// One history entry per new list entry: a pair listed before keeps its entry, others start at
-// zero (all of them when the rows changed or the lists are in global order).
-void NeighbourList::carry_history(const PreviousLists& previous, std::vector<Vec3>& history,
-                                  const std::uint32_t* order) const {
+// One entry of each history per new list entry: a pair listed before keeps its entries, others
+// start at zero (all of them when the rows changed or the lists are in global order).
+void NeighbourList::carry_histories(const PreviousLists& previous, std::span<std::vector<Vec3>* const> histories,
+                                    const std::uint32_t* order) const {
   const std::size_t rows = stride_;
-  history.assign(slots_ * rows, Vec3{});
-  if (previous.counts.size() != rows || order) return;
+  for (std::vector<Vec3>* history : histories) history->assign(slots_ * rows, Vec3{});
+  if (histories.empty() || previous.counts.size() != rows || order) return;
   for (std::size_t a = 0; a < rows; ++a) {
     std::uint32_t o = 0;
     for (std::uint32_t s = 0; s < counts_[a]; ++s) {
       const std::uint32_t b = indices_[s * rows + a];
       while (o < previous.counts[a] && previous.indices[o * previous.stride + a] < b) ++o;
       if (o < previous.counts[a] && previous.indices[o * previous.stride + a] == b)
-        history[s * rows + a] = previous.history[o * previous.stride + a];
+        for (std::size_t h = 0; h < histories.size(); ++h)
+          (*histories[h])[s * rows + a] = previous.histories[h][o * previous.stride + a];
     }
   }
 }

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "granwave/core/sphere.hpp"
 #include "granwave/core/vec3.hpp"
 #include "granwave/engine/system.hpp"
 
@@ -59,10 +60,15 @@ inline bool tangential_history_current(const System& system) {
 inline Vec3 contact_force(const System& system, const ListedPair& pair, bool tangential) {
   const ContactLaw& law = system.law;
   const auto& p = system.particles;
-  double fn = law.normal.force(pair.overlap);
-  if (law.damped()) fn += law.damping.force(dot(p.velocity[pair.a] - p.velocity[pair.b], pair.normal));
+  ContactPair contact;
+  contact.overlap = pair.overlap;
+  contact.effective_radius = reduced(p.radius[pair.a], p.radius[pair.b]);
+  contact.effective_mass = reduced(p.mass[pair.a], p.mass[pair.b]);
+  double fn = law.normal_force(contact);
+  if (law.damped())
+    fn += dashpot_force(law.damping_coefficient(contact), dot(p.velocity[pair.a] - p.velocity[pair.b], pair.normal));
   Vec3 f = fn * pair.normal;
-  if (tangential) f += -law.tangential.stiffness * system.tangential_history[pair.entry];
+  if (tangential) f += -law.tangential_stiffness(contact) * system.tangential_history[pair.entry];
   return f;
 }
 

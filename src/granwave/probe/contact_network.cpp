@@ -1,5 +1,6 @@
 #include "granwave/probe/contact_network.hpp"
 
+#include "granwave/core/sphere.hpp"
 #include "granwave/engine/pair_walk.hpp"
 
 namespace granwave {
@@ -20,7 +21,9 @@ void for_each_contact(const System& system, Visit&& visit) {
 ContactNetwork extract_contact_network(const System& system, double volume) {
   ContactNetwork network;
   const auto& p = system.particles;
-  network.stiffness = system.law.normal.stiffness;
+  const ContactLaw& law = system.law;
+  const bool uniform = std::holds_alternative<LinearSpring>(law.normal) && !law.has_tangential();
+  if (uniform) network.stiffness = std::get<LinearSpring>(law.normal).stiffness;
   network.volume = volume;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!p.frozen[i]) network.mass += p.mass[i];
@@ -29,6 +32,12 @@ ContactNetwork extract_contact_network(const System& system, double volume) {
     if (mobile == 0) return;
     network.branch.push_back(branch);
     network.weight.push_back(mobile == 2 ? 1.0 : 0.5);
+    if (!uniform) {
+      const ContactPair pair{p.radius[a] + p.radius[b] - norm(branch), reduced(p.radius[a], p.radius[b]),
+                             reduced(p.mass[a], p.mass[b])};
+      network.normal_stiffness.push_back(law.normal_stiffness(pair));
+      network.tangential_stiffness.push_back(law.tangential_stiffness(pair));
+    }
   });
   return network;
 }
