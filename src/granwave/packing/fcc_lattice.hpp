@@ -11,8 +11,8 @@
 // periodic_z (tests only; nz must be even) there are no boundary layers.
 #include <cstdint>
 
-#include "granwave/core/box.hpp"
-#include "granwave/core/particles.hpp"
+#include "granwave/core/lattice.hpp"
+#include "granwave/packing/packing.hpp"
 
 namespace granwave {
 
@@ -24,16 +24,8 @@ struct LatticeSpec {
   bool periodic_z = false;       // true: periodic along z, no boundary layers
   bool frozen_ends = true;       // false: no boundary layers (free ends; the packing expands)
 
-  double spacing() const { return 2.0 * radius - overlap; }           // l
-  double layer_spacing() const { return spacing() / 1.4142135623730951; }  // d = l / sqrt(2)
-};
-
-struct Packing {
-  Particles particles;
-  Box box;
-  int layers = 0;            // mobile layers, indexed 0 .. layers-1
-  double layer_spacing = 0;  // d [m]
-  double density = 0;        // particle density [kg/m^3]
+  double spacing() const { return lattice_branch_length(radius, overlap); }        // l
+  double layer_spacing() const { return lattice_layer_spacing(radius, overlap); }  // d = l / sqrt(2)
 };
 
 // The lattice at its ideal positions, every sphere of radius a0, all at rest.
