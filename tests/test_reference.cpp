@@ -189,6 +189,8 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // The largest |engine - reference| / bound over a set of values, and where it was.
 struct Worst {
   const char* what;
+  // how an index reads: "particle 12 y", "layer 3 yz", ...
+  std::string (*describe)(std::size_t) = [](std::size_t i) { return "index " + std::to_string(i); };
   double ratio = 0.0;
   std::size_t at = 0;
   double engine = 0.0, reference = 0.0, bound = 0.0;
@@ -203,9 +205,16 @@ struct Worst {
 void expect_within(const Worst& w) {
   static const bool print = std::getenv("GRANWAVE_REFERENCE_MARGINS") != nullptr;
   if (print) std::printf("  %-24s worst %.3g of its bound\n", w.what, w.ratio);
-  EXPECT_LE(w.ratio, 1.0) << w.what << ": worst at index " << w.at << ": engine " << w.engine << ", reference "
+  EXPECT_LE(w.ratio, 1.0) << w.what << ": worst at " << w.describe(w.at) << ": engine " << w.engine << ", reference "
                           << w.reference << ", allowed |difference| " << w.bound << " (" << w.ratio << " x)";
 }
+
+std::string particle_axis(std::size_t i) { return "particle " + std::to_string(i / 3) + " " + "xyz"[i % 3]; }
+std::string layer_component(std::size_t i) {
+  return "layer " + std::to_string(i / 9) + " " + "xyz"[(i % 9) / 3] + "xyz"[i % 3];
+}
+std::string layer_slot(std::size_t i) { return "layer " + std::to_string(static_cast<long>(i) - 1); }
+std::string entry_axis(std::size_t i) { return "list entry " + std::to_string(i / 3) + " " + "xyz"[i % 3]; }
 
 enum class Path { Unsampled, Sampled, ClosingKick, ClosingKickSampled, Fused, FusedSampled };
 const char* path_name(Path p) {
@@ -217,6 +226,43 @@ const char* path_name(Path p) {
     case Path::Fused: return "compute_forces_kicking_twice (fused), unsampled";
     default: return "compute_forces_kicking_twice (fused), sampled";
   }
+}
+
+std::vector<double> motion_of(const System& s, int layers) {
+  std::vector<double> out(motion_values(layers));
+  motion_sums(s, layers, out);
+  return out;
+}
+
+// Layer motion (velocity sums, counts, kinetic energy per layer) against the reference's, for
+// velocities `kicks` kicks away from where the bounds dv, dw (one kick) were taken. Bounds: the
+// sums of the per-sphere velocity bounds; for the kinetic energy m |v| |dv| + I |w| |dw| per
+// sphere; and a few ulps of each sum.
+void expect_motion(const std::vector<double>& got, const std::vector<ref::real>& want, const ref::State& at,
+                   const Particles& p0, int layers, double kicks, const std::vector<double>& dv, const std::vector<double>& dw) {
+  ASSERT_EQ(got.size(), want.size());
+  const std::size_t L = static_cast<std::size_t>(layers);
+  std::vector<double> velocity_bound(L, 0.0), kinetic_bound(L + 2, 0.0);
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    if (p0.frozen[i]) continue;
+    const double speed = static_cast<double>(ref::length(at.velocity[i]));
+    const double spin = static_cast<double>(ref::length(at.angular_velocity[i]));
+    const double inertia = 0.4 * p0.mass[i] * p0.radius[i] * p0.radius[i];
+    const double kinetic = 0.5 * p0.mass[i] * speed * speed + 0.5 * inertia * spin * spin;
+    kinetic_bound[ref::layer_slot(p0.layer[i], layers)] +=
+        std::sqrt(3.0) * kicks * (p0.mass[i] * speed * dv[i] + inertia * spin * dw[i]) + 16 * kEps * kinetic;
+    if (p0.layer[i] >= 0 && p0.layer[i] < layers)
+      velocity_bound[static_cast<std::size_t>(p0.layer[i])] += kicks * dv[i] + 8 * kEps * speed;
+  }
+  Worst mv{"layer velocity sum"}, count{"layer count"}, kin{"layer kinetic energy", layer_slot};
+  for (std::size_t l = 0; l < L; ++l) {
+    for (std::size_t c = 0; c < 3; ++c) mv.add(3 * l + c, got[3 * l + c], want[3 * l + c], velocity_bound[l] + 1e-300);
+    count.add(l, got[3 * L + l], want[3 * L + l], 0.0);
+  }
+  for (std::size_t l = 0; l < L + 2; ++l) kin.add(l, got[4 * L + l], want[4 * L + l], kinetic_bound[l] + 1e-300);
+  expect_within(mv);
+  expect_within(count);
+  expect_within(kin);
 }
 
 class ForcePass : public testing::TestWithParam<Case> {};
@@ -240,6 +286,13 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
   perturb(base, config, c.state, coulomb_length(law, config), rng);
   ASSERT_EQ(base.particles.size() > 8192, c.size == Size::LargePackedPath);
 
+  // the reference read the same numbers as parse_config (the keys both know today)
+  EXPECT_EQ(static_cast<double>(law.damping_coefficient), config.contact.damping);
+  if (law.normal == ref::Law::Normal::Linear) EXPECT_EQ(static_cast<double>(law.stiffness), config.contact.stiffness);
+  if (law.tangential == ref::Law::Tangential::Linear) {
+    EXPECT_EQ(static_cast<double>(law.tangential_stiffness), config.contact.tangential_stiffness);
+    EXPECT_EQ(static_cast<double>(law.friction), config.contact.friction);
+  }
   ASSERT_EQ(base.law.has_tangential(), law.tangential != ref::Law::Tangential::None)
       << "the engine and the reference read the law differently";
   const bool velocity_dependent = law.damping != ref::Law::Damping::None || law.has_springs();
@@ -298,13 +351,13 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
 
       // forces and torques (the fused pass leaves the forces stale)
       if (!fused) {
-        Worst f{"force"};
+        Worst f{"force", particle_axis};
         for (std::size_t i = 0; i < n; ++i)
           for (int a = 0; a < 3; ++a)
             f.add(3 * i + a, p.force[i][a], expected.force[i][a], kRelative * static_cast<double>(expected.force_scale[i]) + 1e-300);
         expect_within(f);
         if (rotating) {
-          Worst t{"torque"};
+          Worst t{"torque", particle_axis};
           for (std::size_t i = 0; i < n; ++i)
             for (int a = 0; a < 3; ++a)
               t.add(3 * i + a, p.torque[i][a], expected.torque[i][a], kRelative * static_cast<double>(expected.torque_scale[i]) + 1e-300);
@@ -320,15 +373,17 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
       // velocities after the kicks: v0 + kicks h F / m (frozen spheres keep theirs); the spin
       // likewise with T / I. Bound: the force bound through h / m, and 4 ulps of the velocity.
       std::vector<ref::V3> v_closed(n), w_closed(n);  // after the closing kick
-      std::vector<double> dv(n, 0.0);                 // its bound
+      std::vector<ref::V3> v_final(n), w_final(n);    // after the pass
+      std::vector<double> dv(n, 0.0), dw(n, 0.0);     // bounds of one kick
       {
-        Worst v{"velocity"}, w{"angular velocity"};
+        Worst v{"velocity", particle_axis}, w{"angular velocity", particle_axis};
         for (std::size_t i = 0; i < n; ++i) {
           const ref::real m = p0.mass[i], inertia = ref::real(2) / 5 * m * p0.radius[i] * p0.radius[i];
           const bool mobile = !p0.frozen[i];
           const ref::V3 v0 = to_ref(p0.velocity[i]);
           v_closed[i] = mobile && kicks ? v0 + (h / m) * expected.force[i] : v0;
           const ref::V3 v_end = mobile ? v0 + (kicks * h / m) * expected.force[i] : v0;
+          v_final[i] = v_end;
           dv[i] = mobile ? static_cast<double>(h / m) * kRelative * static_cast<double>(expected.force_scale[i]) : 0.0;
           for (int a = 0; a < 3; ++a)
             v.add(3 * i + a, p.velocity[i][a], v_end[a],
@@ -336,10 +391,10 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
           if (!rotating) continue;
           const ref::V3 w0 = to_ref(p0.angular_velocity[i]);
           const ref::V3 w_end = mobile && kicks ? w0 + (h / inertia) * expected.torque[i] : w0;
-          w_closed[i] = w_end;
-          const double dw = mobile ? static_cast<double>(h / inertia) * kRelative * static_cast<double>(expected.torque_scale[i]) : 0.0;
+          w_closed[i] = w_final[i] = w_end;
+          dw[i] = mobile ? static_cast<double>(h / inertia) * kRelative * static_cast<double>(expected.torque_scale[i]) : 0.0;
           for (int a = 0; a < 3; ++a)
-            w.add(3 * i + a, p.angular_velocity[i][a], w_end[a], kicks * dw + 4 * kEps * std::abs(static_cast<double>(w_end[a])) + 1e-300);
+            w.add(3 * i + a, p.angular_velocity[i][a], w_end[a], kicks * dw[i] + 4 * kEps * std::abs(static_cast<double>(w_end[a])) + 1e-300);
         }
         expect_within(v);
         if (rotating) expect_within(w);
@@ -349,7 +404,7 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
       // j against i: -xi), pairs listed but not touching reset to zero. Bound: kRelative of the
       // longest history (sliding springs are cut back to mu F_n / k_t: the force's precision).
       if (law.tangential != ref::Law::Tangential::None) {
-        Worst xi{"tangential history"};
+        Worst xi{"tangential history", entry_axis};
         const double bound = kRelative * static_cast<double>(expected.max_history);
         for (std::uint32_t a = 0; a < s.neighbours.rows(); ++a)
           for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
@@ -362,12 +417,22 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
         expect_within(xi);
       }
 
+      // The layer motion of the state the pass left (motion_sums: what the recorder sums
+      // when the pass did not), rotation included.
+      {
+        ref::State after = state;
+        after.velocity = v_final;
+        after.angular_velocity = w_final;
+        expect_motion(motion_of(s, geometry.layers), ref::motion(after, geometry.layers, rotating), after, p0, geometry.layers,
+                      kicks * 1.0, dv, dw);
+      }
+
       if (!sampled) continue;
       // layer stress, elastic energy
       ASSERT_EQ(sample.layer_stress.size(), 9u * geometry.layers);
       ASSERT_EQ(sample.layer_elastic.size(), static_cast<std::size_t>(geometry.layers) + 2);
       {
-        Worst sigma{"layer stress"}, el{"layer elastic energy"};
+        Worst sigma{"layer stress", layer_component}, el{"layer elastic energy", layer_slot};
         for (int l = 0; l < geometry.layers; ++l)
           for (int k = 0; k < 9; ++k)
             sigma.add(9 * l + k, sample.layer_stress[9 * l + k], expected.layer_stress[9 * l + k],
@@ -393,30 +458,7 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
         ref::State closed = state;
         closed.velocity = v_closed;
         closed.angular_velocity = w_closed;
-        const std::vector<ref::real> want = ref::motion(closed, geometry.layers, rotating);
-        ASSERT_EQ(sample.layer_motion.size(), want.size());
-        const std::size_t L = static_cast<std::size_t>(geometry.layers);
-        // bounds: sums of the per-sphere velocity bounds, and for the kinetic energy
-        // m |v| |dv| per sphere, plus a few ulps of each sum
-        std::vector<double> velocity_bound(L, 0.0), kinetic_bound(L + 2, 0.0);
-        for (std::size_t i = 0; i < n; ++i) {
-          if (p0.frozen[i]) continue;
-          const double speed = static_cast<double>(ref::length(closed.velocity[i]));
-          const std::size_t slot = ref::layer_slot(p0.layer[i], geometry.layers);
-          kinetic_bound[slot] += p0.mass[i] * speed * (std::sqrt(3.0) * dv[i] + 8 * kEps * speed);
-          if (p0.layer[i] >= 0 && p0.layer[i] < geometry.layers)
-            velocity_bound[static_cast<std::size_t>(p0.layer[i])] += dv[i] + 8 * kEps * speed;
-        }
-        Worst mv{"layer velocity sum"}, count{"layer count"}, kin{"layer kinetic energy"};
-        for (std::size_t l = 0; l < L; ++l) {
-          for (std::size_t c3 = 0; c3 < 3; ++c3) mv.add(3 * l + c3, sample.layer_motion[3 * l + c3], want[3 * l + c3], velocity_bound[l] + 1e-300);
-          count.add(l, sample.layer_motion[3 * L + l], want[3 * L + l], 0.0);
-        }
-        for (std::size_t l = 0; l < L + 2; ++l)
-          kin.add(l, sample.layer_motion[4 * L + l], want[4 * L + l], kinetic_bound[l] + 1e-300);
-        expect_within(mv);
-        expect_within(count);
-        expect_within(kin);
+        expect_motion(sample.layer_motion, ref::motion(closed, geometry.layers, rotating), closed, p0, geometry.layers, 1.0, dv, dw);
       }
     }
   }
