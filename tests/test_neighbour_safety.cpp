@@ -65,7 +65,7 @@ System hot_gas(std::mt19937_64& rng) {
     const double sin_t = std::sqrt(1.0 - cos_t * cos_t), speed = 1.0 + uniform(rng);
     s.particles.velocity[i] = speed * Vec3{sin_t * std::cos(phi), sin_t * std::sin(phi), cos_t};
   }
-  s.law.normal.stiffness = kStiffness;
+  s.law.normal = LinearSpring{kStiffness};
   s.particles.drop_rotations();
   s.neighbours = NeighbourList(0.05 * kRadius);
   return s;

@@ -56,7 +56,7 @@ System hand_packing(const ContactLaw& law) {
   s.box.hi = {5e-3, 5e-3, 5e-3};
   s.box.periodic = {false, false, false};
   s.law = law;
-  if (law.has_tangential()) p.angular_velocity[B] = kSpin * kY;
+  if (law.has_tangential() || law.has_rolling()) p.angular_velocity[B] = kSpin * kY;
   else p.drop_rotations();  // as make_system does: nothing exerts a torque
   s.neighbours = NeighbourList(0.05e-3);
   return s;
@@ -114,9 +114,11 @@ Hand hand_values(const ref::Law& law, double dt, double mass_a, double mass_b) {
   double eta = 0.0;
   if (law.damping == ref::Law::Damping::Constant) eta = static_cast<double>(law.damping_coefficient);
   if (law.damping == ref::Law::Damping::Restitution) {
+    // alpha(e): for the linear spring 2 (-ln e) / sqrt(pi^2 + ln^2 e); for Hertz the root of
+    // the dimensionless collision, which the reference integrates (tests/reference)
     const double l = std::log(static_cast<double>(law.restitution));
-    const double beta = -l / std::sqrt(M_PI * M_PI + l * l);
-    eta = (hertz ? 2.0 * std::sqrt(5.0 / 6.0) : 2.0) * beta * std::sqrt(ms_ab * slope(rs_ab));
+    const double alpha = hertz ? static_cast<double>(law.alpha) : 2.0 * (-l) / std::sqrt(M_PI * M_PI + l * l);
+    eta = alpha * std::sqrt(ms_ab * slope(rs_ab));
   }
   const double normal_ab = fn(rs_ab) + eta * kUn;
   // Tangential: the contact point of A slides against B's at -(u_t - arm_b w) t (B's spin
@@ -176,7 +178,9 @@ struct HandCase {
 // of the overlap at most), and the AVX-512 kernel's 1/r (1.5 ulp) enters the force as
 // r/overlap = 15 times that: ~1e-14 in all. A wrong lever arm (r instead of r - overlap/2)
 // changes the stress by 5 %.
-constexpr double kHandTolerance = 1e-12;
+constexpr double kHandToleranceAll = 1e-12;
+// plus, for a Hertz restitution law, the precision of its alpha(e) (ref::Law::alpha_precision)
+double kHandTolerance = kHandToleranceAll;
 
 double max_abs(const Tensor& t) {
   double m = 0.0;
@@ -209,6 +213,7 @@ TEST_P(LoveWeberStressOfAHandBuiltPacking, IsTheFormulaWrittenOutContactByContac
     GTEST_SKIP() << "pending: the config does not accept this law's keys yet (" << e.what() << ")";
   }
   const ref::Law law = ref::law_from_contact_section(c.law.contact);
+  kHandTolerance = kHandToleranceAll + static_cast<double>(law.alpha_precision);
   if (c.long_step && !law.has_springs()) GTEST_SKIP() << "no spring in this law: the long step is the short step's case";
   const double dt = c.long_step ? 1e-3 : 1e-7;  // the step by which the spring histories advance
 
@@ -291,7 +296,7 @@ INSTANTIATE_TEST_SUITE_P(EveryLaw, LoveWeberStressOfAHandBuiltPacking, testing::
 // and the coordination number is (1 + 2) contact ends on mobile spheres / 2 mobile spheres.
 TEST(StiffnessTensor, BoundaryContactsCountHalfAndFrozenPairsNotAtAll) {
   ContactLaw law;
-  law.normal.stiffness = 1e5;
+  law.normal = LinearSpring{1e5};
   System s = hand_packing(law);
   s.rebuild_neighbours();
   const ContactNetwork network = extract_contact_network(s, kVolume);
@@ -435,7 +440,7 @@ TEST(NeighbourList, AHeadOnCollisionThatCrossesTheSkinInAFewStepsStaysElastic) {
   s.box.lo = {-1, -1, -1};
   s.box.hi = {1, 1, 1};
   s.box.periodic = {false, false, false};
-  s.law.normal.stiffness = k;
+  s.law.normal = LinearSpring{k};
   s.neighbours = NeighbourList(skin);
   const double m_red = 0.5 * s.particles.mass[0];
   const double tc = M_PI * std::sqrt(m_red / k);

@@ -100,7 +100,8 @@ double symmetric(std::mt19937_64& rng) { return 2.0 * uniform(rng) - 1.0; }     
 // the engine stores it: +xi for i against j, -xi for j against i.
 // history_scale: the spring length at which a typical contact (overlap delta, R* = a0 / 2)
 // reaches the Coulomb limit, mu F_n / k_t.
-void perturb(System& s, const Config& config, State state, double history_scale, std::mt19937_64& rng) {
+// rolling_scale: the same for the rolling spring, mu_r F_n / k_r.
+void perturb(System& s, const Config& config, State state, double history_scale, double rolling_scale, std::mt19937_64& rng) {
   const double delta = config.packing.overlap();
   auto& p = s.particles;
   for (auto& x : p.position) x += 0.1 * delta * Vec3{symmetric(rng), symmetric(rng), symmetric(rng)};
@@ -112,20 +113,25 @@ void perturb(System& s, const Config& config, State state, double history_scale,
     }
   }
   s.rebuild_neighbours();
-  if (!s.law.has_tangential()) return;
-  s.tangential_history.assign(s.neighbours.entries(), Vec3{});
-  const double scale = 2.0 * history_scale;
-  const auto& nbr = s.neighbours.indices();
-  const std::size_t stride = s.neighbours.stride();
-  for (std::uint32_t a = 0; a < s.neighbours.rows(); ++a)
-    for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
-      const std::uint32_t b = nbr[slot * stride + a];
-      if (b < a) continue;
-      const Vec3 xi = (scale * uniform(rng) / std::sqrt(3.0)) * Vec3{symmetric(rng), symmetric(rng), symmetric(rng)};
-      s.tangential_history[slot * stride + a] = xi;
-      for (std::uint32_t back = 0; back < s.neighbours.count(b); ++back)
-        if (nbr[back * stride + b] == a) s.tangential_history[back * stride + b] = -xi;
-    }
+  // back: the history of j against i from that of i against j. The tangential spring's is
+  // the opposite (the slip of j against i is minus that of i against j); the rolling spring's is
+  // the same (v_r = R* (w_i - w_j) x n_ij is symmetric in i, j: both sides roll alike).
+  auto fill = [&](std::vector<Vec3>& history, double scale, double back_sign) {
+    history.assign(s.neighbours.entries(), Vec3{});
+    const auto& nbr = s.neighbours.indices();
+    const std::size_t stride = s.neighbours.stride();
+    for (std::uint32_t a = 0; a < s.neighbours.rows(); ++a)
+      for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
+        const std::uint32_t b = nbr[slot * stride + a];
+        if (b < a) continue;
+        const Vec3 xi = (scale * uniform(rng) / std::sqrt(3.0)) * Vec3{symmetric(rng), symmetric(rng), symmetric(rng)};
+        history[slot * stride + a] = xi;
+        for (std::uint32_t back = 0; back < s.neighbours.count(b); ++back)
+          if (nbr[back * stride + b] == a) history[back * stride + b] = back_sign * xi;
+      }
+  };
+  if (s.law.has_tangential()) fill(s.tangential_history, 2.0 * history_scale, -1.0);
+  if (s.law.has_rolling()) fill(s.rolling_history, 2.0 * rolling_scale, +1.0);
 }
 
 // mu F_n / k_t of a typical contact of the lattice: overlap delta, R* = a0 / 2.
@@ -138,6 +144,15 @@ double coulomb_length(const ref::Law& law, const Config& config) {
                            ? 8 * law.effective_shear_modulus() * std::sqrt(r_eff * delta)
                            : law.tangential_stiffness;
   return kt > 0 ? static_cast<double>(law.friction * fn / kt) : 0.0;
+}
+
+double rolling_length(const ref::Law& law, const Config& config) {
+  if (!law.rolling) return 0.0;
+  const ref::real delta = config.packing.overlap(), r_eff = 0.5L * config.packing.radius;
+  const ref::real fn = law.normal == ref::Law::Normal::Linear
+                           ? law.stiffness * delta
+                           : 4.0L / 3 * law.effective_modulus() * std::sqrt(r_eff) * std::pow(delta, 1.5L);
+  return static_cast<double>(law.rolling_friction * fn / law.rolling_stiffness);
 }
 
 ref::V3 to_ref(const Vec3& v) { return {v.x, v.y, v.z}; }
@@ -160,14 +175,14 @@ ref::State reference_state(const System& s) {
   return r;
 }
 
-ref::Histories pair_histories(const System& s) {
+ref::Histories pair_histories(const System& s, const std::vector<Vec3>& history) {
   ref::Histories h;
-  if (s.tangential_history.size() != s.neighbours.entries()) return h;
+  if (history.size() != s.neighbours.entries()) return h;
   for (std::uint32_t a = 0; a < s.neighbours.rows(); ++a)
     for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
       const std::size_t e = slot * s.neighbours.stride() + a;
       const std::uint32_t b = s.neighbours.indices()[e];
-      if (a < b) h[{a, b}] = to_ref(s.tangential_history[e]);
+      if (a < b) h[{a, b}] = to_ref(history[e]);
     }
   return h;
 }
@@ -183,7 +198,10 @@ ref::Histories pair_histories(const System& s) {
 // and the sums of up to 14 terms in another order add a few ulps. 1e-10 leaves a margin of 5 or
 // more over these, and is 1e6 times below what a wrong arm (r instead of r - overlap/2: 5e-4 of
 // the stress) or any wrong factor of the law changes.
-constexpr double kRelative = 1e-10;
+constexpr double kRelativeAll = 1e-10;
+// For a Hertz restitution law the dashpot's alpha(e) is known to ref::Law::alpha_precision
+// only (two numerical integrations of the collision): that much is added.
+double kRelative = kRelativeAll;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // The largest |engine - reference| / bound over a set of values, and where it was.
@@ -282,8 +300,9 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
   const LayerGeometry geometry = layer_geometry(packing);
   System base = make_system(std::move(packing), config);
   const ref::Law law = ref::law_from_contact_section(c.law.contact);
+  kRelative = kRelativeAll + static_cast<double>(law.alpha_precision);
   std::mt19937_64 rng(20261216);
-  perturb(base, config, c.state, coulomb_length(law, config), rng);
+  perturb(base, config, c.state, coulomb_length(law, config), rolling_length(law, config), rng);
   ASSERT_EQ(base.particles.size() > 8192, c.size == Size::LargePackedPath);
 
   // the reference read the same numbers as parse_config (the keys both know today)
@@ -293,18 +312,31 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
     EXPECT_EQ(static_cast<double>(law.tangential_stiffness), config.contact.tangential_stiffness);
     EXPECT_EQ(static_cast<double>(law.friction), config.contact.friction);
   }
+  if (law.normal == ref::Law::Normal::Hertz) {
+    EXPECT_EQ(static_cast<double>(law.youngs_modulus), config.contact.youngs_modulus);
+    EXPECT_EQ(static_cast<double>(law.poisson_ratio), config.contact.poisson_ratio);
+  }
+  EXPECT_EQ(static_cast<double>(law.restitution), config.contact.restitution);
+  EXPECT_EQ(static_cast<double>(law.rolling_stiffness), config.contact.rolling_stiffness);
   ASSERT_EQ(base.law.has_tangential(), law.tangential != ref::Law::Tangential::None)
       << "the engine and the reference read the law differently";
+  ASSERT_EQ(base.law.has_rolling(), law.rolling) << "the engine and the reference read the law differently";
   const bool velocity_dependent = law.damping != ref::Law::Damping::None || law.has_springs();
+  const bool linear_spring_only = !velocity_dependent && law.normal == ref::Law::Normal::Linear;
   const bool rotating = base.particles.has_rotations();
   const double dt = config.wave.time_step, h = 0.5 * dt;
   const ref::State state = reference_state(base);
-  const ref::Result expected = ref::evaluate(state, law, geometry.layers, geometry.volume, dt, pair_histories(base));
+  const ref::Result expected = ref::evaluate(state, law, geometry.layers, geometry.volume, dt,
+                                             pair_histories(base, base.tangential_history), pair_histories(base, base.rolling_history));
   ASSERT_GT(expected.contacts, 0u);
   if (law.tangential != ref::Law::Tangential::None) {
     // the case must exercise both branches of the Coulomb rule
     ASSERT_GT(expected.sticking, 0u);
     ASSERT_GT(expected.sliding, 0u);
+  }
+  if (law.rolling) {
+    ASSERT_GT(expected.rolling_sliding, 0u);
+    ASSERT_LT(expected.rolling_sliding, expected.contacts);
   }
 
   // the contact count: collect_contacts' pairs with overlap > 0
@@ -338,7 +370,10 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
       ForceSample* sp = sampled ? &sample : nullptr;
       if (fused) {
         const bool done = compute_forces_kicking_twice(s, h, sp);
-        EXPECT_EQ(done, !velocity_dependent) << "fused only where forces do not read velocities";
+        // only where forces do not read velocities; granwave fuses the linear spring alone (its
+        // vectorised kernel), other velocity-free laws (Hertz) fall back to the plain pass
+        if (velocity_dependent) EXPECT_FALSE(done) << "fused although the forces read velocities";
+        if (linear_spring_only) EXPECT_TRUE(done) << "the linear spring's pass refused to fuse";
         if (!done) {
           // refused: nothing may have changed
           EXPECT_EQ(std::memcmp(s.particles.velocity.data(), p0.velocity.data(), n * sizeof(Vec3)), 0);
@@ -403,19 +438,23 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
       // tangential histories: touching pairs as the reference left them (i against j: +xi,
       // j against i: -xi), pairs listed but not touching reset to zero. Bound: kRelative of the
       // longest history (sliding springs are cut back to mu F_n / k_t: the force's precision).
-      if (law.tangential != ref::Law::Tangential::None) {
-        Worst xi{"tangential history", entry_axis};
-        const double bound = kRelative * static_cast<double>(expected.max_history);
+      auto check_history = [&](const char* what, const std::vector<Vec3>& history, const ref::Histories& want_pairs, ref::real longest,
+                               ref::real back_sign) {
+        Worst xi{what, entry_axis};
+        const double bound = kRelative * static_cast<double>(longest);
         for (std::uint32_t a = 0; a < s.neighbours.rows(); ++a)
           for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
             const std::size_t e = slot * s.neighbours.stride() + a;
             const std::uint32_t b = s.neighbours.indices()[e];
-            const auto it = expected.tangential.find({std::min(a, b), std::max(a, b)});
-            const ref::V3 want = it == expected.tangential.end() ? ref::V3{} : (a < b ? it->second : -it->second);
-            for (int c3 = 0; c3 < 3; ++c3) xi.add(3 * e + c3, s.tangential_history[e][c3], want[c3], bound);
+            const auto it = want_pairs.find({std::min(a, b), std::max(a, b)});
+            const ref::V3 want = it == want_pairs.end() ? ref::V3{} : (a < b ? it->second : back_sign * it->second);
+            for (int c3 = 0; c3 < 3; ++c3) xi.add(3 * e + c3, history[e][c3], want[c3], bound);
           }
         expect_within(xi);
-      }
+      };
+      if (law.tangential != ref::Law::Tangential::None)
+        check_history("tangential history", s.tangential_history, expected.tangential, expected.max_history, -1);
+      if (law.rolling) check_history("rolling history", s.rolling_history, expected.rolling, expected.max_rolling_history, +1);
 
       // The layer motion of the state the pass left (motion_sums: what the recorder sums
       // when the pass did not), rotation included.
@@ -452,7 +491,7 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
 
       // layer motion, where the pass closed the step (the normal-spring kernel sums it; a pass
       // that kicks apart from the force loop leaves it to motion_sums)
-      if (kicks > 0 && !velocity_dependent) EXPECT_TRUE(sample.has_motion) << "a closing pass of a velocity-free law sums the motion";
+      if (kicks > 0 && linear_spring_only) EXPECT_TRUE(sample.has_motion) << "a closing pass of the linear spring sums the motion";
       if (kicks == 0) EXPECT_FALSE(sample.has_motion);
       if (sample.has_motion) {
         ref::State closed = state;

@@ -76,15 +76,67 @@ struct Law {
   bool has_springs() const { return tangential != Tangential::None || rolling; }
   real effective_modulus() const { return youngs_modulus / (2 * (1 - poisson_ratio * poisson_ratio)); }
   real effective_shear_modulus() const { return youngs_modulus / (4 * (2 - poisson_ratio) * (1 + poisson_ratio)); }
-  // alpha(e): the coefficient that gives restitution e. Linear spring: the exact one of the
-  // damped oscillator, 2 zeta with zeta = -ln e / sqrt(pi^2 + ln^2 e). Hertz: the one of
-  // LAMMPS (hertz/material, Tsuji), 2 sqrt(5/6) (-ln e) / sqrt(pi^2 + ln^2 e).
-  real restitution_alpha() const {
-    const real l = std::log(restitution);
-    const real beta = -l / std::sqrt(std::numbers::pi_v<real> * std::numbers::pi_v<real> + l * l);
-    return normal == Normal::Linear ? 2 * beta : 2 * std::sqrt(real(5) / 6) * beta;
-  }
+  // alpha(e), set by law_from_contact_section (restitution_alpha_linear / _hertz below), and
+  // how well it is known (relative): 0 for the linear spring's closed form; for Hertz, the
+  // root of a numerically integrated collision, 1e-6: this integration (implicit midpoint,
+  // h = 2e-5, converged to ~1e-8 in e) and granwave's (RK4, h = 5e-5, linear exit
+  // interpolation) give alphas 4-5e-7 apart for e = 0.5 .. 0.8. A caller adds it to the
+  // relative tolerance of everything the dashpot enters (it is at most the contact force).
+  real alpha = 0, alpha_precision = 0;
 };
+
+// alpha(e) for the linear spring: the damped oscillator's, alpha = 2 zeta with
+// zeta = -ln e / sqrt(pi^2 + ln^2 e) (exact).
+inline real restitution_alpha_linear(real e) {
+  const real l = std::log(e);
+  return -2 * l / std::sqrt(std::numbers::pi_v<real> * std::numbers::pi_v<real> + l * l);
+}
+
+// The restitution of the dimensionless Hertz collision with eta = alpha sqrt(m* dF/ddelta):
+// u'' = -u^1.5 - alpha sqrt(3/2) u^0.25 u', u(0) = 0, u'(0) = 1 (delta in units of
+// (m* v^2 / K)^(2/5) for F = K delta^1.5; the impact speed drops out), e = -u'(exit).
+// Integrated here in long double by the implicit midpoint rule (a fixed-point iteration per
+// step), 5e4 steps per unit time; the exit is where u crosses zero, found by a quadratic
+// through the last step.
+inline real hertz_restitution(real alpha) {
+  const real c = alpha * std::sqrt(real(1.5)), h = real(2e-5);
+  auto acc = [c](real u, real w) {
+    const real p = u > 0 ? u : 0;
+    return -p * std::sqrt(p) - c * std::sqrt(std::sqrt(p)) * w;
+  };
+  real u = 0, w = 1;
+  for (long step = 0; step < 100'000'000; ++step) {
+    // implicit midpoint: w_mid from a fixed-point iteration (the dashpot is linear in w)
+    real wn = w, un = u;
+    for (int it = 0; it < 4; ++it) {
+      const real wm = (w + wn) / 2, um = u + h / 2 * wm;
+      wn = w + h * acc(um, wm);
+      un = u + h * (w + wn) / 2;
+    }
+    if (step > 0 && un <= 0) {
+      // u(s) ~ u + w s + a s^2 / 2 over the step: its root, and w there
+      const real a = (wn - w) / h;
+      const real s = a != 0 ? (-w - std::sqrt(std::max(w * w - 2 * a * u, real(0)))) / a : -u / w;
+      const real frac = std::clamp(s / h, real(0), real(1));
+      return -(w + a * frac * h);
+    }
+    u = un, w = wn;
+  }
+  return 0;
+}
+
+// alpha(e) for the Hertz spring: the root of hertz_restitution(alpha) = e by the secant
+// method, from the linear spring's alpha.
+inline real restitution_alpha_hertz(real e) {
+  real a0 = restitution_alpha_linear(e), a1 = real(1.2) * a0;
+  real f0 = hertz_restitution(a0) - e, f1 = hertz_restitution(a1) - e;
+  for (int it = 0; it < 40 && f1 != f0 && std::abs(a1 - a0) > real(1e-14) * a1; ++it) {
+    const real a2 = a1 - f1 * (a1 - a0) / (f1 - f0);
+    a0 = a1, f0 = f1;
+    a1 = a2, f1 = hertz_restitution(a1) - e;
+  }
+  return a1;
+}
 
 struct Box {
   V3 lo, hi;
@@ -100,8 +152,9 @@ struct State {
   std::size_t size() const { return position.size(); }
 };
 
-// The spring histories of the pairs: key (i, j), i < j, the history of i against j (that of j
-// against i is its opposite).
+// The spring histories of the pairs: key (i, j), i < j, the history of i against j. That of j
+// against i is its opposite for the tangential spring (the slip is antisymmetric) and the same
+// for the rolling spring (v_roll = R* (w_i - w_j) x n_ij is symmetric in i and j).
 using PairKey = std::pair<std::uint32_t, std::uint32_t>;
 using Histories = std::map<PairKey, V3>;
 
@@ -117,7 +170,7 @@ struct Result {
   // force| (+ R* |F_r|); per layer, (1/V) sum of arm |pair force| over what enters its stress,
   // and the sum of the pair energies that enter its elastic energy.
   std::vector<real> force_scale, torque_scale, stress_scale, elastic_scale;
-  real max_contact_force = 0, max_history = 0;
+  real max_contact_force = 0, max_history = 0, max_rolling_history = 0;
 };
 
 // Minimum-image separation x_a - x_b along the periodic axes. The positions must lie inside
@@ -224,7 +277,7 @@ inline Result evaluate(const State& s, const Law& law, int layers, real layer_vo
       const V3 vrel = s.velocity[i] - s.velocity[j];
       real eta = 0;
       if (law.damping == Law::Damping::Constant) eta = law.damping_coefficient;
-      if (law.damping == Law::Damping::Restitution) eta = law.restitution_alpha() * std::sqrt(m_eff * slope);
+      if (law.damping == Law::Damping::Restitution) eta = law.alpha * std::sqrt(m_eff * slope);
       const real normal_total = fn - eta * dot(vrel, nrm);
       V3 f = normal_total * nrm;  // on i
 
@@ -273,6 +326,7 @@ inline Result evaluate(const State& s, const Law& law, int layers, real layer_vo
         rolling_torque_size = r_eff * length(fr);
         energy += law.rolling_stiffness * dot(zeta, zeta) / 2;
         out.rolling[key] = zeta;
+        out.max_rolling_history = std::max(out.max_rolling_history, length(zeta));
       }
 
       out.force[i] = out.force[i] + f;
@@ -341,8 +395,9 @@ inline std::vector<PairKey> touching_pairs(const State& s) {
 
 // The law of a [contact] section of a case file, read from its text here (a line reader for
 // `key = value`, not the engine's parser), with granwave's defaults for what it leaves out
-// (stiffness 1e5 N/m, everything else off; tangential on when tangential_stiffness > 0 unless
-// `tangential` says otherwise).
+// (stiffness 1e5 N/m, poisson_ratio 0.25, everything else off; tangential on when
+// tangential_stiffness > 0 unless `tangential` says otherwise; a constant damping > 0 wins over
+// a restitution < 1).
 inline Law law_from_contact_section(const std::string& toml) {
   std::map<std::string, std::string> kv;
   bool in_contact = false;
@@ -377,13 +432,16 @@ inline Law law_from_contact_section(const std::string& toml) {
   else throw std::invalid_argument("reference: unknown contact.model " + model);
   law.stiffness = number("stiffness", 1e5L);
   law.youngs_modulus = number("youngs_modulus", 0);
-  law.poisson_ratio = number("poisson_ratio", 0);
+  law.poisson_ratio = number("poisson_ratio", 0.25L);
   law.damping_coefficient = number("damping", 0);
-  if (kv.count("restitution")) {
-    law.damping = Law::Damping::Restitution;
-    law.restitution = number("restitution", 1);
-  } else if (law.damping_coefficient > 0) {
+  law.restitution = number("restitution", 1);
+  if (law.damping_coefficient > 0) {
     law.damping = Law::Damping::Constant;
+  } else if (law.restitution < 1) {
+    law.damping = Law::Damping::Restitution;
+    law.alpha = law.normal == Law::Normal::Linear ? restitution_alpha_linear(law.restitution)
+                                                  : restitution_alpha_hertz(law.restitution);
+    law.alpha_precision = law.normal == Law::Normal::Linear ? 0 : real(1e-6);
   }
   law.tangential_stiffness = number("tangential_stiffness", 0);
   law.friction = number("friction", 0);

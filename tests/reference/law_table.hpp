@@ -21,20 +21,21 @@ inline const LawRow kLaws[] = {
     {"linear_tangential_friction", "[contact]\nstiffness = 1e5\ntangential_stiffness = 8e4\nfriction = 0.4\n", true},
     {"linear_damped_tangential_friction",
      "[contact]\nstiffness = 1e5\ndamping = 0.3\ntangential_stiffness = 8e4\nfriction = 0.4\n", true},
-    // pending until the config accepts their keys (contact-law issue)
-    {"hertz", "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 1e9\npoisson_ratio = 0.25\n", false},
+    // the contact-law issue's laws (config keys model, youngs_modulus, poisson_ratio, restitution,
+    // tangential, rolling_*)
+    {"hertz", "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 1e9\npoisson_ratio = 0.25\n", true},
     {"hertz_restitution",
-     "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 1e9\npoisson_ratio = 0.25\nrestitution = 0.8\n", false},
+     "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 1e9\npoisson_ratio = 0.25\nrestitution = 0.8\n", true},
     {"hertz_mindlin_friction",
      "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 1e9\npoisson_ratio = 0.25\ntangential = \"mindlin\"\nfriction = 0.4\n",
-     false},
+     true},
     {"linear_restitution_tangential",
      "[contact]\nstiffness = 1e5\nrestitution = 0.8\ntangential = \"linear\"\ntangential_stiffness = 8e4\nfriction = 0.4\n",
-     false},
+     true},
     {"linear_tangential_rolling",
      "[contact]\nstiffness = 1e5\ntangential = \"linear\"\ntangential_stiffness = 8e4\nfriction = 0.4\n"
      "rolling_stiffness = 4e4\nrolling_damping = 0.05\nrolling_friction = 0.1\n",
-     false},
+     true},
 };
 
 }  // namespace granwave::reference
