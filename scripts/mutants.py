@@ -3,7 +3,8 @@
 
 Commands (run from the repository root; scripts/mutate.sh is the one that calls them):
   check                       every entry complete, ids unique; exit 1 if not
-  tsv                         one line per mutant: id, file, state, tests, why (0/1), description
+  tsv                         one line per mutant: id, file, state, tests, explained (0; 1: `why`, an
+                              equivalent mutant; 2: `gap`, a known survivor), description
                               (state: ok, stale = the snippet no longer occurs, ambiguous = it occurs
                               more than once)
   apply ID                    replaces the snippet in the file in place; exit 3 if stale, 4 if ambiguous
@@ -85,7 +86,8 @@ def main():
     if cmd == "tsv":
         for m in mutants:
             desc = " ".join(m["description"].split())
-            print("\t".join([m["id"], m["file"], state(m), m["tests"], "1" if m.get("why") else "0", desc]))
+            explained = "1" if m.get("why") else ("2" if m.get("gap") else "0")
+            print("\t".join([m["id"], m["file"], state(m), m["tests"], explained, desc]))
         return
     if cmd == "apply":
         m = find(mutants, args[0])

@@ -9,10 +9,12 @@
 #
 # Options: --jobs N (build and ctest, default 2), --build-dir DIR (default build-mutate),
 # --no-full (skip the whole-suite stage), --full-explained (give the mutants that mutants.toml
-# explains as equivalent the whole suite too; by default they get their own room's tests only).
+# explains, as equivalent (`why`) or as a known gap (`gap`), the whole suite too; by default they
+# get their own room's tests only).
 #
 # Per mutant: stage 1 builds only the targets behind its own tests (`tests` in mutants.toml) and
-# runs those; a survivor of stage 1 gets stage 2, a full build and the whole suite, stopping at
+# runs those (stopping at the first failure); a survivor of stage 1 gets stage 2, a full build
+# and the rest of the suite, stopping at
 # the first failure. A build that fails is counted as "did not compile", not as killed. A
 # snippet that no longer occurs exactly once is reported "stale" (or "ambiguous"): the source
 # moved on and the entry is to be re-pointed.
@@ -52,7 +54,7 @@ if [[ $LIST == 1 ]]; then
   n=0
   while IFS=$'\t' read -r id file st tests why desc; do
     n=$((n + 1))
-    printf '%-34s %-9s %-44s %s%s\n' "$id" "$st" "$file" "$desc" "$([[ $why == 1 ]] && echo ' [explained as equivalent]')"
+    printf '%-34s %-9s %-44s %s%s\n' "$id" "$st" "$file" "$desc" "$(case $why in 1) echo ' [explained as equivalent]' ;; 2) echo ' [known gap]' ;; esac)"
   done < <($HELPER tsv)
   echo "$n mutants"
   exit 0
@@ -129,7 +131,7 @@ run_ctest() {
   shift 3
   timeout -k 20 "$limit" ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure "$@" > "$log" 2>&1
   local rc=$?
-  sed -n '/The following tests FAILED:/,$p' "$log" | sed -n 's/^[[:space:]]*[0-9]\{1,\} - \(.*\) (\(.*\))$/\1 (\2)/p' > "$failed_file"
+  sed -n '/The following tests FAILED:/,$p' "$log" | sed -n 's/^[[:space:]]*[0-9]\{1,\} - \(.*\) (\(.*\))$/\1 (\2)/p' | sed 's/  # GetParam() = [^(]*(/ (/' > "$failed_file"
   if [[ $rc == 124 || $rc == 137 ]]; then
     echo "ctest ran past ${limit}s (timeout)" >> "$failed_file"
     return 1
@@ -176,7 +178,7 @@ for ((k = 0; k < N; ++k)); do
     RESULT[k]="did-not-compile"
     DETAIL[k]="see $LOGS/$id.build.log"
   else
-    run_ctest "$ROOM_TIMEOUT" "$WORK/failed" "$LOGS/$id.room.log" -R "${TESTS[k]}"
+    run_ctest "$ROOM_TIMEOUT" "$WORK/failed" "$LOGS/$id.room.log" --stop-on-failure -R "${TESTS[k]}"
     rc=$?
     if [[ $rc == 1 ]]; then
       RESULT[k]=killed
@@ -198,9 +200,13 @@ done
 for ((k = 0; k < N; ++k)); do
   [[ ${RESULT[k]} == survived-room ]] || continue
   id=${IDS[k]}
-  if [[ $FULL == 0 ]] || [[ ${WHYS[k]} == 1 && $FULL_EXPLAINED == 0 ]]; then
+  if [[ $FULL == 0 ]] || [[ ${WHYS[k]} != 0 && $FULL_EXPLAINED == 0 ]]; then
     RESULT[k]=survived
-    [[ ${WHYS[k]} == 1 ]] && DETAIL[k]="equivalent: $($HELPER field "$id" why)" || DETAIL[k]="room tests only (--no-full)"
+    case ${WHYS[k]} in
+      1) DETAIL[k]="equivalent: $($HELPER field "$id" why)" ;;
+      2) DETAIL[k]="KNOWN GAP (not equivalent): $($HELPER field "$id" gap)" ;;
+      *) DETAIL[k]="room tests only (--no-full)" ;;
+    esac
     continue
   fi
   t0=$(date +%s)
@@ -220,7 +226,11 @@ for ((k = 0; k < N; ++k)); do
       DETAIL[k]="whole suite: $(head -3 "$WORK/failed" | paste -sd ';' | sed 's/;/; /g')"
     else
       RESULT[k]=survived
-      if [[ ${WHYS[k]} == 1 ]]; then DETAIL[k]="equivalent: $($HELPER field "$id" why)"; else DETAIL[k]="UNEXPLAINED: no test fails"; fi
+      case ${WHYS[k]} in
+        1) DETAIL[k]="equivalent: $($HELPER field "$id" why)" ;;
+        2) DETAIL[k]="KNOWN GAP (not equivalent): $($HELPER field "$id" gap)" ;;
+        *) DETAIL[k]="UNEXPLAINED: no test fails" ;;
+      esac
     fi
   fi
   SECONDS_TAKEN[k]=$(( SECONDS_TAKEN[k] + $(date +%s) - t0 ))
@@ -230,13 +240,14 @@ restore_current
 
 echo
 echo "== mutants"
-killed=0; survived=0; explained=0; unexplained=0; stale=0; nocompile=0; notests=0
+killed=0; survived=0; explained=0; gaps=0; unexplained=0; stale=0; nocompile=0; notests=0
 for ((k = 0; k < N; ++k)); do
   printf '%-16s %-34s %-44s %s\n' "${RESULT[k]}" "${IDS[k]}" "${FILES[k]#src/granwave/}" "${DESCS[k]}"
   [[ -n ${DETAIL[k]} ]] && printf '%16s %s\n' "" "${DETAIL[k]}"
   case "${RESULT[k]}" in
     killed) killed=$((killed + 1)) ;;
-    survived) survived=$((survived + 1)); if [[ ${WHYS[k]} == 1 ]]; then explained=$((explained + 1)); else unexplained=$((unexplained + 1)); fi ;;
+    survived) survived=$((survived + 1))
+      case ${WHYS[k]} in 1) explained=$((explained + 1)) ;; 2) gaps=$((gaps + 1)) ;; *) unexplained=$((unexplained + 1)) ;; esac ;;
     stale|ambiguous) stale=$((stale + 1)) ;;
     did-not-compile) nocompile=$((nocompile + 1)) ;;
     no-tests) notests=$((notests + 1)) ;;
@@ -245,7 +256,7 @@ done
 scored=$((killed + survived + stale + notests))
 echo
 echo "== score"
-echo "mutants: $N; killed $killed, survived $survived ($explained explained as equivalent, $unexplained unexplained), stale $stale, no tests $notests, did not compile $nocompile (not scored)"
+echo "mutants: $N; killed $killed, survived $survived ($explained explained as equivalent, $gaps known gaps, $unexplained unexplained), stale $stale, no tests $notests, did not compile $nocompile (not scored)"
 if [[ $scored -gt 0 ]]; then
   echo "mutation score: $killed / $scored = $(awk -v k=$killed -v n=$scored 'BEGIN { printf "%.1f", 100 * k / n }') % killed (stale and no-test entries count as not killed)"
   nonequiv=$((scored - explained))

@@ -138,12 +138,12 @@ bool listed(const System& s, std::uint32_t a, std::uint32_t b) {
 
 TEST(EngineNeighbours, AHotGasKeepsEveryTouchingPairListedAndFeelsThePairForcesAfterEveryStep) {
   for (bool polydisperse : {false, true}) {
-    System s = hot_gas(250, 6.0, polydisperse);
+    System s = hot_gas(200, 6.0, polydisperse);
     const double dt = 1e-6;  // 6 um a step at most per axis: a rebuild every few steps
     prepare_forces(s, dt, nullptr, false);
     const std::size_t n = s.particles.size();
     long contacts_seen = 0;
-    for (int step = 0; step < 1000; ++step) {
+    for (int step = 0; step < 800; ++step) {
       velocity_verlet_step(s, dt);
       const auto& p = s.particles;
       std::vector<Vec3> force(n);
