@@ -2,7 +2,7 @@
 """granwave against LAMMPS on the same problem: the benchmark table of issue 4.
 
     /usr/bin/python3 bench/benchmark.py [--granwave build/granwave] [--rounds 3]
-                                        [--sizes paper large] [--work out/benchmark]
+                                        [--sizes paper large hertz hertz_mindlin] [--work out/benchmark]
     /usr/bin/python3 bench/benchmark.py --scaling [--rounds 2] [--sizes large million]
 
 --scaling: the MPI table of issue 6 instead: granwave on 1 and 2 ranks (mpirun, one OpenMP
@@ -14,6 +14,11 @@ The problem (bench/README.md): FCC square layers, a0 = 1 mm, density 2000, delta
 k = 1e5 N/m, dt = 1e-7 s, first and last layers frozen, the next layer kicked with 1e-3 m/s,
 stress per layer and kinetic energy recorded every 10 steps in both codes.
   paper: 4 x 4 x 200 spheres, 20,000 steps;  large: 40 x 40 x 200 = 320,000 spheres, 1,000 steps.
+Contact laws of issue 13, 40 x 40 x 200 spheres, 500 steps, against LAMMPS pair_style granular
+(bench/lammps/in.wave -var law ...; the law's variables come from compare_lammps.lammps_law):
+  hertz:         Hertz, frictionless (hertz/material E 0 nu tangential linear_nohistory 0 0
+                 damping viscoelastic), E chosen so that k_n = 1e5 N/m at the lattice overlap;
+  hertz_mindlin: Hertz + Mindlin + friction 0.5 (tangential mindlin NULL 0 0.5).
 
 Each round runs, per size and in this order, LAMMPS (serial: the Debian package has no OpenMP),
 granwave --threads 1 and granwave --threads 2; rounds are interleaved so that the ratios compare
@@ -33,7 +38,15 @@ import h5py
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASES = {"paper": os.path.join(HERE, "cases", "paper.toml"), "large": os.path.join(HERE, "cases", "large.toml"),
-         "million": os.path.join(HERE, "cases", "million.toml")}
+         "million": os.path.join(HERE, "cases", "million.toml"),
+         "hertz": os.path.join(HERE, "cases", "hertz_large.toml"),
+         "hertz_mindlin": os.path.join(HERE, "cases", "hertz_mindlin_large.toml")}
+
+sys.path.insert(0, HERE)
+from compare_lammps import lammps_law  # noqa: E402  (the in.wave variables of a case's contact law)
+
+
+LAW_NAMES = {"hooke": "gran/hooke", "hertz": "granular hertz/material", "hertz_mindlin": "granular hertz/material + mindlin"}
 
 
 def run(cmd, log, env=None):
@@ -66,15 +79,15 @@ def prepare(name, granwave, work, lammps_data=True):
     every = round(w["sample_interval"] / w["time_step"])
     skin = cfg.get("neighbours", {}).get("skin", 0.05) * cfg["packing"]["radius"]
     return dict(dir=d, packing=packing, data=data, n=n, layers=layers, steps=steps, every=every, skin=skin,
-                dt=w["time_step"], v0=w["velocity"], k=cfg["contact"]["stiffness"])
+                dt=w["time_step"], v0=w["velocity"], law=lammps_law(cfg.get("contact", {})))
 
 
 def lammps(case, lmp, tag):
     out = os.path.join(case["dir"], f"lammps-{tag}")
     os.makedirs(out, exist_ok=True)
     lvars = dict(data=case["data"], out=out, steps=case["steps"], layers=case["layers"], kicked=0,
-                 v0=repr(case["v0"]), k=repr(case["k"]), dt=repr(case["dt"]), skin=repr(case["skin"]),
-                 every=case["every"])
+                 v0=repr(case["v0"]), dt=repr(case["dt"]), skin=repr(case["skin"]), every=case["every"])
+    lvars.update(case["law"])
     cmd = [lmp, "-in", os.path.join(HERE, "lammps", "in.wave"), "-log", os.path.join(out, "log.lammps"),
            "-screen", "none"]
     for k, v in lvars.items():
@@ -86,7 +99,7 @@ def lammps(case, lmp, tag):
 
 def granwave_run(case, granwave, threads, tag):
     out = os.path.join(case["dir"], f"granwave-{threads}t-{tag}")
-    name = [k for k, v in CASES.items() if case["dir"].endswith(k)][0]
+    name = os.path.basename(case["dir"])
     cmd = [granwave, "run", CASES[name], "--packing", case["packing"], "--out", out, "--force", "--quiet",
            "--threads", str(threads), "--no-contact-network"]
     os.makedirs(out, exist_ok=True)
@@ -96,7 +109,7 @@ def granwave_run(case, granwave, threads, tag):
 
 
 def granwave_mpi_run(case, granwave, ranks, tag):
-    name = [k for k, v in CASES.items() if case["dir"].endswith(k)][0]
+    name = os.path.basename(case["dir"])
     out = os.path.join(case["dir"], f"granwave-{ranks}ranks-{tag}")
     os.makedirs(out, exist_ok=True)
     cmd = ["mpirun", "-np", str(ranks), "--bind-to", "core", granwave, "run", CASES[name], "--packing",
@@ -167,21 +180,22 @@ def main():
                 samples[s][f"gw{threads}"].append(1e9 * t / ps)
                 samples[s][f"rss_gw{threads}"].append(rss)
             print(f"round {r + 1}/{args.rounds} {s}: LAMMPS {samples[s]['lmp'][-1]:.1f} ns, granwave 1 thread "
-                  f"{samples[s]['gw1'][-1]:.1f} ns, 2 threads {samples[s]['gw2'][-1]:.1f} ns per particle-step",
-                  flush=True)
+                  f"{samples[s]['gw1'][-1]:.1f} ns, 2 threads {samples[s]['gw2'][-1]:.1f} ns per particle-step "
+                  f"(ratio {samples[s]['lmp'][-1] / samples[s]['gw1'][-1]:.2f}x)", flush=True)
     med = statistics.median
     print()
     print("Stepping loop only (set-up and I/O excluded), median over", args.rounds, "interleaved rounds;")
     print("ratios are medians of per-round ratios. Memory: peak RSS of the process / particles.")
     print()
-    print("| size | particles | steps | LAMMPS [ns/particle-step] | granwave 1 thread | speed-up vs LAMMPS | "
+    print("| case | LAMMPS law | particles | steps | LAMMPS [ns/particle-step] | granwave 1 thread | speed-up vs LAMMPS | "
           "granwave 2 threads | 2 threads / 1 thread | peak memory granwave [B/particle] | peak memory LAMMPS [B/particle] |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for s, case in cases.items():
         x = samples[s]
         speedup = med([l / g for l, g in zip(x["lmp"], x["gw1"])])
         scaling = med([a / b for a, b in zip(x["gw1"], x["gw2"])])
-        print(f"| {s} | {case['n']} | {case['steps']} | {med(x['lmp']):.1f} | {med(x['gw1']):.1f} | {speedup:.2f}x | "
+        print(f"| {s} | {LAW_NAMES[case['law']['law']]} | {case['n']} | {case['steps']} | {med(x['lmp']):.1f} | "
+              f"{med(x['gw1']):.1f} | {speedup:.2f}x | "
               f"{med(x['gw2']):.1f} | {scaling:.2f}x | {max(x['rss_gw1'] + x['rss_gw2']) / case['n']:.0f} | "
               f"{max(x['rss_lmp']) / case['n']:.0f} |")
 

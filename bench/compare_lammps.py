@@ -8,8 +8,17 @@
 1. granwave relax CASE -> packing.h5;  granwave run CASE --packing packing.h5 -> results.h5
    (--steps N replaces wave.duration by N x wave.time_step in a copy of the case).
 2. bench/packing_to_lammps.py packing.h5 -> packing.data, then
-   lmp -in bench/lammps/in.wave with the steps, time step, sample interval, stiffness, kick
+   lmp -in bench/lammps/in.wave with the steps, time step, sample interval, contact law, kick
    velocity, kicked layer and neighbour skin that granwave's results.h5 / case report.
+   The contact law follows the case's [contact] table (lammps_law):
+     model = "linear" (no damping, no tangential spring)   -> -var law hooke -var k K
+         (pair_style gran/hooke K 0 0 0 0 0);
+     model = "hertz", tangential = "none"                   -> -var law hertz -var E E -var nu NU
+         (pair_style granular, hertz/material E 0 NU tangential linear_nohistory 0 0
+          damping viscoelastic);
+     model = "hertz", tangential = "mindlin", friction = MU -> -var law hertz_mindlin ... -var mu MU
+         (the same with tangential mindlin NULL 0 MU).
+   Any other law (damping, restitution, rolling, linear tangential spring) is refused (exit 2).
 3. Per-layer sigma_zz(t) (granwave: results.h5 sigma_zz; LAMMPS: minus the chunk sum of
    compute stress/atom NULL virial zz, divided by the layer volume Lx Ly d, which is granwave's
    Love-Weber contact stress, compression positive) and the kinetic energy of the mobile
@@ -54,6 +63,24 @@ def write_toml(cfg, path):
             lines += ["", f"[{k}]"] + [f"{kk} = {toml_value(vv)}" for kk, vv in v.items()]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
+
+
+def lammps_law(contact):
+    """The in.wave variables for the case's [contact] table, or a SystemExit for a law in.wave lacks."""
+    model = contact.get("model", "linear")
+    tangential = contact.get("tangential", "linear" if contact.get("tangential_stiffness", 0.0) > 0.0 else "none")
+    extras = {k: contact[k] for k in ("damping", "restitution", "rolling_stiffness") if contact.get(k, 0.0) != 0.0}
+    if extras:
+        raise SystemExit(f"compare_lammps: in.wave has no LAMMPS counterpart for {extras} (undamped laws only)")
+    if model == "linear" and tangential == "none":
+        return {"law": "hooke", "k": repr(float(contact["stiffness"]))}
+    if model == "hertz" and tangential in ("none", "mindlin"):
+        lvars = {"law": "hertz" if tangential == "none" else "hertz_mindlin",
+                 "E": repr(float(contact["youngs_modulus"])), "nu": repr(float(contact.get("poisson_ratio", 0.25)))}
+        if tangential == "mindlin":
+            lvars["mu"] = repr(float(contact.get("friction", 0.0)))
+        return lvars
+    raise SystemExit(f"compare_lammps: no LAMMPS input for model = {model!r}, tangential = {tangential!r}")
 
 
 def run(cmd, log_path, env=None):
@@ -136,6 +163,7 @@ def main():
         wave["duration"] = args.steps * wave.get("time_step", 1e-7)
     case = os.path.join(work, "case.toml")
     write_toml(cfg, case)
+    law_vars = lammps_law(cfg.get("contact", {}))
 
     # granwave
     gw = [args.granwave]
@@ -165,7 +193,8 @@ def main():
     env = dict(os.environ, OMP_NUM_THREADS="1")
     lvars = {"data": data, "out": lmp_dir, "steps": str(steps), "layers": str(layers),
              "kicked": str(int(a["excited_layer"])), "v0": repr(float(a["velocity"])),
-             "k": repr(float(a["stiffness"])), "dt": repr(dt), "skin": repr(skin), "every": str(every)}
+             "dt": repr(dt), "skin": repr(skin), "every": str(every)}
+    lvars.update(law_vars)
     for item in args.lammps_var:
         name, _, value = item.partition("=")
         lvars[name] = value
@@ -202,7 +231,9 @@ def main():
     loop = lammps_loop_time(lmp_log)
     particle_steps = float(steps) * n_particles
     result = {
-        "case": os.path.abspath(args.case), "steps": steps, "samples": int(len(gw_steps)), "layers": layers,
+        "case": os.path.abspath(args.case), "lammps_law": law_vars["law"],
+        "granwave_law": a["contact_law"].decode() if isinstance(a["contact_law"], bytes) else str(a["contact_law"]),
+        "steps": steps, "samples": int(len(gw_steps)), "layers": layers,
         "particles": n_particles, "sigma_zz0": sigma0, "signal_max_abs_dsigma_zz": float(signal),
         "max_abs_diff_sigma_zz": float(diff.max()), "worst_sample_step": int(gw_steps[worst[0]]),
         "worst_layer": int(worst[1]), "stress_rel_diff": stress_rel, "equilibrium_rel_diff": eq_rel,
@@ -220,6 +251,8 @@ def main():
     ok = stress_rel <= args.tolerance and ke_rel <= args.tolerance
     print(f"compare_lammps: {n_particles} spheres, {layers} mobile layers, {steps} steps, {len(gw_steps)} samples "
           f"(LAMMPS {result['lammps_version']})")
+    print(f"  law:      granwave {result['granwave_law']}; LAMMPS in.wave law {law_vars['law']} "
+          f"({' '.join(f'{k}={v}' for k, v in law_vars.items() if k != 'law')})")
     print(f"  sigma_zz: max |LAMMPS - granwave| = {diff.max():.4g} Pa (layer {worst[1]}, step {gw_steps[worst[0]]}); "
           f"signal max |sigma_zz - sigma_zz0| = {signal:.4g} Pa (sigma_zz0 = {sigma0:.6g} Pa); "
           f"relative {stress_rel:.3e}")

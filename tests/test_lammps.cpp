@@ -1,5 +1,10 @@
-// granwave against LAMMPS (Debian's /usr/bin/lmp, GRANULAR package) on the same wave experiment:
-// bench/cases/paper.toml, 4 x 4 x 200 spheres, 20,000 steps, run by bench/compare_lammps.py.
+// granwave against LAMMPS (Debian's /usr/bin/lmp, GRANULAR package) on the same wave experiment,
+// run by bench/compare_lammps.py:
+//   - bench/cases/paper.toml, 4 x 4 x 200 spheres, linear spring (pair_style gran/hooke), 20,000 steps;
+//   - bench/cases/hertz.toml, the same packing with the Hertz law (pair_style granular
+//     hertz/material E 0 nu tangential linear_nohistory 0 0 damping viscoelastic), 5,000 steps;
+//   - bench/cases/hertz_mindlin.toml, Hertz + Mindlin with friction 0.5 (tangential mindlin NULL 0 0.5),
+//     5,000 steps (pair granular is slow: --steps keeps each test within a minute or two).
 // The per-layer sigma_zz(t) and the kinetic energy must agree within 1e-4 of the signal's maximum
 // (they agree to about 1e-6: round-off). Skipped where LAMMPS or python3-h5py is missing
 // (scripts/install-deps.sh --bench installs LAMMPS).
@@ -43,26 +48,32 @@ double json_number(const std::string& json, const std::string& key) {
   return std::regex_search(json, m, re) ? std::stod(m[1].str()) : std::nan("");
 }
 
-}  // namespace
-
-TEST(Lammps, PaperCaseAgreesWithLammpsWithin1e4OfTheSignal) {
+// Skips the test (returns a reason) where LAMMPS, its pair style or python3's numpy/h5py is missing.
+std::string missing_tools(const std::string& pair_style) {
   if (::access(kLammps, X_OK) != 0)
-    GTEST_SKIP() << kLammps << " not found: install LAMMPS with scripts/install-deps.sh --bench (Debian's lammps)";
+    return std::string(kLammps) + " not found: install LAMMPS with scripts/install-deps.sh --bench (Debian's lammps)";
   if (shell(std::string(kPython) + " -c 'import numpy, h5py' > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << kPython << " lacks numpy/h5py (python3-numpy, python3-h5py)";
-  if (shell(std::string(kLammps) + " -h 2>/dev/null | grep -q 'gran/hooke'") != 0)
-    GTEST_SKIP() << kLammps << " has no pair style gran/hooke (LAMMPS built without the GRANULAR package)";
+    return std::string(kPython) + " lacks numpy/h5py (python3-numpy, python3-h5py)";
+  if (shell(std::string(kLammps) + " -h 2>/dev/null | grep -qw '" + pair_style + "'") != 0)
+    return std::string(kLammps) + " has no pair style " + pair_style + " (LAMMPS built without the GRANULAR package)";
+  return "";
+}
 
-  const fs::path work = fs::temp_directory_path() / ("granwave-lammps-" + std::to_string(::getpid()));
+// bench/compare_lammps.py on a bench case, shortened to `steps` (0: the case's own duration);
+// checks the two measures and the equilibrium stresses, and that the run had the expected length.
+void expect_agreement(const std::string& case_name, int steps, double expected_steps, double expected_samples) {
+  const fs::path work =
+      fs::temp_directory_path() / ("granwave-lammps-" + case_name + "-" + std::to_string(::getpid()));
   fs::remove_all(work);
   fs::create_directories(work);
   const fs::path json = work / "comparison.json";
   const fs::path log = work / "compare.log";
   const std::string source = GRANWAVE_SOURCE_DIR;
   const std::string command = std::string(kPython) + " " + source + "/bench/compare_lammps.py --case " + source +
-                              "/bench/cases/paper.toml --granwave " + GRANWAVE_BINARY + " --lmp " + kLammps +
-                              " --threads 1 --work " + work.string() + " --json " + json.string() + " > " +
-                              log.string() + " 2>&1";
+                              "/bench/cases/" + case_name + ".toml" +
+                              (steps > 0 ? " --steps " + std::to_string(steps) : std::string()) + " --granwave " +
+                              GRANWAVE_BINARY + " --lmp " + kLammps + " --threads 1 --work " + work.string() +
+                              " --json " + json.string() + " > " + log.string() + " 2>&1";
   const int code = shell(command);
   const std::string output = slurp(log);
   ASSERT_TRUE(code == 0 || code == 1) << "compare_lammps.py failed (status " << code << "):\n" << output;
@@ -72,13 +83,33 @@ TEST(Lammps, PaperCaseAgreesWithLammpsWithin1e4OfTheSignal) {
   const double stress = json_number(numbers, "stress_rel_diff");
   const double kinetic = json_number(numbers, "kinetic_rel_diff");
   const double equilibrium = json_number(numbers, "equilibrium_rel_diff");
-  EXPECT_EQ(json_number(numbers, "steps"), 20000.0) << numbers;
-  EXPECT_EQ(json_number(numbers, "samples"), 2001.0) << numbers;
+  EXPECT_EQ(json_number(numbers, "steps"), expected_steps) << numbers;
+  EXPECT_EQ(json_number(numbers, "samples"), expected_samples) << numbers;
   EXPECT_LE(equilibrium, kTolerance) << "equilibrium layer stress differs\n" << output;
   EXPECT_LE(stress, kTolerance) << "per-layer sigma_zz(t): max |LAMMPS - granwave| / max |sigma_zz - sigma_zz0|\n"
                                 << output;
   EXPECT_LE(kinetic, kTolerance) << "kinetic energy: max |LAMMPS - granwave| / max KE\n" << output;
   EXPECT_EQ(code, 0) << output;
   std::cout << output;
-  if (!HasFailure()) fs::remove_all(work);
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+}  // namespace
+
+TEST(Lammps, HertzCaseAgreesWithLammpsWithin1e4OfTheSignal) {
+  const std::string missing = missing_tools("granular");
+  if (!missing.empty()) GTEST_SKIP() << missing;
+  expect_agreement("hertz", 5000, 5000.0, 501.0);
+}
+
+TEST(Lammps, HertzMindlinCaseAgreesWithLammpsWithin1e4OfTheSignal) {
+  const std::string missing = missing_tools("granular");
+  if (!missing.empty()) GTEST_SKIP() << missing;
+  expect_agreement("hertz_mindlin", 5000, 5000.0, 501.0);
+}
+
+TEST(Lammps, PaperCaseAgreesWithLammpsWithin1e4OfTheSignal) {
+  const std::string missing = missing_tools("gran/hooke");
+  if (!missing.empty()) GTEST_SKIP() << missing;
+  expect_agreement("paper", 0, 20000.0, 2001.0);
 }
