@@ -2,7 +2,8 @@
 """granwave against LAMMPS on the same problem: the benchmark table of issue 4.
 
     /usr/bin/python3 bench/benchmark.py [--granwave build/granwave] [--rounds 3]
-                                        [--sizes paper large hertz hertz_mindlin] [--work out/benchmark]
+                                        [--sizes paper large hertz hertz_mindlin] [--threads 1 2]
+                                        [--work out/benchmark]
     /usr/bin/python3 bench/benchmark.py --scaling [--rounds 2] [--sizes large million]
 
 --scaling: the MPI table of issue 6 instead: granwave on 1 and 2 ranks (mpirun, one OpenMP
@@ -14,14 +15,14 @@ The problem (bench/README.md): FCC square layers, a0 = 1 mm, density 2000, delta
 k = 1e5 N/m, dt = 1e-7 s, first and last layers frozen, the next layer kicked with 1e-3 m/s,
 stress per layer and kinetic energy recorded every 10 steps in both codes.
   paper: 4 x 4 x 200 spheres, 20,000 steps;  large: 40 x 40 x 200 = 320,000 spheres, 1,000 steps.
-Contact laws of issue 13, 40 x 40 x 200 spheres, 500 steps, against LAMMPS pair_style granular
+Contact laws of issue 13, 40 x 40 x 200 spheres, 200 steps, against LAMMPS pair_style granular
 (bench/lammps/in.wave -var law ...; the law's variables come from compare_lammps.lammps_law):
   hertz:         Hertz, frictionless (hertz/material E 0 nu tangential linear_nohistory 0 0
                  damping viscoelastic), E chosen so that k_n = 1e5 N/m at the lattice overlap;
   hertz_mindlin: Hertz + Mindlin + friction 0.5 (tangential mindlin NULL 0 0.5).
 
 Each round runs, per size and in this order, LAMMPS (serial: the Debian package has no OpenMP),
-granwave --threads 1 and granwave --threads 2; rounds are interleaved so that the ratios compare
+granwave --threads 1 and granwave --threads 2 (--threads: which of them); rounds are interleaved so that the ratios compare
 runs made minutes apart on the same (noisy) machine. Times are of the stepping loop only, set-up
 and I/O excluded: LAMMPS's 'Loop time', granwave's `stepping_seconds` (results.h5). Peak memory is
 the maximum resident set size of the whole process (/usr/bin/time -v), divided by the particles.
@@ -156,6 +157,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--sizes", nargs="+", default=["paper", "large"], choices=sorted(CASES))
     ap.add_argument("--work", default=os.path.join(HERE, "..", "out", "benchmark"))
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2], choices=[1, 2],
+                    help="granwave thread counts to run (1 is needed for the speed-up column)")
     ap.add_argument("--scaling", action="store_true", help="the MPI scaling table (1 and 2 ranks) instead")
     args = ap.parse_args()
     if args.scaling:
@@ -175,13 +178,19 @@ def main():
             t, rss = lammps(case, args.lmp, r)
             samples[s]["lmp"].append(1e9 * t / ps)
             samples[s]["rss_lmp"].append(rss)
-            for threads in (1, 2):
+            for threads in args.threads:
                 t, rss = granwave_run(case, granwave, threads, r)
                 samples[s][f"gw{threads}"].append(1e9 * t / ps)
                 samples[s][f"rss_gw{threads}"].append(rss)
-            print(f"round {r + 1}/{args.rounds} {s}: LAMMPS {samples[s]['lmp'][-1]:.1f} ns, granwave 1 thread "
-                  f"{samples[s]['gw1'][-1]:.1f} ns, 2 threads {samples[s]['gw2'][-1]:.1f} ns per particle-step "
-                  f"(ratio {samples[s]['lmp'][-1] / samples[s]['gw1'][-1]:.2f}x)", flush=True)
+            line = f"round {r + 1}/{args.rounds} {s}: LAMMPS {samples[s]['lmp'][-1]:.1f} ns"
+            if 1 in args.threads:
+                line += f", granwave 1 thread {samples[s]['gw1'][-1]:.1f} ns"
+            if 2 in args.threads:
+                line += f", 2 threads {samples[s]['gw2'][-1]:.1f} ns"
+            line += " per particle-step"
+            if 1 in args.threads:
+                line += f" (LAMMPS / granwave 1 thread {samples[s]['lmp'][-1] / samples[s]['gw1'][-1]:.2f}x)"
+            print(line, flush=True)
     med = statistics.median
     print()
     print("Stepping loop only (set-up and I/O excluded), median over", args.rounds, "interleaved rounds;")
@@ -192,12 +201,14 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for s, case in cases.items():
         x = samples[s]
-        speedup = med([l / g for l, g in zip(x["lmp"], x["gw1"])])
-        scaling = med([a / b for a, b in zip(x["gw1"], x["gw2"])])
+        def cell(values, fmt):
+            return format(med(values), fmt) if values else "-"
+        speedup = [l / g for l, g in zip(x["lmp"], x["gw1"])]
+        scaling = [a / b for a, b in zip(x["gw1"], x["gw2"])]
+        rss = x["rss_gw1"] + x["rss_gw2"]
         print(f"| {s} | {LAW_NAMES[case['law']['law']]} | {case['n']} | {case['steps']} | {med(x['lmp']):.1f} | "
-              f"{med(x['gw1']):.1f} | {speedup:.2f}x | "
-              f"{med(x['gw2']):.1f} | {scaling:.2f}x | {max(x['rss_gw1'] + x['rss_gw2']) / case['n']:.0f} | "
-              f"{max(x['rss_lmp']) / case['n']:.0f} |")
+              f"{cell(x['gw1'], '.1f')} | {cell(speedup, '.2f')}x | {cell(x['gw2'], '.1f')} | {cell(scaling, '.2f')}x | "
+              f"{max(rss) / case['n'] if rss else float('nan'):.0f} | {max(x['rss_lmp']) / case['n']:.0f} |")
 
 
 if __name__ == "__main__":
