@@ -26,7 +26,7 @@ System three_spheres() {
   s.box.lo = {-0.01, -0.01, -0.01};
   s.box.hi = {0.01, 0.01, 0.01};
   s.box.periodic = {false, false, false};
-  s.law.normal.stiffness = 1e5;
+  s.law.normal = LinearSpring{1e5};
   s.neighbours = NeighbourList(0.2e-3);
   return s;
 }

@@ -42,7 +42,7 @@ System sparse_layer() {
   for (int iy = 0; iy < 4; ++iy)
     for (int ix = 0; ix < 4; ++ix) s.particles.add({0.005 + 0.01 * ix, 0.005 + 0.01 * iy, 0.0}, kRadius, kDensity, 0, false);
   s.particles.drop_rotations();
-  s.law.normal.stiffness = 1e5;
+  s.law.normal = LinearSpring{1e5};
   s.neighbours = NeighbourList(0.2 * kRadius);
   return s;
 }
@@ -82,7 +82,7 @@ TEST_P(EngineDrift, ASphereLeavingThroughAPeriodicFaceIsWrappedBackAtOnce) {
   if (c.fused) {
     s.particles.position[p][c.axis] += c.upper ? -1.0e-6 : 1.0e-6;
     velocity_verlet_step(s, dt, nullptr, true);
-    ASSERT_TRUE(s.opening_kick_done) << "the linear law fuses the kicks";
+    ASSERT_TRUE(s.stepping.opening_kick_done) << "the linear law fuses the kicks";
     ASSERT_TRUE(inside(s, p));
   }
   velocity_verlet_step(s, dt);
@@ -122,7 +122,7 @@ System hot_gas(std::size_t n, double v0, bool polydisperse) {
     s.particles.velocity.back() = {v0 * (2 * random() - 1), v0 * (2 * random() - 1), v0 * (2 * random() - 1)};
   }
   s.particles.drop_rotations();
-  s.law.normal.stiffness = 1e5;
+  s.law.normal = LinearSpring{1e5};
   s.neighbours = NeighbourList(0.1 * kRadius);
   return s;
 }
@@ -157,7 +157,7 @@ TEST(EngineNeighbours, AHotGasKeepsEveryTouchingPairListedAndFeelsThePairForcesA
           ++contacts_seen;
           ASSERT_TRUE(listed(s, a, b)) << "step " << step << ": touching pair " << a << ", " << b << " (overlap " << overlap
                                        << " m) is not in the list" << (polydisperse ? " (polydisperse)" : "");
-          force[a] += (s.law.normal.stiffness * overlap / r) * d;
+          force[a] += (1e5 * overlap / r) * d;
         }
         fmax = std::max(fmax, norm(force[a]));
       }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "granwave/engine/force_pass.hpp"
+#include "granwave/engine/pair_walk.hpp"
 #include "granwave/engine/system.hpp"
 #include "granwave/probe/contact_network.hpp"
 #include "granwave/probe/layer_probes.hpp"
@@ -59,10 +60,9 @@ System three_spheres(const Law& law) {
   s.box.lo = {-0.01, -0.01, -0.01};
   s.box.hi = {0.01, 0.01, 0.01};
   s.box.periodic = {false, false, false};
-  s.law.normal.stiffness = kStiffness;
-  s.law.damping.coefficient = law.damping;
-  s.law.tangential.stiffness = law.tangential;
-  s.law.tangential.friction = law.friction;
+  s.law.normal = LinearSpring{kStiffness};
+  if (law.damping > 0.0) s.law.damping = ConstantViscous{law.damping};
+  if (law.tangential > 0.0) s.law.tangential = LinearTangential{law.tangential, law.friction};
   s.neighbours = NeighbourList(0.2e-3);
   return s;
 }
@@ -82,15 +82,15 @@ struct Reference {
   std::vector<LD> pair_normal_force;
 };
 
-Reference reference(const System& s) {
+Reference reference(const System& s, const Law& law) {
   const auto& p = s.particles;
   const std::size_t n = p.size();
   Reference r;
   r.force.assign(n, V3{});
   r.torque.assign(n, V3{});
   r.stress.assign(n, std::array<LD, 9>{});
-  const LD k = s.law.normal.stiffness, gamma = s.law.damping.coefficient, kt = s.law.tangential.stiffness;
-  const LD mu = s.law.tangential.friction;
+  const LD k = kStiffness, gamma = law.damping, kt = law.tangential;
+  const LD mu = law.friction;
   for (std::size_t a = 0; a < n; ++a) {
     for (std::size_t b = 0; b < n; ++b) {
       if (a == b) continue;
@@ -150,7 +150,7 @@ class EngineStress : public ::testing::TestWithParam<Law> {};
 
 TEST_P(EngineStress, ThreeUnequalSpheresGiveThePairFormulasForcesTorquesLayerStressAndEnergy) {
   System s = three_spheres(GetParam());
-  const Reference ref = reference(s);
+  const Reference ref = reference(s, GetParam());
   ForceSample sample;
   sample.geometry = LayerGeometry{2, kLayerVolume};
   prepare_forces(s, kDt, &sample);
@@ -182,7 +182,7 @@ TEST_P(EngineStress, ThreeUnequalSpheresGiveThePairFormulasForcesTorquesLayerStr
 
 TEST_P(EngineStress, TheContactSnapshotAndItsProbesAgreeWithThePairFormulas) {
   System s = three_spheres(GetParam());
-  const Reference ref = reference(s);
+  const Reference ref = reference(s, GetParam());
   ForceSample sample;
   sample.geometry = LayerGeometry{2, kLayerVolume};
   prepare_forces(s, kDt, &sample);

@@ -40,7 +40,7 @@ System moving_spheres() {
   s.box.lo = {-0.1, -0.1, -0.1};
   s.box.hi = {0.1, 0.1, 0.1};
   s.box.periodic = {false, false, false};
-  s.law.normal.stiffness = 1e5;
+  s.law.normal = LinearSpring{1e5};
   s.neighbours = NeighbourList(1e-4);
   return s;
 }
@@ -74,7 +74,7 @@ TEST(ProbeSums, LayerVelocityIsTheMeanOverTheMobileSpheresOfEachLayer) {
 
 TEST(ProbeSums, TheRecorderKeepsLayerMeansAndTheTotalEnergiesOfAllLayers) {
   System s = moving_spheres();
-  s.law.tangential.stiffness = 0.0;
+  s.law.tangential = NoTangential{};
   ForceSample sample;
   sample.geometry = LayerGeometry{2, 1e-6};
   prepare_forces(s, 1e-7, &sample);
