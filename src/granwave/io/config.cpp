@@ -19,6 +19,7 @@
 #include "granwave/analysis/speed_fit.hpp"
 #include "granwave/contact/restitution.hpp"
 #include "granwave/core/error.hpp"
+#include "granwave/core/lattice.hpp"
 #include "granwave/core/sphere.hpp"
 
 namespace granwave {
@@ -397,11 +398,6 @@ Config load_config(const std::filesystem::path& path) {
   return parse_config(buffer.str(), path.string());
 }
 
-namespace {
-// TODO(merge): the lattice's one home of l = 2 a0 - delta
-double lattice_branch_length(double radius, double overlap) { return 2.0 * radius - overlap; }
-}  // namespace
-
 double smallest_mass(const Config& c) { return sphere_mass(c.packing.radius - c.packing.half_width(), c.packing.density); }
 
 ContactLaw contact_law(const Config& c) {
@@ -502,7 +498,7 @@ double theory_speed_monodisperse(const Config& c) {
 
 double wave_duration(const Config& c) {
   if (c.wave.duration > 0) return c.wave.duration;
-  const double d = lattice_branch_length(c.packing.radius, c.packing.overlap()) / std::numbers::sqrt2;
+  const double d = lattice_layer_spacing(c.packing.radius, c.packing.overlap());
   return 1.15 * c.packing.layers * d / theory_speed_monodisperse(c);
 }
 
@@ -589,7 +585,7 @@ double minimum_analysed_duration(const Config& c) {
   const long first = std::clamp(fit.first < 0 ? entries + fit.first : fit.first, 0L, entries);
   const long last = std::clamp(fit.last < 0 ? entries + fit.last : fit.last, 0L, entries);
   if (last <= first) return 0.0;
-  const double d = lattice_branch_length(c.packing.radius, c.packing.overlap()) / std::numbers::sqrt2;
+  const double d = lattice_layer_spacing(c.packing.radius, c.packing.overlap());
   return static_cast<double>(last - 1) * d / theory_speed_monodisperse(c);
 }
 
