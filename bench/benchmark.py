@@ -60,11 +60,16 @@ def run(cmd, log, env=None):
     return text, rss
 
 
+def relax(name, granwave, d, folder):
+    subprocess.run([granwave, "relax", CASES[name], "--out", os.path.join(d, folder), "--force", "--quiet"],
+                   check=True, stdout=subprocess.DEVNULL)
+    return os.path.join(d, folder, "packing.h5")
+
+
 def prepare(name, granwave, work, lammps_data=True):
     d = os.path.join(work, name)
     os.makedirs(d, exist_ok=True)
-    subprocess.run([granwave, "relax", CASES[name], "--out", os.path.join(d, "relax"), "--force", "--quiet"],
-                   check=True, stdout=subprocess.DEVNULL)
+    relax(name, granwave, d, "relax")
     packing = os.path.join(d, "relax", "packing.h5")
     data = os.path.join(d, "packing.data")
     if lammps_data:
@@ -98,13 +103,13 @@ def lammps(case, lmp, tag):
     return loop, rss
 
 
-def granwave_run(case, granwave, threads, tag):
-    out = os.path.join(case["dir"], f"granwave-{threads}t-{tag}")
+def granwave_run(case, granwave, threads, tag, packing=None, label="granwave"):
+    out = os.path.join(case["dir"], f"{label}-{threads}t-{tag}")
     name = os.path.basename(case["dir"])
-    cmd = [granwave, "run", CASES[name], "--packing", case["packing"], "--out", out, "--force", "--quiet",
+    cmd = [granwave, "run", CASES[name], "--packing", packing or case["packing"], "--out", out, "--force", "--quiet",
            "--threads", str(threads), "--no-contact-network"]
     os.makedirs(out, exist_ok=True)
-    _, rss = run(cmd, os.path.join(out, "..", f"granwave-{threads}t-{tag}.log"))
+    _, rss = run(cmd, os.path.join(out, "..", f"{label}-{threads}t-{tag}.log"))
     with h5py.File(os.path.join(out, "results.h5"), "r") as f:
         return float(f.attrs["stepping_seconds"]), rss
 
@@ -160,6 +165,8 @@ def main():
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2], choices=[1, 2],
                     help="granwave thread counts to run (1 is needed for the speed-up column)")
     ap.add_argument("--scaling", action="store_true", help="the MPI scaling table (1 and 2 ranks) instead")
+    ap.add_argument("--baseline", help="an older granwave binary, run with 1 thread in the same rounds on the linear "
+                    "(gran/hooke) cases, with its own relaxed packing: the before/after columns")
     args = ap.parse_args()
     if args.scaling:
         if args.sizes == ["paper", "large"]:
@@ -171,7 +178,13 @@ def main():
             sys.exit(f"benchmark: {exe} not found (build granwave; install LAMMPS with scripts/install-deps.sh --bench)")
     granwave = os.path.realpath(args.granwave)
     cases = {s: prepare(s, granwave, os.path.realpath(args.work)) for s in args.sizes}
-    samples = {s: {"lmp": [], "gw1": [], "gw2": [], "rss_lmp": [], "rss_gw1": [], "rss_gw2": []} for s in args.sizes}
+    baseline = os.path.realpath(args.baseline) if args.baseline else None
+    if baseline and not os.access(baseline, os.X_OK):
+        sys.exit(f"benchmark: --baseline {args.baseline} is not an executable")
+    with_baseline = [s for s in args.sizes if baseline and cases[s]["law"]["law"] == "hooke"]
+    baseline_packing = {s: relax(s, baseline, cases[s]["dir"], "relax-baseline") for s in with_baseline}
+    samples = {s: {"lmp": [], "gw1": [], "gw2": [], "base": [], "rss_lmp": [], "rss_gw1": [], "rss_gw2": []}
+               for s in args.sizes}
     for r in range(args.rounds):
         for s, case in cases.items():
             ps = case["n"] * case["steps"]
@@ -182,11 +195,16 @@ def main():
                 t, rss = granwave_run(case, granwave, threads, r)
                 samples[s][f"gw{threads}"].append(1e9 * t / ps)
                 samples[s][f"rss_gw{threads}"].append(rss)
+            if s in with_baseline:
+                t, _ = granwave_run(case, baseline, 1, r, packing=baseline_packing[s], label="baseline")
+                samples[s]["base"].append(1e9 * t / ps)
             line = f"round {r + 1}/{args.rounds} {s}: LAMMPS {samples[s]['lmp'][-1]:.1f} ns"
             if 1 in args.threads:
                 line += f", granwave 1 thread {samples[s]['gw1'][-1]:.1f} ns"
             if 2 in args.threads:
                 line += f", 2 threads {samples[s]['gw2'][-1]:.1f} ns"
+            if s in with_baseline:
+                line += f", baseline 1 thread {samples[s]['base'][-1]:.1f} ns"
             line += " per particle-step"
             if 1 in args.threads:
                 line += f" (LAMMPS / granwave 1 thread {samples[s]['lmp'][-1] / samples[s]['gw1'][-1]:.2f}x)"
@@ -209,6 +227,21 @@ def main():
         print(f"| {s} | {LAW_NAMES[case['law']['law']]} | {case['n']} | {case['steps']} | {med(x['lmp']):.1f} | "
               f"{cell(x['gw1'], '.1f')} | {cell(speedup, '.2f')}x | {cell(x['gw2'], '.1f')} | {cell(scaling, '.2f')}x | "
               f"{max(rss) / case['n'] if rss else float('nan'):.0f} | {max(x['rss_lmp']) / case['n']:.0f} |")
+    if with_baseline:
+        print()
+        print(f"Baseline {args.baseline}, 1 thread, in the same rounds (its own relaxed packing):")
+        print()
+        print("| case | baseline [ns/particle-step] | baseline speed-up vs LAMMPS | granwave speed-up vs LAMMPS | "
+              "granwave / baseline speed-up |")
+        print("|---|---|---|---|---|")
+        for s in with_baseline:
+            x = samples[s]
+            before = [l / b for l, b in zip(x["lmp"], x["base"])]
+            after = [l / g for l, g in zip(x["lmp"], x["gw1"])] if x["gw1"] else []
+            change = [a / b for a, b in zip(after, before)]
+            print(f"| {s} | {med(x['base']):.1f} | {med(before):.2f}x | "
+                  f"{format(med(after), '.2f') + 'x' if after else '-'} | "
+                  f"{format(med(change), '.3f') if change else '-'} |")
 
 
 if __name__ == "__main__":

@@ -91,10 +91,10 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
                             "still work), or set contact.rolling_stiffness = 0", ranks));
   }
   if (ranks > 1 && full.law.has_tangential()) {
-    throw Error(fmt::format("mpirun -np {}: the tangential contact law (contact.tangential_stiffness > 0) keeps a spring "
+    throw Error(fmt::format("mpirun -np {}: the tangential contact law (contact.tangential = \"{}\") keeps a spring "
                             "history per contact, which is not carried across ranks yet; run it on one rank "
-                            "(OpenMP threads still work), or set contact.tangential_stiffness = 0",
-                            ranks));
+                            "(OpenMP threads still work), or set contact.tangential = \"none\"",
+                            ranks, std::visit([](const auto& t) { return std::string(t.name); }, full.law.tangential)));
   }
   if (ranks > 1 && full.box.periodic[2]) {
     throw Error(fmt::format("mpirun -np {}: packing.boundary_z = \"periodic\" is not decomposed (slabs along z need "
@@ -139,7 +139,7 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   }
   z_lo_ = bounds[comm.rank()];
   z_hi_ = bounds[comm.rank() + 1];
-  send_velocities_ = full.law.damped();
+  send_velocities_ = full.law.reads_velocities();  // (tangential and rolling parts are refused above)
 
   local_.box = full.box;
   local_.law = full.law;
