@@ -110,22 +110,23 @@ TEST(TangentialSpring, SticksBelowAndSlidesAtTheCoulombLimit) {
   const Vec3 step{stick_slip / 20.0, 0, 0};
   // loading below the limit: the spring holds, f = -k_t * slip
   for (int k = 1; k < 20; ++k) {
-    const Vec3 f = spring.update(history, n, step, fn, pair);
+    const auto [f, after] = spring.update(history, n, step, fn, pair);
+    history = after;
     EXPECT_NEAR(f.x, -spring.spring * k * step.x, 1e-12);
     EXPECT_LT(std::abs(f.x), limit);
   }
   // beyond it: sliding at |f| = mu f_n, the history stays at the limit
   for (int k = 0; k < 30; ++k) {
-    const Vec3 f = spring.update(history, n, step, fn, pair);
+    const auto [f, after] = spring.update(history, n, step, fn, pair);
+    history = after;
     EXPECT_NEAR(norm(f), limit, 1e-12);
     EXPECT_NEAR(norm(history), stick_slip, 1e-15);
   }
   // reversing: the contact sticks again at once and unloads elastically
-  const Vec3 f = spring.update(history, n, -1.0 * step, fn, pair);
+  const Vec3 f = spring.update(history, n, -1.0 * step, fn, pair).force;
   EXPECT_NEAR(f.x, -limit + spring.spring * step.x, 1e-12);
   // a history out of the tangent plane is projected back, keeping its length
-  Vec3 tilted{1e-6, 0, 1e-6};
-  spring.update(tilted, n, {}, 1e9, pair);
+  const Vec3 tilted = spring.update(Vec3{1e-6, 0, 1e-6}, n, {}, 1e9, pair).history;
   EXPECT_NEAR(tilted.z, 0.0, 1e-20);
   EXPECT_NEAR(norm(tilted), std::sqrt(2.0) * 1e-6, 1e-18);
 }

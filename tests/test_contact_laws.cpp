@@ -147,12 +147,14 @@ TEST(ContactLaws, TheForcePassReproducesTheReferencePairForcesWithin8Ulp) {
       System s = test::two_spheres(law, radius, kDensity, {0, 0, 0}, {0, 0, 2 * radius - r.overlap}, {}, {}, 0.1 * radius);
       prepare_forces(s, 1e-9, nullptr, false);
       const double f = -s.particles.force[0].z;  // pushed down, away from the upper sphere
-      // The linear spring's vectorised kernel takes 1/r from rsqrt14 and a correction (1.5 ulp)
-      // and the force as k (R / r - 1) d: an error of 1.5 ulp of R / r ~ 1 is amplified by
-      // 2 r / overlap in the overlap; only the generic kernel (exact sqrt and subtraction) is
-      // held to 8 ulp, the vectorised one to 8 ulp x (2 r / overlap).
-      const bool vectorised = !generic && r.law == "linear";
-      const double allowed = vectorised ? 8.0 * 2.0 * radius / r.overlap : 8.0;
+      // The normal spring's vectorised kernel (linear and Hertz, undamped) takes 1/r from
+      // rsqrt14 and a correction (1.5 ulp) and the overlap as R - r^2 / r: an error of 1.5 ulp
+      // of R / r ~ 1 is amplified by 2 r / overlap in the overlap, and for Hertz by another
+      // half of it through sqrt(R* overlap); only the generic kernel (exact sqrt and
+      // subtraction) is held to 8 ulp, the vectorised one to 8 ulp x (2 r / overlap) (x 1.5).
+      const bool vectorised = !generic && (r.law == "linear" || r.law == "hertz");
+      const double amplified = (r.law == "hertz" ? 1.5 : 1.0) * 2.0 * radius / r.overlap;
+      const double allowed = vectorised ? 8.0 * amplified : 8.0;
       EXPECT_LE(static_cast<double>(ulps(f, r.force)), allowed) << r.law << " generic " << generic << " overlap " << r.overlap;
       EXPECT_EQ(s.particles.force[1].z, -s.particles.force[0].z) << "Newton's third law, bit for bit";
       ++checked;

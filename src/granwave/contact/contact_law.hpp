@@ -46,8 +46,9 @@ struct ContactLaw {
   bool makes_torques() const { return has_tangential() || has_rolling(); }
   // Forces that read velocities (or the spin) cannot be fused with the kicks.
   bool reads_velocities() const { return damped() || has_tangential() || has_rolling(); }
-  // The reference law: linear spring alone (the vectorised kernel's).
-  bool is_linear_spring_only() const { return normal.index() == 0 && !reads_velocities(); }
+  // A normal spring alone (linear or Hertz): the hand-vectorised kernel's laws, whose forces
+  // read neither velocities nor histories.
+  bool is_normal_spring_only() const { return !reads_velocities(); }
 
   // The normal elastic force, energy and tangent stiffness dF/ddelta of a pair.
   double normal_force(const ContactPair& c) const {

@@ -31,8 +31,8 @@ struct SdsRolling {
   static Vec3 rolling_velocity(const Vec3& wi, const Vec3& wj, const Vec3& normal, double effective_radius) {
     return effective_radius * cross(wi - wj, normal);
   }
-  // Advances zeta over dt and returns f_r; the torque on i is R* n x f_r.
-  Vec3 update(Vec3& history, const Vec3& normal, const Vec3& rolling_velocity, double dt, double normal_force) const {
+  // Advances zeta over dt: f_r and the new zeta; the torque on i is R* n x f_r.
+  SliderStep update(const Vec3& history, const Vec3& normal, const Vec3& rolling_velocity, double dt, double normal_force) const {
     return spring_dashpot_slider(history, normal, rolling_velocity, dt, spring, damping, coulomb_limit(friction, normal_force));
   }
   double energy(const Vec3& history) const { return 0.5 * spring * norm2(history); }

@@ -27,8 +27,8 @@ struct LinearTangential {
   double friction = 0.0;  // mu
 
   double stiffness(const ContactPair&) const { return spring; }
-  // Advances the history by `slip` (= dt v_t) and returns the tangential force on i.
-  Vec3 update(Vec3& history, const Vec3& normal, const Vec3& slip, double normal_force, const ContactPair&) const {
+  // Advances the history by `slip` (= dt v_t): the tangential force on i and the new history.
+  SliderStep update(const Vec3& history, const Vec3& normal, const Vec3& slip, double normal_force, const ContactPair&) const {
     return spring_slider(history, normal, slip, spring, coulomb_limit(friction, normal_force));
   }
   double energy(const Vec3& history, const ContactPair&) const { return 0.5 * spring * norm2(history); }

@@ -27,7 +27,7 @@ struct MindlinTangential {
     return youngs_modulus / (4.0 * (2.0 - poisson_ratio) * (1.0 + poisson_ratio));
   }
   double stiffness(const ContactPair& c) const { return 8.0 * shear_modulus * std::sqrt(c.effective_radius * c.overlap); }
-  Vec3 update(Vec3& history, const Vec3& normal, const Vec3& slip, double normal_force, const ContactPair& c) const {
+  SliderStep update(const Vec3& history, const Vec3& normal, const Vec3& slip, double normal_force, const ContactPair& c) const {
     return spring_slider(history, normal, slip, stiffness(c), coulomb_limit(friction, normal_force));
   }
   double energy(const Vec3& history, const ContactPair& c) const { return 0.5 * stiffness(c) * norm2(history); }

@@ -93,6 +93,13 @@ inline void add_block_motion(const double* block, int layer, int layers, std::sp
   out[at.count(static_cast<std::size_t>(layer))] += block[3];
 }
 
+// Rounds to the nearest integer, ties to even, for |v| < 2^51 (as nearbyint in the default
+// rounding mode, but in two additions that vectorise). Symmetric: round(-v) = -round(v).
+inline double round_to_integer(double v) {
+  constexpr double kMagic = 6755399441055744.0;  // 1.5 * 2^52
+  return (v + kMagic) - kMagic;
+}
+
 // Minimum-image separation along the periodic axes (exactly antisymmetric in i, j).
 struct Periodicity {
   bool px, py, pz;

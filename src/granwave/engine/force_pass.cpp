@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+#include <variant>
 
 #include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_blocks.hpp"
@@ -16,11 +18,17 @@ namespace {
 
 using namespace force_detail;
 
-// The reference law runs on its vectorised kernel, every other law on the generic one
-// (compiled for its combination of parts).
+// A normal spring alone (the reference law, frictionless Hertz) runs on the hand-vectorised
+// kernel, every other law on the generic one (compiled for its combination of parts).
+template <bool Sampling, bool KickTwice>
+void spring_pass(System& s, double half_kick, ForceSample* sample) {
+  std::visit([&](const auto& normal) { normal_spring_pass<std::decay_t<decltype(normal)>, Sampling, KickTwice>(s, normal, half_kick, sample); },
+             s.law.normal);
+}
+
 template <bool Sampling>
 void dispatch(System& s, double dt, double half_kick, ForceSample* sample) {
-  if (s.law.is_linear_spring_only()) linear_spring_pass<Sampling, false>(s, half_kick, sample);
+  if (s.law.is_normal_spring_only()) spring_pass<Sampling, false>(s, half_kick, sample);
   else generic_pass<Sampling>(s, dt, half_kick, sample);
 }
 
@@ -88,13 +96,13 @@ void compute_forces(System& s, double dt, double half_kick, ForceSample* sample)
 }
 
 bool compute_forces_kicking_twice(System& s, double half_kick, ForceSample* sample) {
-  if (!s.law.is_linear_spring_only()) return false;
+  if (!s.law.is_normal_spring_only()) return false;
   prepare_pass(s, sample);
   if (!sample) {
-    linear_spring_pass<false, true>(s, half_kick, nullptr);
+    spring_pass<false, true>(s, half_kick, nullptr);
     return true;
   }
-  linear_spring_pass<true, true>(s, half_kick, sample);
+  spring_pass<true, true>(s, half_kick, sample);
   finish_sample(s, *sample);
   return true;
 }

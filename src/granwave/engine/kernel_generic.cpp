@@ -11,7 +11,9 @@
 //   force F_n n + f_t; with Sampling the Love-Weber sums arm_a f n and half the pair's
 //   elastic energy (normal, tangential and rolling springs).
 #include <cmath>
+#include <vector>
 
+#include "granwave/contact/spring_slider.hpp"
 #include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_blocks.hpp"
 #include "granwave/engine/kernels.hpp"
@@ -20,6 +22,68 @@ namespace granwave::force_detail {
 
 namespace {
 
+// Component-wise copies (the vectoriser takes three scalar accesses where it refuses one
+// aggregate copy).
+inline Vec3 load(const Vec3& v) { return Vec3{v.x, v.y, v.z}; }
+inline void store(Vec3& to, const Vec3& v) { to.x = v.x, to.y = v.y, to.z = v.z; }
+
+// The parts of one pair, as plain functions of values (no lambdas in the vector loop: a
+// closure of references to its lanes' variables stops the vectoriser). A part that is off gives
+// nothing and reads nothing.
+template <class Normal, class Damping>
+inline double normal_force(const Normal& normal, const Damping& damping, const ContactPair& c, double separation_rate) {
+  if constexpr (Damping::active) {
+    const double k_n = Damping::needs_effective_mass ? normal.tangent_stiffness(c) : 0.0;
+    return normal.force(c) + dashpot_force(damping.coefficient(c.effective_mass, k_n), separation_rate);
+  } else {
+    return normal.force(c);
+  }
+}
+
+// f_t on a and the new history, from the contact-point slip dt v_t (arms to the contact point).
+template <class Tangential>
+inline SliderStep tangential_step(const Tangential& tangential, const ContactPair& c, const Vec3& vrel, const Vec3& n,
+                                  const Vec3* omega, std::uint32_t a, std::uint32_t j, double arm_a, double arm_j,
+                                  const Vec3* history, std::size_t e, double mask, double dt, double fn) {
+  if constexpr (Tangential::active) {
+    const Vec3 vc = vrel - cross(arm_a * load(omega[a]) + arm_j * load(omega[j]), n);
+    const Vec3 vt = vc - dot(vc, n) * n;
+    return tangential.update(mask * load(history[e]), n, dt * vt, fn, c);
+  } else {
+    return SliderStep{};
+  }
+}
+
+// f_r and the new rolling displacement, from R* (w_a - w_j) x n.
+template <class Rolling>
+inline SliderStep rolling_step(const Rolling& rolling, const ContactPair& c, const Vec3& n, const Vec3* omega,
+                               std::uint32_t a, std::uint32_t j, const Vec3* history, std::size_t e, double mask,
+                               double dt, double fn) {
+  if constexpr (Rolling::active) {
+    const Vec3 vr = Rolling::rolling_velocity(load(omega[a]), load(omega[j]), n, c.effective_radius);
+    return rolling.update(mask * load(history[e]), n, vr, dt, fn);
+  } else {
+    return SliderStep{};
+  }
+}
+
+// The per-pair energies of a sampling pass, kept per slot and particle of a work block so
+// that the block's elastic energy is summed in particle order, slot by slot, after the
+// vectorised slot loops (the order of the particle-major loop this kernel replaced: the same
+// bits). Per thread, grown only when a list with more slots comes.
+std::vector<double>& pair_energy_scratch(std::size_t size) {
+  thread_local std::vector<double> scratch;
+  if (scratch.size() < size) scratch.resize(size);
+  return scratch;
+}
+
+// Vectorised across the particles of a work block (slot-major: for each neighbour slot, one
+// `omp simd` loop over the block's particles, whose entries of that slot are consecutive in the
+// list), every lane a particle a and its neighbour j of that slot. Open pairs, padding entries
+// and the lanes beyond a particle's count are computed too and masked out by selects (never by
+// multiplying with zero: their numbers may be NaN). Each particle's force, torque and stress
+// are summed over its neighbours in slot order, and the arithmetic of a pair is that of the
+// evaluators: the same numbers as the scalar loop, for any number of threads.
 template <bool Sampling, class Normal, class Damping, class Tangential, class Rolling>
 void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample, const Normal& normal,
                     const Damping& damping, const Tangential& tangential, const Rolling& rolling) {
@@ -29,8 +93,6 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
   constexpr bool kMass = Damping::needs_effective_mass;
   auto& p = s.particles;
   const Vec3* __restrict x = p.position.data();
-  const Vec3* __restrict v = p.velocity.data();
-  const Vec3* __restrict w = p.angular_velocity.data();
   const double* __restrict radius = p.radius.data();
   const double* __restrict mass = p.mass.data();
   Vec3* __restrict force = p.force.data();
@@ -42,86 +104,144 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
   const std::uint32_t* __restrict counts = s.neighbours.counts().data();
   const std::uint32_t* __restrict nbr = s.neighbours.indices().data();
   const std::size_t stride = s.neighbours.stride();
+  const std::uint32_t slots = static_cast<std::uint32_t>(s.neighbours.slots());
   Vec3* __restrict history = kTangential ? s.tangential_history.data() : nullptr;
   Vec3* __restrict roll_history = kRolling ? s.rolling_history.data() : nullptr;
-  const Periodicity period(s.box);
-  const std::size_t blocks = s.cache.block_start.size() - 1;
+  // minimum image without branches: length 0 along bounded axes (d - 0 round(0) = d exactly);
+  // round_to_integer is nearbyint for |d / L| < 2^51
+  const double lx = s.box.periodic[0] ? s.box.length(0) : 0.0, ilx = s.box.periodic[0] ? 1.0 / lx : 0.0;
+  const double ly = s.box.periodic[1] ? s.box.length(1) : 0.0, ily = s.box.periodic[1] ? 1.0 / ly : 0.0;
+  const double lz = s.box.periodic[2] ? s.box.length(2) : 0.0, ilz = s.box.periodic[2] ? 1.0 / lz : 0.0;
   const std::uint32_t* block_start = s.cache.block_start.data();
+  const std::uint32_t* groups = s.cache.layer_block_groups.data();
+  const std::size_t work = s.cache.layer_block_groups.size() - 1;  // groups of whole layer blocks
   double* block_values = Sampling ? sample->block_values.data() : nullptr;
+  constexpr int kEnergies = 1 + (kTangential ? 1 : 0) + (kRolling ? 1 : 0);  // per pair: normal, tangential, rolling
 
-#pragma omp parallel for schedule(static) if (blocks > 1 && p.size() > 1024)
-  for (std::size_t b = 0; b < blocks; ++b) {
-    double stress[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-    double elastic = 0.0;
-    for (std::uint32_t a = block_start[b]; a < block_start[b + 1]; ++a) {
-      const Vec3 xa = x[a];
-      const double ra = radius[a];
-      Vec3 f{}, t{};
-      for (std::uint32_t slot = 0; slot < counts[a]; ++slot) {
-        const std::size_t e = slot * stride + a;
-        const std::uint32_t j = nbr[e];
-        Vec3 d = xa - x[j];
-        period.apply(d);
+#pragma omp parallel for schedule(static) if (work > 1 && p.size() > 1024)
+  for (std::size_t g = 0; g < work; ++g) {
+    const std::uint32_t a0 = block_start[groups[g]];
+    const std::uint32_t m = block_start[groups[g + 1]] - a0;
+    alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock];
+    alignas(64) double tx[kSpin ? kMaxBlock : 1], ty[kSpin ? kMaxBlock : 1], tz[kSpin ? kMaxBlock : 1];
+    alignas(64) double st[Sampling ? 9 : 1][Sampling ? kMaxBlock : 1];
+    double* energy = Sampling ? pair_energy_scratch(std::size_t{kEnergies} * slots * kMaxBlock).data() : nullptr;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      fx[t] = fy[t] = fz[t] = 0.0;
+      if constexpr (kSpin) tx[t] = ty[t] = tz[t] = 0.0;
+      if constexpr (Sampling)
+        for (int c = 0; c < 9; ++c) st[c][t] = 0.0;
+    }
+    for (std::uint32_t slot = 0; slot < slots; ++slot) {
+      const std::size_t e0 = slot * stride + a0;
+      const std::uint32_t* __restrict js = nbr + e0;
+      [[maybe_unused]] double* __restrict en = Sampling ? energy + std::size_t{kEnergies} * slot * kMaxBlock : nullptr;
+#pragma omp simd
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const std::uint32_t a = a0 + t;
+        const std::uint32_t j = js[t];
+        const bool listed = slot < counts[a];
+        // (Every Vec3 and ContactPair here is const: the vectoriser refuses a loop that changes
+        // one in place. And the lanes of open pairs and padding are masked at the inputs, not
+        // at the outputs: their overlap, 1/r and histories are zero, so that every part gives
+        // exactly zero there; a value used only under a condition would be computed in a branch
+        // that GCC does not if-convert. The touching lanes see the same numbers either way.)
+        const Vec3 raw = load(x[a]) - load(x[j]);
+        const Vec3 d{raw.x - lx * round_to_integer(raw.x * ilx), raw.y - ly * round_to_integer(raw.y * ily),
+                     raw.z - lz * round_to_integer(raw.z * ilz)};
         const double r2 = norm2(d);
+        const double ra = radius[a];
         const double reach = ra + radius[j];
-        if (r2 >= reach * reach) {
-          if constexpr (kTangential) history[e] = Vec3{};
-          if constexpr (kRolling) roll_history[e] = Vec3{};
-          continue;
-        }
-        const double r = std::sqrt(r2);
-        ContactPair c;
-        c.overlap = reach - r;
-        if constexpr (kRadius) c.effective_radius = reduced(ra, radius[j]);
-        if constexpr (kMass) c.effective_mass = reduced(mass[a], mass[j]);
-        const Vec3 n = (1.0 / r) * d;
-        double fn = normal.force(c);
-        Vec3 vrel{};
-        if constexpr (kDamped || kTangential) vrel = v[a] - v[j];
-        if constexpr (kDamped) {
-          const double k_n = kMass ? normal.tangent_stiffness(c) : 0.0;
-          fn += dashpot_force(damping.coefficient(c.effective_mass, k_n), dot(vrel, n));
-        }
-        Vec3 fp = fn * n;
+        const bool touching = listed & (r2 < reach * reach);
+        // 1 for a touching pair, else 0 (multiplied in, not selected: a select's unused arm
+        // is moved into a branch). A padding entry is the particle itself, r = 0: r^2 + 1 there.
+        const double mask = touching ? 1.0 : 0.0;
+        const double r = std::sqrt(r2 + (listed ? 0.0 : 1.0));
+        const double inv_r = mask * (1.0 / r);
+        const ContactPair c{mask * (reach - r), kRadius ? reduced(ra, radius[j]) : 0.0,
+                            kMass ? reduced(mass[a], mass[j]) : 0.0};
+        const Vec3 n = inv_r * d;
+        const Vec3 vrel = (kDamped || kTangential) ? load(vel[a]) - load(vel[j]) : Vec3{};
+        const double fn = normal_force(normal, damping, c, dot(vrel, n));
+        // the tangential and rolling parts: force and the history they leave (zero where the
+        // pair is open; padding entries keep theirs)
+        const double arm_a = ra - 0.5 * c.overlap;
+        const SliderStep slide = tangential_step(tangential, c, vrel, n, omega, a, j, arm_a, radius[j] - 0.5 * c.overlap,
+                                                 history, e0 + t, mask, dt, fn);
+        const SliderStep roll = rolling_step(rolling, c, n, omega, a, j, roll_history, e0 + t, mask, dt, fn);
         if constexpr (kTangential) {
-          const double arm_a = ra - 0.5 * c.overlap, arm_b = radius[j] - 0.5 * c.overlap;
-          const Vec3 vc = vrel - cross(arm_a * w[a] + arm_b * w[j], n);
-          const Vec3 vt = vc - dot(vc, n) * n;
-          const Vec3 ft = tangential.update(history[e], n, dt * vt, fn, c);
-          fp += ft;
-          t -= arm_a * cross(n, ft);
-          if constexpr (Sampling) elastic += 0.5 * tangential.energy(history[e], c);
+          const Vec3 h = mask * slide.history;
+          store(history[e0 + t], blend(listed, h, load(history[e0 + t])));
+          if constexpr (Sampling) en[kMaxBlock + t] = 0.5 * tangential.energy(h, c);
         }
         if constexpr (kRolling) {
-          const Vec3 vr = Rolling::rolling_velocity(w[a], w[j], n, c.effective_radius);
-          const Vec3 fr = rolling.update(roll_history[e], n, vr, dt, fn);
-          t += c.effective_radius * cross(n, fr);
-          if constexpr (Sampling) elastic += 0.5 * rolling.energy(roll_history[e]);
+          const Vec3 h = mask * roll.history;
+          store(roll_history[e0 + t], blend(listed, h, load(roll_history[e0 + t])));
+          if constexpr (Sampling) en[(kTangential ? 2 : 1) * kMaxBlock + t] = 0.5 * rolling.energy(h);
         }
-        f += fp;
+        const Vec3 fp = kTangential ? fn * n + slide.force : fn * n;
+        fx[t] += fp.x;
+        fy[t] += fp.y;
+        fz[t] += fp.z;
+        // torque on a: -arm_a n x f_t (tangential), then R* n x f_r (rolling), each added to the
+        // sum on its own (t - arm c, one rounding where the compiler fuses it)
+        if constexpr (kTangential) {
+          const Vec3 ct = cross(n, slide.force);
+          tx[t] -= arm_a * ct.x;
+          ty[t] -= arm_a * ct.y;
+          tz[t] -= arm_a * ct.z;
+        }
+        if constexpr (kRolling) {
+          const Vec3 cr = cross(n, roll.force);
+          tx[t] += c.effective_radius * cr.x;
+          ty[t] += c.effective_radius * cr.y;
+          tz[t] += c.effective_radius * cr.z;
+        }
         if constexpr (Sampling) {
-          const double arm = ra - 0.5 * c.overlap;
-          for (int r_ = 0; r_ < 3; ++r_)
-            for (int c_ = 0; c_ < 3; ++c_) stress[3 * r_ + c_] += arm * fp[r_] * n[c_];
-          elastic += 0.5 * normal.energy(c);  // each pair is visited from both sides
+          st[0][t] += arm_a * fp.x * n.x;
+          st[1][t] += arm_a * fp.x * n.y;
+          st[2][t] += arm_a * fp.x * n.z;
+          st[3][t] += arm_a * fp.y * n.x;
+          st[4][t] += arm_a * fp.y * n.y;
+          st[5][t] += arm_a * fp.y * n.z;
+          st[6][t] += arm_a * fp.z * n.x;
+          st[7][t] += arm_a * fp.z * n.y;
+          st[8][t] += arm_a * fp.z * n.z;
+          en[t] = 0.5 * normal.energy(c);  // each pair is visited from both sides
         }
-      }
-      force[a] = f;
-      if constexpr (kSpin) torque[a] = t;
-      if (half_kick > 0.0) {
-        vel[a] += (half_kick * inv_m[a]) * f;
-        if constexpr (kSpin) omega[a] += (half_kick * inv_i[a]) * t;
-      }
-      if constexpr (Sampling) {
-        // only mobile particles of recorded layers count towards the layer stress
-        const int l = p.layer[a];
-        if (p.frozen[a] || l < 0 || l >= sample->geometry.layers)
-          for (double& c : stress) c = 0.0;
-        for (int c = 0; c < 9; ++c) block_values[kBlockValues * b + kTallyStress + c] += stress[c];
-        for (double& c : stress) c = 0.0;
       }
     }
-    if constexpr (Sampling) block_values[kBlockValues * b + kTallyElastic] = elastic;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      const std::uint32_t a = a0 + t;
+      const Vec3 f{fx[t], fy[t], fz[t]};
+      force[a] = f;
+      if constexpr (kSpin) torque[a] = Vec3{tx[t], ty[t], tz[t]};
+      if (half_kick > 0.0) {
+        vel[a] += (half_kick * inv_m[a]) * f;
+        if constexpr (kSpin) omega[a] += (half_kick * inv_i[a]) * torque[a];
+      }
+    }
+    if constexpr (Sampling) {
+      // per layer block: the stress of its mobile particles of recorded layers, and the
+      // elastic energy of its pairs, particle by particle and slot by slot
+      for (std::uint32_t lb = groups[g]; lb < groups[g + 1]; ++lb) {
+        double* out = block_values + kBlockValues * lb;
+        double elastic = 0.0;
+        for (std::uint32_t a = block_start[lb]; a < block_start[lb + 1]; ++a) {
+          const std::uint32_t t = a - a0;
+          const int l = p.layer[a];
+          if (!p.frozen[a] && l >= 0 && l < sample->geometry.layers)
+            for (int c = 0; c < 9; ++c) out[kTallyStress + c] += st[c][t];
+          for (std::uint32_t slot = 0; slot < counts[a]; ++slot) {
+            const double* en = energy + std::size_t{kEnergies} * slot * kMaxBlock;
+            if constexpr (kTangential) elastic += en[kMaxBlock + t];
+            if constexpr (kRolling) elastic += en[(kTangential ? 2 : 1) * kMaxBlock + t];
+            elastic += en[t];
+          }
+        }
+        out[kTallyElastic] = elastic;
+      }
+    }
   }
 }
 

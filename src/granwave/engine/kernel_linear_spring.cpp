@@ -1,15 +1,19 @@
-// The reference law's kernel: the linear spring alone (no damping, tangential or rolling
-// part), vectorised. AVX-512 where the build targets it (GRANWAVE_NATIVE on a CPU with
-// AVX-512F/VL), else a portable `omp simd` loop; both also fuse the velocity-Verlet kicks.
+// The kernel of a normal spring alone (no damping, tangential or rolling part): the reference
+// law's linear spring, and the Hertz spring, vectorised. AVX-512 where the build targets it
+// (GRANWAVE_NATIVE on a CPU with AVX-512F/VL), else a portable `omp simd` loop; both also fuse
+// the velocity-Verlet kicks. The pair formulas are those of contact/normal_linear.hpp and
+// contact/normal_hertz.hpp, written for vector lanes (the portable loop calls the evaluators).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
 #include <immintrin.h>
 #define GRANWAVE_AVX512 1
 #endif
 
+#include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_blocks.hpp"
 #include "granwave/engine/interleaved_xyz.hpp"
 #include "granwave/engine/kernels.hpp"
@@ -17,13 +21,6 @@
 namespace granwave::force_detail {
 
 namespace {
-
-// Rounds to the nearest integer, ties to even, for |v| < 2^51 (as nearbyint in the default
-// rounding mode, but in two additions that vectorise). Symmetric: round(-v) = -round(v).
-inline double round_to_integer(double v) {
-  constexpr double kMagic = 6755399441055744.0;  // 1.5 * 2^52
-  return (v + kMagic) - kMagic;
-}
 
 #ifdef GRANWAVE_AVX512
 // The slot loop of normal_spring_kernel (forces only) in AVX-512, eight particles a lane each.
@@ -66,7 +63,7 @@ struct BlockSlots {
 // them to the velocities as two half kicks (this step's closing, the next one's opening: the
 // same arithmetic as the scalar kicks) and keep the largest |v|^2 in max_speed2; with
 // Sampling, also keep the velocities between the two kicks (ux, uy, uz).
-template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kick>
+template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kick, bool Hertz>
 [[gnu::always_inline]] inline void avx512_group(const BlockSlots& in, std::uint32_t t, __m512d& max_speed2) {
   const double* __restrict X = in.X;
   const double* __restrict radius = in.radius;
@@ -91,7 +88,9 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
     const __m512d ra = UniformRadius ? _mm512_set1_pd(radius[0]) : _mm512_maskz_loadu_pd(lanes, radius + in.first + t);
     __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
     __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, syz = sxx, sxz = sxx, sxy = sxx, energy = sxx;
-    const __m512d quarter_k = _mm512_set1_pd(0.25 * k);
+    // per side of a pair, half its energy: linear k overlap^2 / 4 (the sum of overlap^2 times
+    // k/4), Hertz (2/5) F overlap / 2 (the sum of F overlap times 1/5)
+    const __m512d energy_factor = _mm512_set1_pd(Hertz ? 0.2 : 0.25 * k);
     const __m256i last_particle = _mm256_set1_epi32(static_cast<int>(n - 1));
     const std::uint64_t consecutive = in.consecutive ? in.consecutive[t / 8] : 0;
     const std::uint32_t* __restrict packed = in.packed ? in.packed + in.packed_start[t / 8] : nullptr;
@@ -181,8 +180,17 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
       // c = k overlap / r = k (R / r - 1)
       const __m512d stretch = _mm512_fmsub_pd(_mm512_add_pd(ra, rj), y, _mm512_set1_pd(1.0));
       const __mmask8 touching = _mm512_mask_cmp_pd_mask(valid, stretch, zero, _CMP_GT_OQ);
-      const __m512d c = _mm512_maskz_mul_pd(touching, vk, stretch);
-      [[maybe_unused]] const __m512d overlap = Sampling ? _mm512_fnmadd_pd(r2, y, _mm512_add_pd(ra, rj)) : zero;
+      [[maybe_unused]] const __m512d overlap = Sampling || Hertz ? _mm512_fnmadd_pd(r2, y, _mm512_add_pd(ra, rj)) : zero;
+      // c = F / r: linear k overlap / r; Hertz (4/3) E* sqrt(R* overlap) overlap / r (vk holds
+      // (4/3) E*; R* = r_i r_j / (r_i + r_j), a0 / 2 for equal radii; open lanes give 0)
+      __m512d c;
+      if constexpr (Hertz) {
+        const __m512d rstar = UniformRadius ? _mm512_mul_pd(half, ra) : _mm512_div_pd(_mm512_mul_pd(ra, rj), _mm512_add_pd(ra, rj));
+        const __m512d root = _mm512_maskz_sqrt_pd(touching, _mm512_mul_pd(rstar, overlap));
+        c = _mm512_maskz_mul_pd(touching, _mm512_mul_pd(vk, root), stretch);
+      } else {
+        c = _mm512_maskz_mul_pd(touching, vk, stretch);
+      }
       ax = _mm512_mask3_fmadd_pd(c, dx, ax, touching);
       ay = _mm512_mask3_fmadd_pd(c, dy, ay, touching);
       az = _mm512_mask3_fmadd_pd(c, dz, az, touching);
@@ -197,7 +205,10 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
         syz = _mm512_fmadd_pd(wy, dz, syz);
         sxz = _mm512_fmadd_pd(wx, dz, sxz);
         sxy = _mm512_fmadd_pd(wx, dy, sxy);
-        energy = _mm512_mask3_fmadd_pd(overlap, overlap, energy, touching);  // times k/4 after the slots
+        if constexpr (Hertz)  // F overlap, F = c r = c r^2 / r
+          energy = _mm512_mask3_fmadd_pd(_mm512_mul_pd(c, _mm512_mul_pd(r2, y)), overlap, energy, touching);
+        else
+          energy = _mm512_mask3_fmadd_pd(overlap, overlap, energy, touching);  // times k/4 after the slots
       }
     }
     if constexpr (Sampling) {
@@ -211,7 +222,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
       _mm512_mask_storeu_pd(stress[3] + t, lanes, syz);
       _mm512_mask_storeu_pd(stress[4] + t, lanes, sxz);
       _mm512_mask_storeu_pd(stress[5] + t, lanes, sxy);
-      _mm512_mask_storeu_pd(el + t, lanes, _mm512_mul_pd(quarter_k, energy));
+      _mm512_mask_storeu_pd(el + t, lanes, _mm512_mul_pd(energy_factor, energy));
     }
     if constexpr (Kick) {
       double* v = in.V + 3 * (static_cast<std::size_t>(in.first) + t);
@@ -240,7 +251,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
 // The slot loop of a block, group by group. images: per particle of the block, the axes along
 // which some listed pair crosses the box (NeighbourList::image_axes); periodic: the box's.
 // Returns the largest |v|^2 after the kicks (Kick), else 0.
-template <bool Sampling, bool UniformRadius, bool Kick>
+template <bool Sampling, bool UniformRadius, bool Kick, bool Hertz>
 double avx512_slots(const BlockSlots& in, const std::uint8_t* images, unsigned periodic) {
   __m512d max_speed2 = _mm512_setzero_pd();
   for (std::uint32_t t = 0; t < in.m; t += 8) {
@@ -248,14 +259,14 @@ double avx512_slots(const BlockSlots& in, const std::uint8_t* images, unsigned p
     std::memcpy(&g, images + t, 8);
     g |= g >> 32, g |= g >> 16, g |= g >> 8;
     switch (static_cast<unsigned>(g) & periodic & 7u) {
-      case 0: avx512_group<Sampling, false, false, false, UniformRadius, Kick>(in, t, max_speed2); break;
-      case 1: avx512_group<Sampling, true, false, false, UniformRadius, Kick>(in, t, max_speed2); break;
-      case 2: avx512_group<Sampling, false, true, false, UniformRadius, Kick>(in, t, max_speed2); break;
-      case 3: avx512_group<Sampling, true, true, false, UniformRadius, Kick>(in, t, max_speed2); break;
-      case 4: avx512_group<Sampling, false, false, true, UniformRadius, Kick>(in, t, max_speed2); break;
-      case 5: avx512_group<Sampling, true, false, true, UniformRadius, Kick>(in, t, max_speed2); break;
-      case 6: avx512_group<Sampling, false, true, true, UniformRadius, Kick>(in, t, max_speed2); break;
-      default: avx512_group<Sampling, true, true, true, UniformRadius, Kick>(in, t, max_speed2); break;
+      case 0: avx512_group<Sampling, false, false, false, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
+      case 1: avx512_group<Sampling, true, false, false, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
+      case 2: avx512_group<Sampling, false, true, false, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
+      case 3: avx512_group<Sampling, true, true, false, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
+      case 4: avx512_group<Sampling, false, false, true, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
+      case 5: avx512_group<Sampling, true, false, true, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
+      case 6: avx512_group<Sampling, false, true, true, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
+      default: avx512_group<Sampling, true, true, true, UniformRadius, Kick, Hertz>(in, t, max_speed2); break;
     }
   }
   return _mm512_reduce_max_pd(max_speed2);
@@ -264,15 +275,18 @@ double avx512_slots(const BlockSlots& in, const std::uint8_t* images, unsigned p
 
 }  // namespace
 
-// The reference law (linear normal spring, no damping, no tangential force): the same pair
-// formula as the generic kernel with LinearSpring alone, vectorised across the particles of a block. For each neighbour slot
+// A normal spring alone (the reference law's linear spring, or Hertz; no damping, no tangential
+// force): the same pair formula as the generic kernel with that part alone, vectorised across
+// the particles of a block. For each neighbour slot
 // a branch-free loop over the block's particles reads their slot entry (consecutive, thanks to
 // the slot-major list), gathers the neighbour's position and radius, and adds the pair force
 // to block-local accumulators; padding entries and open pairs contribute exactly zero. The
 // periodic image is a multiply-add (length 0 along bounded axes). Each particle's force is the
 // sum over its neighbours in slot order: the same numbers for any number of threads.
-template <bool Sampling, bool KickTwice>
-void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
+template <class Normal, bool Sampling, bool KickTwice>
+void normal_spring_pass(System& s, const Normal& normal, double half_kick, ForceSample* sample) {
+  constexpr bool kHertz = std::is_same_v<Normal, HertzSpring>;
+  static_assert(kHertz || std::is_same_v<Normal, LinearSpring>, "a normal part without a vector kernel here");
   auto& p = s.particles;
   const double* __restrict X = &p.position.data()->x;  // x, y, z interleaved (stride 3)
   const double* __restrict radius = p.radius.data();
@@ -283,7 +297,11 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
   const std::uint32_t* __restrict nbr = s.neighbours.indices().data();
   const std::size_t stride = s.neighbours.stride();
   const std::uint32_t slots = static_cast<std::uint32_t>(s.neighbours.slots());
-  const double k = std::get<LinearSpring>(s.law.normal).stiffness;
+  // linear: k; Hertz: (4/3) E*, the prefactor of sqrt(R* overlap) overlap
+  const double k = [&] {
+    if constexpr (kHertz) return (4.0 / 3.0) * normal.modulus;
+    else return normal.stiffness;
+  }();
   const double lx = s.box.periodic[0] ? s.box.length(0) : 0.0, ilx = s.box.periodic[0] ? 1.0 / lx : 0.0;
   const double ly = s.box.periodic[1] ? s.box.length(1) : 0.0, ily = s.box.periodic[1] ? 1.0 / ly : 0.0;
   const double lz = s.box.periodic[2] ? s.box.length(2) : 0.0, ilz = s.box.periodic[2] ? 1.0 / lz : 0.0;
@@ -350,8 +368,8 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
                           lane_z, windows, consecutive, packed_indices, packed_start, V, inv_m, half_kick,
                           ux, uy, uz};
       // a fused step (KickTwice): the groups do the kicks too
-      const double v2 = uniform ? avx512_slots<Sampling, true, KickTwice>(in, images + a0, periodic)
-                                : avx512_slots<Sampling, false, KickTwice>(in, images + a0, periodic);
+      const double v2 = uniform ? avx512_slots<Sampling, true, KickTwice, kHertz>(in, images + a0, periodic)
+                                : avx512_slots<Sampling, false, KickTwice, kHertz>(in, images + a0, periodic);
       if constexpr (KickTwice) max_speed2 = std::max(max_speed2, v2), kicked = true;
     }
 #else
@@ -377,7 +395,9 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
         const double r = std::sqrt(r2);
         const double overlap = ri[t] + radius[j] - r;
         const bool touching = slot < cnt[t] && overlap > 0.0;
-        const double c = touching ? k * overlap / r : 0.0;  // force on the particle = c * d
+        // force on the particle = c * d, c = F / r
+        const double rstar = kHertz ? (uniform ? 0.5 * ri[t] : reduced(ri[t], radius[j])) : 0.0;
+        const double c = touching ? normal.force(ContactPair{overlap, rstar}) / r : 0.0;
         fx[t] += c * dx;
         fy[t] += c * dy;
         fz[t] += c * dz;
@@ -390,7 +410,7 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
           syz[t] += w * dy * dz;
           sxz[t] += w * dx * dz;
           sxy[t] += w * dx * dy;
-          el[t] += touching ? 0.25 * k * overlap * overlap : 0.0;  // each pair is seen from both sides
+          el[t] += touching ? 0.5 * normal.energy(ContactPair{overlap, rstar}) : 0.0;  // each pair is seen from both sides
         }
       }
     }
@@ -453,9 +473,13 @@ void linear_spring_pass(System& s, double half_kick, ForceSample* sample) {
   }
   if constexpr (KickTwice) s.stepping.kicked_max_speed2 = max_speed2;
 }
-template void linear_spring_pass<false, false>(System&, double, ForceSample*);
-template void linear_spring_pass<true, false>(System&, double, ForceSample*);
-template void linear_spring_pass<false, true>(System&, double, ForceSample*);
-template void linear_spring_pass<true, true>(System&, double, ForceSample*);
+template void normal_spring_pass<LinearSpring, false, false>(System&, const LinearSpring&, double, ForceSample*);
+template void normal_spring_pass<LinearSpring, true, false>(System&, const LinearSpring&, double, ForceSample*);
+template void normal_spring_pass<LinearSpring, false, true>(System&, const LinearSpring&, double, ForceSample*);
+template void normal_spring_pass<LinearSpring, true, true>(System&, const LinearSpring&, double, ForceSample*);
+template void normal_spring_pass<HertzSpring, false, false>(System&, const HertzSpring&, double, ForceSample*);
+template void normal_spring_pass<HertzSpring, true, false>(System&, const HertzSpring&, double, ForceSample*);
+template void normal_spring_pass<HertzSpring, false, true>(System&, const HertzSpring&, double, ForceSample*);
+template void normal_spring_pass<HertzSpring, true, true>(System&, const HertzSpring&, double, ForceSample*);
 
 }  // namespace granwave::force_detail
