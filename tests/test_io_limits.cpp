@@ -15,6 +15,7 @@ TEST(IoConfig, TangentialSpringsLowerTheStabilityLimitAsIfTheyAddedToTheNormalSt
   // is 1/sqrt(2) of the frictionless one.
   Config c;
   const double frictionless = stability_limit(c);
+  c.contact.tangential = "linear";  // (parse_config sets it from tangential_stiffness; the struct does not)
   c.contact.tangential_stiffness = c.contact.stiffness;
   c.contact.friction = 0.5;
   const double m = smallest_mass(c), k = c.contact.stiffness;
