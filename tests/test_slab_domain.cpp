@@ -23,7 +23,9 @@ const Communicator* g_world = nullptr;
 
 // 4 x 4 x 18 spheres of radius 0.5 mm on a 1.5 mm grid (gaps of 0.5 mm), periodic in x and y,
 // free in z, random velocities up to 6 m/s: a gas with collisions, the same on every rank.
-System hot_gas(double damping) {
+// skin: the neighbour list's (0.05 mm: rebuilt every few steps); along_z: the velocities along
+// z only (columns of spheres that collide head on).
+System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false) {
   System s;
   const double spacing = 1.5e-3, r = 0.5e-3;
   s.box.lo = {0.0, 0.0, 0.0};
@@ -36,12 +38,12 @@ System hot_gas(double damping) {
       for (int i = 0; i < 4; ++i) {
         s.particles.add({(i + 0.5 + jitter(rng)) * spacing, (j + 0.5 + jitter(rng)) * spacing, (l + 0.5) * spacing},
                         r * (1.0 + 0.1 * jitter(rng)), 2000.0, l, false);
-        s.particles.velocity.back() = {6.0 * u(rng), 6.0 * u(rng), 6.0 * u(rng)};
+        s.particles.velocity.back() = along_z ? Vec3{0.0, 0.0, 6.0 * u(rng)} : Vec3{6.0 * u(rng), 6.0 * u(rng), 6.0 * u(rng)};
       }
   s.particles.drop_rotations();
   s.law.normal = LinearSpring{1e5};
   if (damping > 0.0) s.law.damping = ConstantViscous{damping};
-  s.neighbours = NeighbourList(0.05e-3);
+  s.neighbours = NeighbourList(skin);
   prepare_forces(s, 1e-7, nullptr, false);
   return s;
 }
@@ -60,11 +62,11 @@ void expect_same_state(const SlabDomain::State& d, const System& reference) {
   EXPECT_EQ(differing, 0u) << "components that differ from the one-process run";
 }
 
-void gas_run(double damping) {
+void gas_run(double damping, double skin = 0.05e-3, bool along_z = false) {
   const Communicator& comm = *g_world;
   constexpr double dt = 1e-7;
   constexpr int steps = 10000;
-  System one = hot_gas(damping);
+  System one = hot_gas(damping, skin, along_z);
   SlabDomain domain(comm, one);
   ForceSample sample_one, sample_many;
   sample_one.geometry.layers = sample_many.geometry.layers = 18;
@@ -91,7 +93,7 @@ void gas_run(double damping) {
   EXPECT_LE(worst, 1e-12);
   const long migrated = comm.sum(static_cast<long>(domain.migrations()));
   if (comm.distributed()) EXPECT_GT(migrated, 20) << "the gas must cross slab faces for this test to mean anything";
-  EXPECT_GT(one.neighbours.builds(), 50u);
+  EXPECT_GT(one.neighbours.builds(), skin > 0.1e-3 ? 5u : 50u);
   EXPECT_EQ(domain.system().neighbours.builds(), one.neighbours.builds()) << "rebuilds are decided together";
 }
 
@@ -100,6 +102,14 @@ void gas_run(double damping) {
 TEST(SlabDomain, HotGasIsBitIdenticalToOneProcess) { gas_run(0.0); }
 
 TEST(SlabDomain, HotDampedGasIsBitIdenticalToOneProcess) { gas_run(0.05); }
+
+// The gas moving along z only, with a skin as wide as the gaps (0.5 mm): the spheres of a
+// column collide head on, also across the slab bounds, and the list is rebuilt rarely, so a pair
+// that closes between two rebuilds must have been listed across the bound before: the rank of
+// the lower sphere needs as ghosts the spheres up to 2 r + skin above its bound, not only 2 r.
+TEST(SlabDomain, HeadOnCollisionsAcrossTheSlabBoundsBetweenRebuildsAreBitIdenticalToOneProcess) {
+  gas_run(0.0, 0.5e-3, true);
+}
 
 TEST(SlabDomain, TooManyRanksForTheLayersAreRefused) {
   const Communicator& comm = *g_world;
