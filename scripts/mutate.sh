@@ -12,6 +12,8 @@
 # explains, as equivalent (`why`) or as a known gap (`gap`), the whole suite too; by default they
 # get their own room's tests only).
 #
+# Before the mutants, the tests of their rooms run once on the unmutated source; the run stops
+# if one fails (it would kill every mutant of its room).
 # Per mutant: stage 1 builds only the targets behind its own tests (`tests` in mutants.toml) and
 # runs those (stopping at the first failure); a survivor of stage 1 gets stage 2, a full build
 # and the rest of the suite, stopping at
@@ -43,7 +45,7 @@ while [[ $# -gt 0 ]]; do
     --build-dir) BUILD="$2"; shift 2 ;;
     --no-full) FULL=0; shift ;;
     --full-explained) FULL_EXPLAINED=1; shift ;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
     *) echo "mutate.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -157,6 +159,24 @@ if [[ ${#ONLY[@]} -gt 0 && ${#IDS[@]} -ne ${#ONLY[@]} ]]; then
 fi
 
 N=${#IDS[@]}
+
+# The rooms' tests must pass on the unmutated source: a test that fails anyway would "kill"
+# every mutant of its room (stage 1 stops at the first failure).
+rooms=""
+for ((k = 0; k < N; ++k)); do
+  [[ ${STATES[k]} == ok ]] || continue
+  case "|$rooms|" in *"|(${TESTS[k]})|"*) ;; *) rooms="${rooms:+$rooms|}(${TESTS[k]})" ;; esac
+done
+if [[ -n $rooms ]]; then
+  echo "== the rooms' tests on the unmutated source"
+  run_ctest "$SUITE_TIMEOUT" "$WORK/failed" "$LOGS/baseline-rooms.log" -R "$rooms"
+  if [[ $? == 1 ]]; then
+    sed 's/^/   /' "$WORK/failed"
+    echo "mutate.sh: these tests fail without any mutant (see $LOGS/baseline-rooms.log); fix them first, or every mutant of their rooms would count as killed" >&2
+    exit 2
+  fi
+fi
+
 declare -a RESULT DETAIL SECONDS_TAKEN
 for ((k = 0; k < N; ++k)); do
   id=${IDS[k]}; file=${FILES[k]}
