@@ -16,7 +16,8 @@
 #   GRANWAVE_SANITIZE_BUILD  build folder (default build-asan)
 #   SANITIZE_TEST_TIMEOUT    seconds per test without its own TIMEOUT (default 600; the gtest
 #                            cases set 600 themselves)
-#   SANITIZE_TOTAL_TIMEOUT   seconds for the whole ctest run (default 1200; it takes ~2.5 min)
+#   SANITIZE_TOTAL_TIMEOUT   seconds for the whole ctest run (default 2400; it took 616 s in CI
+#                            with 321 tests, before the reference tests of issue 17)
 #   JOBS                     parallel build/test jobs (default nproc)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,7 +45,7 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-}"
 
 start=$SECONDS
-limit="${SANITIZE_TOTAL_TIMEOUT:-1200}"
+limit="${SANITIZE_TOTAL_TIMEOUT:-2400}"
 status=0
 timeout --signal=TERM --kill-after=30 "$limit" \
   ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout "${SANITIZE_TEST_TIMEOUT:-600}" \

@@ -18,17 +18,31 @@ namespace {
 
 using namespace force_detail;
 
-// A normal spring alone (the reference law, frictionless Hertz) runs on the hand-vectorised
-// kernel, every other law on the generic one (compiled for its combination of parts).
+// The normal parts with a hand-vectorised kernel of their own (kernel_linear_spring.cpp).
+template <class Normal>
+constexpr bool kHandVectorised = std::is_same_v<Normal, LinearSpring> || std::is_same_v<Normal, HertzSpring>;
+
+// A law that the normal-spring kernel runs: such a normal part alone (the reference law,
+// frictionless undamped Hertz). Every other law, a new normal part alone included, runs on the
+// generic kernel (compiled for its combination of parts).
+bool has_spring_kernel(const ContactLaw& law) {
+  return law.is_normal_spring_only() &&
+         std::visit([](const auto& normal) { return kHandVectorised<std::decay_t<decltype(normal)>>; }, law.normal);
+}
+
 template <bool Sampling, bool KickTwice>
 void spring_pass(System& s, double half_kick, ForceSample* sample) {
-  std::visit([&](const auto& normal) { normal_spring_pass<std::decay_t<decltype(normal)>, Sampling, KickTwice>(s, normal, half_kick, sample); },
-             s.law.normal);
+  std::visit(
+      [&](const auto& normal) {
+        using Normal = std::decay_t<decltype(normal)>;
+        if constexpr (kHandVectorised<Normal>) normal_spring_pass<Normal, Sampling, KickTwice>(s, normal, half_kick, sample);
+      },
+      s.law.normal);
 }
 
 template <bool Sampling>
 void dispatch(System& s, double dt, double half_kick, ForceSample* sample) {
-  if (s.law.is_normal_spring_only()) spring_pass<Sampling, false>(s, half_kick, sample);
+  if (has_spring_kernel(s.law)) spring_pass<Sampling, false>(s, half_kick, sample);
   else generic_pass<Sampling>(s, dt, half_kick, sample);
 }
 
@@ -96,7 +110,7 @@ void compute_forces(System& s, double dt, double half_kick, ForceSample* sample)
 }
 
 bool compute_forces_kicking_twice(System& s, double half_kick, ForceSample* sample) {
-  if (!s.law.is_normal_spring_only()) return false;
+  if (!has_spring_kernel(s.law)) return false;
   prepare_pass(s, sample);
   if (!sample) {
     spring_pass<false, true>(s, half_kick, nullptr);

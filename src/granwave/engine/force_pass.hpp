@@ -52,10 +52,10 @@ void motion_sums(const System& system, int layers, std::span<double> out);
 // F/m (and omega) right after each particle's force is known. sample: if given, also fill it.
 void compute_forces(System& system, double dt, double half_kick = 0.0, ForceSample* sample = nullptr);
 
-// For laws whose forces do not depend on velocities: the force pass with this step's closing
-// half kick and the next step's opening half kick (v += half_kick F/m, twice: the same
-// arithmetic as the two kicks apart), without storing F (force is left stale). Returns false
-// and does nothing for other laws.
+// For the laws of the normal-spring kernel (a linear or Hertz spring alone: forces that read
+// no velocities): the force pass with this step's closing half kick and the next step's opening
+// half kick (v += half_kick F/m, twice: the same arithmetic as the two kicks apart), without
+// storing F (force is left stale). Returns false and does nothing for other laws.
 bool compute_forces_kicking_twice(System& system, double half_kick, ForceSample* sample = nullptr);
 
 // Fills system.contacts from the present positions and neighbour list (serial; for probes).

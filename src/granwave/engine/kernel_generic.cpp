@@ -80,8 +80,8 @@ std::vector<double>& pair_energy_scratch(std::size_t size) {
 // Vectorised across the particles of a work block (slot-major: for each neighbour slot, one
 // `omp simd` loop over the block's particles, whose entries of that slot are consecutive in the
 // list), every lane a particle a and its neighbour j of that slot. Open pairs, padding entries
-// and the lanes beyond a particle's count are computed too and masked out by selects (never by
-// multiplying with zero: their numbers may be NaN). Each particle's force, torque and stress
+// and the lanes beyond a particle's count are computed too, on zeroed inputs, and contribute
+// zero. Each particle's force, torque and stress
 // are summed over its neighbours in slot order, and the arithmetic of a pair is that of the
 // evaluators: the same numbers as the scalar loop, for any number of threads.
 template <bool Sampling, class Normal, class Damping, class Tangential, class Rolling>
@@ -142,10 +142,11 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
         const std::uint32_t j = js[t];
         const bool listed = slot < counts[a];
         // (Every Vec3 and ContactPair here is const: the vectoriser refuses a loop that changes
-        // one in place. And the lanes of open pairs and padding are masked at the inputs, not
-        // at the outputs: their overlap, 1/r and histories are zero, so that every part gives
-        // exactly zero there; a value used only under a condition would be computed in a branch
-        // that GCC does not if-convert. The touching lanes see the same numbers either way.)
+        // one in place. The lanes of open pairs and padding are masked by multiplying with 0 or
+        // 1, not by selects: their overlap, 1/r and histories are 0, and their forces and
+        // energies are multiplied by 0; a value that only one arm of a select uses would be
+        // computed in a branch, which GCC does not if-convert when it holds a square root or a
+        // division. The touching lanes get the same numbers as with branches.)
         const Vec3 raw = load(x[a]) - load(x[j]);
         const Vec3 d{raw.x - lx * round_to_integer(raw.x * ilx), raw.y - ly * round_to_integer(raw.y * ily),
                      raw.z - lz * round_to_integer(raw.z * ilz)};
@@ -162,7 +163,9 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
                             kMass ? reduced(mass[a], mass[j]) : 0.0};
         const Vec3 n = inv_r * d;
         const Vec3 vrel = (kDamped || kTangential) ? load(vel[a]) - load(vel[j]) : Vec3{};
-        const double fn = normal_force(normal, damping, c, dot(vrel, n));
+        // (times the mask: a law that is not zero at zero overlap still gives nothing there; and
+        // the Coulomb limits of open pairs are zero)
+        const double fn = mask * normal_force(normal, damping, c, dot(vrel, n));
         // the tangential and rolling parts: force and the history they leave (zero where the
         // pair is open; padding entries keep theirs)
         const double arm_a = ra - 0.5 * c.overlap;
@@ -207,7 +210,7 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
           st[6][t] += arm_a * fp.z * n.x;
           st[7][t] += arm_a * fp.z * n.y;
           st[8][t] += arm_a * fp.z * n.z;
-          en[t] = 0.5 * normal.energy(c);  // each pair is visited from both sides
+          en[t] = mask * (0.5 * normal.energy(c));  // each pair is visited from both sides
         }
       }
     }
