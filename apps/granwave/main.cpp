@@ -304,6 +304,9 @@ int cmd_config(const std::string& case_file) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // From the first instruction: a SIGINT or SIGTERM during the start-up (MPI, the command line)
+  // is honoured at the first safe point, with exit 130, instead of killing the process.
+  install_stop_handlers();
   const MpiSession mpi(argc, argv);  // MPI only when started by mpirun
   const Communicator& world = mpi.world();
   CLI::App app{fmt::format("granwave {}: elastic waves in granular packings (DEM)", kVersion), "granwave"};
@@ -386,9 +389,14 @@ int main(int argc, char** argv) {
   h5::accept_files_without_checksum(accept_unchecked);
 
   try {
+    throw_if_stop_requested("the start-up");
     if (*relax) return cmd_relax(relax_opts);
     if (*run) return cmd_run(run_opts, world, packing_file, resume, checkpoint_interval, vtk_request);
-    if (*config) return cmd_config(config_case);
+    if (*config) {
+      const int code = cmd_config(config_case);
+      throw_if_stop_requested("granwave config");  // (it writes nothing: a request just ends it with 130)
+      return code;
+    }
     if (*analyse) return cmd_analyse(analyse_folder, analyse_force);
     if (*paper) {
       paper_settings.out = paper_out;
@@ -397,6 +405,7 @@ int main(int argc, char** argv) {
     }
     if (*info) {
       fmt::print("{}", describe_file(info_file));
+      throw_if_stop_requested("granwave info");
       return 0;
     }
   } catch (const Interrupted& e) {
