@@ -330,7 +330,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
   s.cache.lanes.current = false;  // until something that moves the particles writes it again
   const double *lane_x = s.cache.lanes.x.data(), *lane_y = s.cache.lanes.y.data(), *lane_z = s.cache.lanes.z.data();
 #endif
-  (void)images, (void)periodic, (void)uniform;
+  (void)images, (void)periodic, (void)uniform, (void)k;
   const bool prefetch_kicks = (KickTwice || half_kick > 0.0) && p.size() > kLaneParticles;
 
   double max_speed2 = 0.0;
