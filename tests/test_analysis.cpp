@@ -1,6 +1,8 @@
 // The analysis room: arrival picks, speed fits, the stiffness tensor, spectra, the dispersion
 // map, and the whole analysis of a short in-process wave run.
 #include <gtest/gtest.h>
+
+#include "test_random.hpp"
 #include <unistd.h>
 
 #include <cmath>
@@ -47,11 +49,7 @@ constexpr double kPi = std::numbers::pi;
 struct Noise {
   std::uint64_t state;
   double operator()() {
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return 2.0 * (static_cast<double>(z >> 11) * 0x1.0p-53) - 1.0;
+    return 2.0 * test::splitmix_unit(state) - 1.0;
   }
 };
 

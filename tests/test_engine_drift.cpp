@@ -4,6 +4,8 @@
 // gives the pair forces of a brute-force search (no list, minimum image).
 #include <gtest/gtest.h>
 
+#include "test_random.hpp"
+
 #include <cmath>
 #include <ostream>
 #include <cstdint>
@@ -25,11 +27,7 @@ constexpr double kDensity = 2500.0;
 struct Random {
   std::uint64_t state;
   double operator()() {
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-53;
+    return test::splitmix_unit(state);
   }
 };
 
