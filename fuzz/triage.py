@@ -7,10 +7,12 @@ Each input is replayed under the target (same sanitizer options as scripts/fuzz.
 report read:
   granwave  the harness saw a non-granwave exception escape, or the first frame of the crash
             stack that is neither libc, libstdc++, a sanitizer nor libFuzzer is granwave's, or
-            the memory involved (a stack frame, an allocation) is granwave's: e.g. libhdf5
+            libhdf5 wrote into granwave's memory (a heap block or a stack frame): e.g. libhdf5
             writing an attribute of 3 values into granwave's single double.
-  libhdf5   the crash is inside libhdf5 on memory libhdf5 owns (Debian's 1.10.8 has known
-            memory-safety bugs and hangs on corrupted files); granwave cannot fix these.
+  libhdf5   the crash is inside libhdf5 on memory libhdf5 owns, or libhdf5 read granwave's
+            heap (a wild read of its own: granwave passes it nothing to read but live names);
+            Debian's 1.10.8 has known memory-safety bugs and hangs on corrupted files, which
+            granwave cannot fix.
   not reproduced   the input passes when replayed alone.
 Exit status 1 when any input is granwave's (or cannot be classified), else 0.
 """
@@ -59,13 +61,19 @@ def stacks(lines):
 
 
 def classify(binary, path):
+    """(verdict, why, the replay's output)."""
     env = dict(os.environ)
     try:
         run = subprocess.run([binary, path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
                              timeout=60, text=True, errors="replace")
         output, code = run.stdout, run.returncode
     except subprocess.TimeoutExpired:
-        return "libhdf5?", "hangs when replayed (a timeout, not a crash)"
+        return "libhdf5?", "hangs when replayed (a timeout, not a crash)", ""
+    verdict, why = judge(output, code)
+    return verdict, why, output
+
+
+def judge(output, code):
     if code == 0:
         return "not reproduced", "passes when replayed alone"
     lines = output.splitlines()
@@ -86,8 +94,17 @@ def classify(binary, path):
     crash = first_owner(found[0][1])
     if crash != "libhdf5":
         return "granwave", summary
+    # A crash inside libhdf5 on memory that granwave allocated is granwave's when libhdf5
+    # WRITES there (a buffer too small for what granwave asked it to read) or touches a stack
+    # frame of granwave's. A READ of granwave's heap is libhdf5's own wild read: in the readers
+    # granwave hands libhdf5 no buffer to read from but live names (fuzz_packing found libhdf5's
+    # attribute iteration reading a block the schema check had freed, H5O__msg_iterate_real).
+    access = next((l for l in report if re.match(r"^(READ|WRITE) of size", l)), "")
+    heap_read = access.startswith("READ") and "-stack-" not in report[0] and "stack-" not in summary
     for heading, stack in found[1:]:
         if first_owner(stack) == "granwave":
+            if heap_read:
+                return "libhdf5", summary + " (libhdf5 read granwave's freed or neighbouring heap: " + heading.strip()[:80] + ")"
             return "granwave", summary + " (on granwave's memory: " + heading.strip()[:120] + ")"
     return "libhdf5", summary
 
@@ -98,11 +115,23 @@ def main(argv):
         return 2
     binary, inputs = argv[1], argv[2:]
     bad = 0
+    excerpts = []
     for path in inputs:
-        verdict, why = classify(binary, path)
+        verdict, why, output = classify(binary, path)
         print("triage: %-15s %s: %s" % (verdict, path, why))
         if verdict == "granwave":
             bad += 1
+            # the whole replay beside the input, and its report's start at the end of this output
+            # (CI shows the tail of a log)
+            with open(path + ".report.txt", "w") as out:
+                out.write(output)
+            lines = output.splitlines()
+            start = next((i for i, l in enumerate(lines) if REPORT.search(l) or HARNESS.match(l)), 0)
+            excerpts.append((path, lines[max(0, start - 5):start + 40]))
+    for path, lines in excerpts:
+        print("triage: granwave's finding %s (whole replay in %s.report.txt):" % (path, path))
+        for line in lines:
+            print("triage: | " + line)
     return 1 if bad else 0
 
 

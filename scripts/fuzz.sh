@@ -111,7 +111,7 @@ for t in "${targets[@]}"; do
     done
     if [[ ${#found[@]} -gt 0 ]]; then
       echo "fuzz: $t: triage of ${#found[@]} failing inputs"
-      python3 fuzz/triage.py "$build/fuzz/$t" "${found[@]}" || failed+=("$t")
+      python3 fuzz/triage.py "$build/fuzz/$t" "${found[@]}" | tee "$build/artifacts/$t.triage.txt" || failed+=("$t")
     elif [[ $status -ne 0 ]] && ! compgen -G "${artifacts}timeout-*" >/dev/null; then
       failed+=("$t")  # failed without saving an input: libFuzzer itself went wrong
     fi
@@ -129,6 +129,10 @@ fi
 if [[ ${#failed[@]} -gt 0 ]]; then
   echo "fuzz: FAILED: ${failed[*]}; the inputs are in $build/artifacts/" >&2
   ls -l "$build"/artifacts/*/ >&2 || true
+  # last, what the triage blamed on granwave (with the start of each report)
+  for t in "${failed[@]}"; do
+    if [[ -f "$build/artifacts/$t.triage.txt" ]]; then grep -E "^triage: (granwave|\|)" "$build/artifacts/$t.triage.txt" >&2 || true; fi
+  done
   exit 1
 fi
 echo "fuzz: ${targets[*]}: no crash found in granwave"

@@ -29,6 +29,12 @@ inline const LawRow kLaws[] = {
     {"hertz_mindlin_friction",
      "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 1e9\npoisson_ratio = 0.25\ntangential = \"mindlin\"\nfriction = 0.4\n",
      true},
+    // the same with a dashpot: Hertz + Mindlin on the generic kernel (undamped, the law above
+    // has a vector kernel of its own in AVX-512 builds)
+    {"hertz_restitution_mindlin_friction",
+     "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 1e9\npoisson_ratio = 0.25\nrestitution = 0.8\n"
+     "tangential = \"mindlin\"\nfriction = 0.4\n",
+     true},
     {"linear_restitution_tangential",
      "[contact]\nstiffness = 1e5\nrestitution = 0.8\ntangential = \"linear\"\ntangential_stiffness = 8e4\nfriction = 0.4\n",
      true},

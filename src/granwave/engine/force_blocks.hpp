@@ -65,6 +65,15 @@ inline void ensure_blocks(System& s) {
   s.cache.layer_block_groups.push_back(layer_blocks);
 }
 
+// Adds particle a's Love-Weber sums (column t of the nine rows st, row-major arm f_a n_b) to its
+// layer block's tally `out` when a is a mobile particle of a recorded layer (of `layers`).
+inline void tally_stress(const Particles& p, std::uint32_t a, int layers, const double (*st)[kMaxBlock], std::uint32_t t,
+                         double* out) {
+  const int l = p.layer[a];
+  if (p.frozen[a] || l < 0 || l >= layers) return;
+  for (int c = 0; c < 9; ++c) out[kTallyStress + c] += st[c][t];
+}
+
 // What the recorder needs of the motion, summed over one layer block in particle order.
 struct BlockMotion {
   double velocity[3] = {0.0, 0.0, 0.0};  // mobile particles of a recorded layer

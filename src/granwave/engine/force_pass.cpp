@@ -40,10 +40,28 @@ void spring_pass(System& s, double half_kick, ForceSample* sample) {
       s.law.normal);
 }
 
+// Hertz + Mindlin with friction alone (no damping, no rolling part), where the build has its
+// vector kernel (kernel_hertz_mindlin.cpp); every other frictional law runs on the generic one.
+bool has_hertz_mindlin_kernel(const ContactLaw& law) {
+  return kHertzMindlinKernel && std::holds_alternative<HertzSpring>(law.normal) &&
+         std::holds_alternative<NoDamping>(law.damping) && std::holds_alternative<MindlinTangential>(law.tangential) &&
+         std::holds_alternative<NoRolling>(law.rolling);
+}
+
 template <bool Sampling>
 void dispatch(System& s, double dt, double half_kick, ForceSample* sample) {
-  if (has_spring_kernel(s.law)) spring_pass<Sampling, false>(s, half_kick, sample);
-  else generic_pass<Sampling>(s, dt, half_kick, sample);
+  if (has_spring_kernel(s.law)) {
+    spring_pass<Sampling, false>(s, half_kick, sample);
+    return;
+  }
+  if constexpr (kHertzMindlinKernel) {
+    if (has_hertz_mindlin_kernel(s.law)) {
+      hertz_mindlin_pass<Sampling>(s, std::get<HertzSpring>(s.law.normal), std::get<MindlinTangential>(s.law.tangential),
+                                   dt, sample);  // (half_kick is 0: the law reads velocities)
+      return;
+    }
+  }
+  generic_pass<Sampling>(s, dt, half_kick, sample);
 }
 
 // The closing half kick as a pass of its own (for laws that read velocities in the force pass).

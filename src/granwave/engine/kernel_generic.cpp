@@ -232,9 +232,7 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
         double elastic = 0.0;
         for (std::uint32_t a = block_start[lb]; a < block_start[lb + 1]; ++a) {
           const std::uint32_t t = a - a0;
-          const int l = p.layer[a];
-          if (!p.frozen[a] && l >= 0 && l < sample->geometry.layers)
-            for (int c = 0; c < 9; ++c) out[kTallyStress + c] += st[c][t];
+          tally_stress(p, a, sample->geometry.layers, st, t, out);
           for (std::uint32_t slot = 0; slot < counts[a]; ++slot) {
             const double* en = energy + std::size_t{kEnergies} * slot * kMaxBlock;
             if constexpr (kTangential) elastic += en[kMaxBlock + t];

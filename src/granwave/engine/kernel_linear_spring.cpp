@@ -13,6 +13,13 @@
 #define GRANWAVE_AVX512 1
 #endif
 
+// GCC 12's own intrinsic headers start some results from _mm512_undefined_pd, and with the
+// lane helpers inlined it reports those as used uninitialised (GCC bug 105593, fixed in 13).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
+
 #include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_blocks.hpp"
 #include "granwave/engine/interleaved_xyz.hpp"
@@ -24,9 +31,9 @@ namespace {
 
 #ifdef GRANWAVE_AVX512
 // The slot loop of normal_spring_kernel (forces only) in AVX-512, eight particles a lane each.
-// 1/r comes from rsqrt14 and one fourth-order correction step (at most 1.5 ulp off, measured
-// over 16 million r^2: two Newton steps gave 2.3 ulp, one instruction more) instead of a
-// square root and a division, the two slowest instructions of the pair formula; the force is
+// 1/r comes from inverse_sqrt (interleaved_xyz.hpp: rsqrt14 and one fourth-order correction,
+// at most 1.5 ulp off; two Newton steps gave 2.3 ulp, one instruction more) instead of a square
+// root and a division, the two slowest instructions of the pair formula; the force is
 // k (R/r - 1) d. Deterministic on a given CPU; the last bits may differ from the portable loop
 // and between CPU vendors.
 // With Sampling, also the per-particle stress sums (arm * f_a * n_b: xx yy zz yz xz xy) and
@@ -118,9 +125,8 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
       const __m256i j = run ? _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(jj[0])), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7))
                             : _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jj));
       const __m512d zero = _mm512_setzero_pd();
-      // Neighbour positions: eight 3-double loads and a transpose, cheaper than three gathers.
-      // Whole 4-double loads (x, y, z and the next particle's x, unused); the last particle
-      // has no next one, so groups that hold it take 3-double masked loads.
+      // Neighbour positions: a window of the lane copy, a run, or eight loads and a transpose
+      // (gather_xyz; 3-double loads for groups that hold the last particle, which has no next one).
       __m512d xj, yj, zj;
       const std::int16_t window = in.windows ? in.windows[(t / 8) * slots + slot] : NeighbourList::kNoWindow;
       if (window != NeighbourList::kNoWindow) [[likely]] {
@@ -134,31 +140,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
         // j .. j + 7: 24 consecutive doubles, three loads and six permutations
         load_xyz(X + 3 * static_cast<std::size_t>(jj[0]), 8, xj, yj, zj);
       } else {
-      __m512d a01, a23, a45, a67;
-      if (!_mm256_cmpeq_epi32_mask(j, last_particle)) [[likely]] {
-        a01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[0])), _mm256_loadu_pd(X + 3 * jj[1]), 1);
-        a23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[2])), _mm256_loadu_pd(X + 3 * jj[3]), 1);
-        a45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[4])), _mm256_loadu_pd(X + 3 * jj[5]), 1);
-        a67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(X + 3 * jj[6])), _mm256_loadu_pd(X + 3 * jj[7]), 1);
-      } else {
-        a01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[0])),
-                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[1]), 1);
-        a23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[2])),
-                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[3]), 1);
-        a45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[4])),
-                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[5]), 1);
-        a67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(7, X + 3 * jj[6])),
-                                 _mm256_maskz_loadu_pd(7, X + 3 * jj[7]), 1);
-      }
-      const __m512i pick_xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
-      const __m512i pick_z = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
-      const __m512i low = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
-      const __m512i high = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
-      const __m512d xy03 = _mm512_permutex2var_pd(a01, pick_xy, a23), xy47 = _mm512_permutex2var_pd(a45, pick_xy, a67);
-      const __m512d z03 = _mm512_permutex2var_pd(a01, pick_z, a23), z47 = _mm512_permutex2var_pd(a45, pick_z, a67);
-      xj = _mm512_permutex2var_pd(xy03, low, xy47);
-      yj = _mm512_permutex2var_pd(xy03, high, xy47);
-      zj = _mm512_permutex2var_pd(z03, low, z47);
+        gather_xyz(X, jj, !_mm256_cmpeq_epi32_mask(j, last_particle), xj, yj, zj);
       }
       // one radius for all (monodisperse packings): no gather
       const __m512d rj = UniformRadius ? ra
@@ -170,13 +152,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
       if constexpr (PY) dy = _mm512_fnmadd_pd(vly, _mm512_roundscale_pd(_mm512_mul_pd(dy, vily), kRound), dy);
       if constexpr (PZ) dz = _mm512_fnmadd_pd(vlz, _mm512_roundscale_pd(_mm512_mul_pd(dz, vilz), kRound), dz);
       const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-      __m512d y = _mm512_rsqrt14_pd(r2);
-      {
-        // one step of fourth order: y (1 + e/2 + 3e^2/8 + 5e^3/16), e = 1 - r2 y^2 (|e| < 2^-13)
-        const __m512d e = _mm512_fnmadd_pd(_mm512_mul_pd(r2, y), y, _mm512_set1_pd(1.0));
-        const __m512d poly = _mm512_fmadd_pd(_mm512_fmadd_pd(_mm512_set1_pd(5.0 / 16.0), e, _mm512_set1_pd(3.0 / 8.0)), e, half);
-        y = _mm512_fmadd_pd(_mm512_mul_pd(y, e), poly, y);
-      }
+      const __m512d y = inverse_sqrt(r2);
       // c = k overlap / r = k (R / r - 1)
       const __m512d stretch = _mm512_fmsub_pd(_mm512_add_pd(ra, rj), y, _mm512_set1_pd(1.0));
       const __mmask8 touching = _mm512_mask_cmp_pd_mask(valid, stretch, zero, _CMP_GT_OQ);

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 #include <cerrno>
 #include <cstring>
 #include <atomic>
@@ -65,6 +66,27 @@ void write_impl(H5::Group& group, const std::string& name, const T* data, std::s
   if (!failure.empty()) throw H5::DataSetIException("H5Dwrite", fmt::format("writing dataset '{}' failed: {}", name, failure));
 }
 
+// The number of values of a shape, or 0 with `ok` false where the product overflows 64 bits
+// (a corrupted shape; HDF5 does not check it on reading).
+hsize_t value_count(const std::vector<hsize_t>& dims, bool& ok) {
+  hsize_t total = 1;
+  ok = true;
+  for (auto d : dims) {
+    if (d != 0 && total > std::numeric_limits<hsize_t>::max() / d) {
+      ok = false;
+      return 0;
+    }
+    total *= d;
+  }
+  return total;
+}
+
+// Whether `count` values of `element` bytes fit in the `stored` bytes the file holds for them
+// (a corrupted shape or datatype must not make us allocate more than the file holds).
+bool fits_storage(hsize_t count, std::size_t element, hsize_t stored) {
+  return count == 0 || (element != 0 && count <= stored / element);
+}
+
 // Whether any message of the current HDF5 error stack contains `what`.
 bool stack_mentions(const char* what) {
   struct Search {
@@ -118,12 +140,13 @@ Array<T> read_impl(const H5::Group& group, const std::string& name, const std::s
     if (rank < 0 || rank > 32) throw Error(fmt::format("{}: dataset '{}' has a malformed shape; the file is corrupted", file, name));
     out.dims.resize(static_cast<std::size_t>(rank));
     space.getSimpleExtentDims(out.dims.data());
-    hsize_t total = 1;
-    for (auto d : out.dims) total *= d;
+    bool counted = false;
+    const hsize_t total = value_count(out.dims, counted);
+    if (!counted) throw Error(fmt::format("{}: dataset '{}' has a shape too large to exist; the file is corrupted", file, name));
     // A corrupted shape must not make us allocate more than the file holds.
     const std::size_t element = set.getDataType().getSize();
     const hsize_t stored = set.getStorageSize();
-    if (total != 0 && (element == 0 || total > stored / element)) {
+    if (!fits_storage(total, element, stored)) {
       throw Error(fmt::format("{}: dataset '{}' claims {} values but the file stores only {} bytes of it; the file is "
                               "truncated or corrupted", file, name, total, stored));
     }
@@ -226,7 +249,14 @@ void hash_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, boo
       f.text(read_string_attribute(o, name, path));
       continue;
     }
-    const hsize_t points = attr.getSpace().getSimpleExtentNpoints();
+    const hssize_t npoints = attr.getSpace().getSimpleExtentNpoints();
+    const hsize_t points = npoints > 0 ? static_cast<hsize_t>(npoints) : 0;
+    // (HDF5 sizes an attribute's storage from its shape, so a corrupted shape passes the storage
+    // check; granwave's own attributes hold a few values each, far below the cap)
+    constexpr hsize_t kLargestAttribute = hsize_t{1} << 16;  // bytes: HDF5's compact attribute limit
+    if (npoints < 0 || !fits_storage(points, type.getSize(), H5Aget_storage_size(attr.getId())) ||
+        !fits_storage(points, type.getSize(), kLargestAttribute))
+      throw Error(fmt::format("attribute '{}{}' claims more values than granwave writes or the file stores", path, name));
     std::vector<unsigned char> buffer;
     if (digest == Digest::Legacy) {
       buffer.resize(static_cast<std::size_t>(points * type.getSize()));
@@ -286,13 +316,10 @@ void hash_group(Fnv& f, const H5::Group& g, const std::string& path, bool root, 
       std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(0, space.getSimpleExtentNdims())));
       space.getSimpleExtentDims(dims.data());
       if (digest == Digest::Native) f.number(dims.size());
-      hsize_t total = 1;
-      for (auto d : dims) {
-        f.number(d);
-        total *= d;
-      }
-      const std::size_t element = dtype.getSize();
-      if (total != 0 && (element == 0 || total > set.getStorageSize() / element)) {
+      for (auto d : dims) f.number(d);
+      bool counted = false;
+      const hsize_t total = value_count(dims, counted);
+      if (!counted || !fits_storage(total, dtype.getSize(), set.getStorageSize())) {
         throw Error(fmt::format("dataset '{}{}' is larger than what the file stores", path, name));
       }
       hash_dataset_values(f, set, dtype, total, path + name, digest);
