@@ -282,6 +282,70 @@ TEST_P(FusedKicks, GiveTheSameNumbersAsPlainSteps) {
   EXPECT_GT(wrapped, 0u);
 }
 
+// Laws that read velocities (dashpots, friction) cannot fuse their kicks into the force pass:
+// a step with next_step_follows and no sample leaves its closing kick to the next step's
+// opening pass instead. Again the numbers of plain steps, bit for bit: positions, velocities,
+// spins, forces, torques and tangential histories, rebuilds included, in one thread or two.
+TEST(Stepping, DeferredClosingKicksOfVelocityDependentLawsGiveTheSameNumbersAsPlainSteps) {
+  for (const std::string law : {"linear_damped", "hertz_mindlin_friction"}) {
+    SCOPED_TRACE(law);
+    Config config = hot_gas_case();
+    if (law == "linear_damped") {
+      config.contact.damping = 0.3;
+    } else {
+      config.contact.model = "hertz";
+      config.contact.youngs_modulus = 1e9;
+      config.contact.tangential = "mindlin";
+      config.contact.friction = 0.4;
+    }
+    const Packing packing = build_packing(config);
+    System plain = hot_gas(packing, config), deferred = hot_gas(packing, config);
+    ASSERT_TRUE(plain.law.reads_velocities());
+    const double dt = 1e-7;
+    const int steps = 400;
+#ifdef GRANWAVE_HAVE_OPENMP
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+#endif
+    for (int step = 1; step <= steps; ++step) velocity_verlet_step(plain, dt);
+#ifdef GRANWAVE_HAVE_OPENMP
+    omp_set_num_threads(2);
+#endif
+    int deferred_steps = 0;
+    for (int step = 1; step <= steps; ++step) {
+      velocity_verlet_step(deferred, dt, nullptr, step % 7 != 0 && step < steps);  // synchronised every 7th step
+      deferred_steps += deferred.stepping.closing_kick_pending;
+      EXPECT_FALSE(deferred.stepping.opening_kick_done) << "a law that reads velocities fuses no kick into its pass";
+      if (step % 7 == 0) EXPECT_FALSE(deferred.stepping.closing_kick_pending);
+    }
+#ifdef GRANWAVE_HAVE_OPENMP
+    omp_set_num_threads(saved);
+#endif
+    EXPECT_GT(deferred_steps, steps / 2);
+    EXPECT_FALSE(deferred.stepping.closing_kick_pending);
+    EXPECT_GT(plain.neighbours.builds(), 5u);
+    EXPECT_EQ(plain.neighbours.builds(), deferred.neighbours.builds());
+    const Particles &a = plain.particles, &b = deferred.particles;
+    ASSERT_EQ(a.size(), b.size());
+    auto same = [](const Vec3& u, const Vec3& v) { return u.x == v.x && u.y == v.y && u.z == v.z; };
+    std::size_t differ = 0;
+    for (std::size_t p = 0; p < a.size(); ++p) {
+      differ += !same(a.position[p], b.position[p]) + !same(a.velocity[p], b.velocity[p]) + !same(a.force[p], b.force[p]);
+      if (a.has_rotations()) differ += !same(a.angular_velocity[p], b.angular_velocity[p]) + !same(a.torque[p], b.torque[p]);
+    }
+    EXPECT_EQ(differ, 0u);
+    ASSERT_EQ(plain.tangential_history.size(), deferred.tangential_history.size());
+    for (std::size_t e = 0; e < plain.tangential_history.size(); ++e)
+      differ += !same(plain.tangential_history[e], deferred.tangential_history[e]);
+    EXPECT_EQ(differ, 0u);
+    if (law == "hertz_mindlin_friction") {
+      double spin = 0.0;
+      for (const Vec3& w : a.angular_velocity) spin = std::max(spin, norm(w));
+      EXPECT_GT(spin, 0.0) << "the gas spins: the torques and the rotation kicks are compared";
+    }
+  }
+}
+
 // At a sample, the pass that closes the step sums the layer velocities and the kinetic energy
 // (before it does the next step's opening kick, when fused): the same numbers, bit for bit, as
 // a plain step's sample and as summing the particles' velocities afterwards; and they are the

@@ -11,10 +11,11 @@ namespace {
 double bound_lo(const Box& box, int axis) { return box.periodic[axis] ? box.lo[axis] : -HUGE_VAL; }
 double bound_hi(const Box& box, int axis) { return box.periodic[axis] ? box.hi[axis] : HUGE_VAL; }
 
-// v += h F/m (and omega += h T/I), then x += dt v, with what the neighbour-list check needs
-// (the largest speed, whether a particle left the box along a periodic axis): one pass.
+// v += h F/m (and omega += h T/I), `kicks` times (1, or 2: the previous step's closing kick
+// too, as separate passes would add them), then x += dt v, with what the neighbour-list check
+// needs (the largest speed, whether a particle left the box along a periodic axis): one pass.
 // lanes: if given, the drifted positions are copied there too.
-DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt, bool rotations,
+DriftReport kick_drift(Particles& particles, std::size_t n, double h, int kicks, double dt, bool rotations,
                        const NeighbourList& neighbours, const Box& box, LanePositions* lanes) {
   double* __restrict lane_x = lanes ? lanes->x.data() : nullptr;
   double* __restrict lane_y = lanes ? lanes->y.data() : nullptr;
@@ -32,6 +33,7 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
 #pragma omp parallel for schedule(static) reduction(max : max_speed2) reduction(|| : outside) if (n > 1024)
   for (std::size_t p = 0; p < n; ++p) {
     add_scaled(v[p], h * inv_m[p], f[p]);
+    if (kicks == 2) add_scaled(v[p], h * inv_m[p], f[p]);
     add_scaled(x[p], dt, v[p]);
     if (lane_x) lane_x[p] = x[p].x, lane_y[p] = x[p].y, lane_z[p] = x[p].z;
     max_speed2 = std::max(max_speed2, speed2(v[p]));
@@ -43,7 +45,10 @@ DriftReport kick_drift(Particles& particles, std::size_t n, double h, double dt,
     const Vec3* __restrict t = particles.torque.data();
     const double* __restrict inv_i = particles.inv_inertia.data();
 #pragma omp parallel for schedule(static) if (n > 1024)
-    for (std::size_t p = 0; p < n; ++p) add_scaled(w[p], h * inv_i[p], t[p]);
+    for (std::size_t p = 0; p < n; ++p) {
+      add_scaled(w[p], h * inv_i[p], t[p]);
+      if (kicks == 2) add_scaled(w[p], h * inv_i[p], t[p]);
+    }
   }
   report.max_speed2 = max_speed2;
   report.outside = outside;
@@ -120,8 +125,10 @@ DriftReport open_step(System& system, double dt) {
     system.stepping.opening_kick_done = false;
     report = drift(system.particles, system.owned(), dt, system.stepping.kicked_max_speed2, system.neighbours, system.box, lanes);
   } else {
-    report = kick_drift(system.particles, system.owned(), 0.5 * dt, dt, system.law.makes_torques(), system.neighbours,
-                        system.box, lanes);
+    const int kicks = system.stepping.closing_kick_pending ? 2 : 1;
+    system.stepping.closing_kick_pending = false;
+    report = kick_drift(system.particles, system.owned(), 0.5 * dt, kicks, dt, system.law.makes_torques(),
+                        system.neighbours, system.box, lanes);
   }
   system.cache.lanes.current = lanes && system.ghosts == 0;
   return report;
@@ -130,6 +137,12 @@ DriftReport open_step(System& system, double dt) {
 void close_step(System& system, double dt, ForceSample* sample, bool next_step_follows) {
   if (next_step_follows && compute_forces_kicking_twice(system, 0.5 * dt, sample)) {
     system.stepping.opening_kick_done = true;
+    return;
+  }
+  if (next_step_follows && !sample && system.law.reads_velocities()) {
+    // (the kick would be a pass of its own: the next open_step does it)
+    compute_forces(system, dt, 0.0, nullptr);
+    system.stepping.closing_kick_pending = true;
     return;
   }
   compute_forces(system, dt, 0.5 * dt, sample);

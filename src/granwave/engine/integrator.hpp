@@ -15,7 +15,9 @@ namespace granwave {
 // between. For laws whose forces do not depend on velocities the force pass then also does the
 // next step's opening kick (the same numbers: v += dt/2 F/m twice) and does not store F, which
 // saves a pass over velocities and forces; velocity then holds v(n + 1/2) and force is stale
-// until a step without next_step_follows (system.opening_kick_done says which).
+// until a step without next_step_follows (system.opening_kick_done says which). For laws that
+// read velocities, a step without a sample leaves its closing kick to the next step's opening
+// pass instead (system.closing_kick_pending): the same numbers, one pass fewer.
 void velocity_verlet_step(System& system, double dt, ForceSample* sample = nullptr, bool next_step_follows = false);
 
 // The two halves of a step, for a distributed run that exchanges particles in between:

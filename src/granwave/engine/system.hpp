@@ -37,6 +37,12 @@ struct StepState {
   // only drifts. False between steps otherwise, and whenever anything else reads the state.
   bool opening_kick_done = false;
   double kicked_max_speed2 = 0.0;  // with opening_kick_done: the largest |v|^2 after that kick
+  // Set by a step of a law that reads velocities (its kicks cannot be fused into the force
+  // pass) that left its closing kick to the next open_step (close_step with next_step_follows,
+  // no sample): velocity holds v(n + 1/2) before that kick, force is current, and the next
+  // open_step kicks twice (the same numbers, one pass over the particles fewer). False between
+  // steps otherwise, and whenever anything else reads the state.
+  bool closing_kick_pending = false;
 };
 
 struct System {

@@ -52,8 +52,8 @@ void LayerSums::fill(const System& system, const ForceSample& forces, int layers
     std::copy(forces.layer_motion.begin(), forces.layer_motion.end(), motion);
     return;
   }
-  if (system.stepping.opening_kick_done) {
-    throw Error("internal: a sample of a state whose velocities are half a step ahead (step with next_step_follows)");
+  if (system.stepping.opening_kick_done || system.stepping.closing_kick_pending) {
+    throw Error("internal: a sample of a state whose velocities are half a step off (step with next_step_follows)");
   }
   motion_sums(system, layers, std::span<double>(motion, motion_values(layers)));
 }

@@ -44,8 +44,8 @@ void gather_histories(const System& system, Checkpoint& c) {
 
 Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
                               const std::string& config_toml, const std::string& packing_file) {
-  if (system.stepping.opening_kick_done) {
-    throw Error("internal: a checkpoint of a state between steps whose velocities are half a step ahead");
+  if (system.stepping.opening_kick_done || system.stepping.closing_kick_pending) {
+    throw Error("internal: a checkpoint of a state between steps whose velocities are half a step off");
   }
   Checkpoint c;
   c.config_toml = config_toml;
