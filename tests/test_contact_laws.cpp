@@ -278,6 +278,33 @@ TEST(MindlinContact, ObliqueImpactSticksBelowTheCoulombLimit) {
   EXPECT_LT(norm(o.l_after - o.l_before), 1e-10 * o.m * 0.001 * kRadius);
 }
 
+// A history far shorter than anything a slip could leave (1e-100 m, partly along the normal:
+// it is turned into the tangent plane) must give a finite force, torque and history, on every
+// kernel path: the vector kernel's length factor |h| / |h_t| is computed as
+// |h|^2 / sqrt(|h|^2 |h_t|^2), whose product underflows there.
+TEST(MindlinContact, AVanishinglyShortHistoryGivesFiniteForcesOnEveryKernel) {
+  for (const bool damped : {false, true}) {  // the Mindlin kernel (AVX-512 builds), the generic one
+    ContactLaw law = hertz_law(1e8, 0.3);
+    law.tangential = MindlinTangential{MindlinTangential::effective_shear_modulus(1e8, 0.3), 0.5};
+    if (damped) law.damping = ConstantViscous{0.0};
+    const double delta = 1e-3 * kRadius;
+    System s = test::two_spheres(law, kRadius, kDensity, {0, 0, 0}, {0, 0, 2 * kRadius - delta}, {}, {}, 0.1 * kRadius);
+    prepare_forces(s, 1e-9, nullptr, false);
+    ASSERT_EQ(s.tangential_history.size(), s.neighbours.entries());
+    for (auto& h : s.tangential_history) h = Vec3{1e-100, 0.0, 1e-100};
+    prepare_forces(s, 1e-9, nullptr, false);
+    for (int p = 0; p < 2; ++p) {
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_TRUE(std::isfinite(s.particles.force[p][c])) << "damped " << damped;
+        EXPECT_TRUE(std::isfinite(s.particles.torque[p][c])) << "damped " << damped;
+      }
+    }
+    for (const auto& h : s.tangential_history)
+      for (int c = 0; c < 3; ++c) EXPECT_TRUE(std::isfinite(h[c])) << "damped " << damped;
+    EXPECT_LT(std::abs(s.particles.force[0].x), 1e-80) << "the spring of a 1e-100 m history pushes nothing";
+  }
+}
+
 // ------------------------------------------------------------------ rolling resistance
 
 TEST(RollingResistance, ASphereRollingOnFixedSpheresDeceleratesAtTheSliderTorque) {

@@ -17,6 +17,7 @@
 // only for groups where some pair slides. The numbers agree with the generic kernel's to a few
 // ulp (not bit for bit) and are the same for any number of threads: each particle sums its
 // neighbours in slot order, each block its particles in order.
+#include <cfloat>
 #include <cstring>
 
 // GCC 12's own intrinsic headers start some results from _mm512_undefined_pd, and with the
@@ -158,8 +159,10 @@ template <bool Sampling, bool UniformRadius, bool Image>
     const __m512d hn = dot3(hx, hy, hz, nx, ny, nz);
     const __m512d px = _mm512_fnmadd_pd(hn, nx, hx), py = _mm512_fnmadd_pd(hn, ny, hy), pz = _mm512_fnmadd_pd(hn, nz, hz);
     const __m512d new2 = dot3(px, py, pz, px, py, pz);
-    // sqrt(old2 / new2) = old2 / sqrt(old2 new2), or 1 where the projection is zero
-    const __mmask8 turned = _mm512_cmp_pd_mask(new2, zero, _CMP_GT_OQ);
+    // sqrt(old2 / new2) = old2 / sqrt(old2 new2), or 1 where the projection is zero (or so
+    // short, |h| < 1e-77 m, that old2 new2 is not a normal number: then the length is not given
+    // back, a change far below anything a force could show)
+    const __mmask8 turned = _mm512_cmp_pd_mask(_mm512_mul_pd(old2, new2), _mm512_set1_pd(DBL_MIN), _CMP_GE_OQ);
     const __m512d keep = _mm512_mask_mul_pd(one, turned, old2, inverse_sqrt(_mm512_mask_mul_pd(one, turned, old2, new2)));
     const __m512d lx = _mm512_fmadd_pd(dt, vtx, _mm512_mul_pd(keep, px));
     const __m512d ly = _mm512_fmadd_pd(dt, vty, _mm512_mul_pd(keep, py));
