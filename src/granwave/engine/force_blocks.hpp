@@ -74,6 +74,26 @@ inline void tally_stress(const Particles& p, std::uint32_t a, int layers, const 
   for (int c = 0; c < 9; ++c) out[kTallyStress + c] += st[c][t];
 }
 
+// The minimum image of the kernels, d -= L round(d / L) along each axis, without branches:
+// the box length and its inverse along periodic axes, 0 along bounded ones (d - 0 round(0) = d
+// exactly); `periodic` has bit c set for a periodic axis c.
+struct ImageLengths {
+  double lx, ilx, ly, ily, lz, ilz;
+  unsigned periodic;
+};
+inline ImageLengths image_lengths(const Box& box) {
+  ImageLengths im{};
+  double* l[3] = {&im.lx, &im.ly, &im.lz};
+  double* il[3] = {&im.ilx, &im.ily, &im.ilz};
+  for (int c = 0; c < 3; ++c) {
+    if (!box.periodic[c]) continue;
+    *l[c] = box.length(c);
+    *il[c] = 1.0 / *l[c];
+    im.periodic |= 1u << c;
+  }
+  return im;
+}
+
 // What the recorder needs of the motion, summed over one layer block in particle order.
 struct BlockMotion {
   double velocity[3] = {0.0, 0.0, 0.0};  // mobile particles of a recorded layer

@@ -109,9 +109,8 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
   Vec3* __restrict roll_history = kRolling ? s.rolling_history.data() : nullptr;
   // minimum image without branches: length 0 along bounded axes (d - 0 round(0) = d exactly);
   // round_to_integer is nearbyint for |d / L| < 2^51
-  const double lx = s.box.periodic[0] ? s.box.length(0) : 0.0, ilx = s.box.periodic[0] ? 1.0 / lx : 0.0;
-  const double ly = s.box.periodic[1] ? s.box.length(1) : 0.0, ily = s.box.periodic[1] ? 1.0 / ly : 0.0;
-  const double lz = s.box.periodic[2] ? s.box.length(2) : 0.0, ilz = s.box.periodic[2] ? 1.0 / lz : 0.0;
+  const ImageLengths image = image_lengths(s.box);
+  const double lx = image.lx, ilx = image.ilx, ly = image.ly, ily = image.ily, lz = image.lz, ilz = image.ilz;
   const std::uint32_t* block_start = s.cache.block_start.data();
   const std::uint32_t* groups = s.cache.layer_block_groups.data();
   const std::size_t work = s.cache.layer_block_groups.size() - 1;  // groups of whole layer blocks

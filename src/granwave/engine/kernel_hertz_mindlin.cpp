@@ -246,15 +246,14 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
   const std::uint32_t* nbr = s.neighbours.indices().data();
   const std::size_t stride = s.neighbours.stride();
   const std::uint32_t slots = static_cast<std::uint32_t>(s.neighbours.slots());
-  const double lx = s.box.periodic[0] ? s.box.length(0) : 0.0, ilx = s.box.periodic[0] ? 1.0 / lx : 0.0;
-  const double ly = s.box.periodic[1] ? s.box.length(1) : 0.0, ily = s.box.periodic[1] ? 1.0 / ly : 0.0;
-  const double lz = s.box.periodic[2] ? s.box.length(2) : 0.0, ilz = s.box.periodic[2] ? 1.0 / lz : 0.0;
+  const ImageLengths image = image_lengths(s.box);
+  const double lx = image.lx, ilx = image.ilx, ly = image.ly, ily = image.ily, lz = image.lz, ilz = image.ilz;
   const std::uint32_t* block_start = s.cache.block_start.data();
   const std::uint32_t* groups = s.cache.layer_block_groups.data();
   const std::size_t work = s.cache.layer_block_groups.size() - 1;  // groups of whole layer blocks
   double* block_values = Sampling ? sample->block_values.data() : nullptr;
   const bool uniform = s.neighbours.uniform_radius();
-  const unsigned periodic = (s.box.periodic[0] ? 1u : 0u) | (s.box.periodic[1] ? 2u : 0u) | (s.box.periodic[2] ? 4u : 0u);
+  const unsigned periodic = image.periodic;
 
 #pragma omp parallel for schedule(static) if (work > 1 && p.size() > 1024)
   for (std::size_t g = 0; g < work; ++g) {

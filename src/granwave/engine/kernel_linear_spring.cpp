@@ -278,9 +278,8 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
     if constexpr (kHertz) return (4.0 / 3.0) * normal.modulus;
     else return normal.stiffness;
   }();
-  const double lx = s.box.periodic[0] ? s.box.length(0) : 0.0, ilx = s.box.periodic[0] ? 1.0 / lx : 0.0;
-  const double ly = s.box.periodic[1] ? s.box.length(1) : 0.0, ily = s.box.periodic[1] ? 1.0 / ly : 0.0;
-  const double lz = s.box.periodic[2] ? s.box.length(2) : 0.0, ilz = s.box.periodic[2] ? 1.0 / lz : 0.0;
+  const ImageLengths image = image_lengths(s.box);
+  const double lx = image.lx, ilx = image.ilx, ly = image.ly, ily = image.ily, lz = image.lz, ilz = image.ilz;
   // Work blocks: when sampling, groups of whole layer blocks (the sums are per layer block);
   // otherwise the wide blocks (the forces are the same: each particle sums its own neighbours
   // in slot order, whatever the blocks).
@@ -294,7 +293,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
   // the pass closes the step: its velocities are the ones the sample records
   if constexpr (Sampling) sample->has_motion = KickTwice || half_kick > 0.0;
   const std::uint8_t* images = s.neighbours.image_axes().data();
-  const unsigned periodic = (s.box.periodic[0] ? 1u : 0u) | (s.box.periodic[1] ? 2u : 0u) | (s.box.periodic[2] ? 4u : 0u);
+  const unsigned periodic = image.periodic;
   const bool uniform = s.neighbours.uniform_radius();
 #ifdef GRANWAVE_AVX512
   // The lane copy pays while a packing's data stay in the caches; beyond, the traffic of a
