@@ -16,10 +16,21 @@ using namespace granwave;
 
 namespace {
 
-System make(int n_side, int layers) {
+// law 0: the linear reference spring; 1: Hertz; 2: Hertz + Mindlin + friction 0.5, with the
+// moduli of bench/cases/hertz_mindlin_large.toml (k_n = 1e5 N/m at the lattice overlap)
+System make(int n_side, int layers, int law = 0) {
   Config c;
   c.packing.nx = c.packing.ny = n_side;
   c.packing.layers = layers;
+  if (law > 0) {
+    c.contact.model = "hertz";
+    c.contact.youngs_modulus = 4.1926274578121e9;
+    c.contact.poisson_ratio = 0.25;
+  }
+  if (law > 1) {
+    c.contact.tangential = "mindlin";
+    c.contact.friction = 0.5;
+  }
   System s = make_system(build_packing(c), c);
   prepare_forces(s, c.wave.time_step);
   // a small kick so that the force pass sees a moving packing
@@ -38,7 +49,7 @@ void threads(const benchmark::State& state) {
 
 void BM_ForcePass(benchmark::State& state) {
   threads(state);
-  System s = make(static_cast<int>(state.range(0)), 200);
+  System s = make(static_cast<int>(state.range(0)), 200, static_cast<int>(state.range(2)));
   for (auto _ : state) {
     compute_forces(s, 1e-7);
     benchmark::DoNotOptimize(s.particles.force.data());
@@ -107,8 +118,16 @@ void BM_RecorderSample(benchmark::State& state) {
 
 }  // namespace
 
-// args: spheres per layer side, threads
-BENCHMARK(BM_ForcePass)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
+// args: spheres per layer side, threads (BM_ForcePass: and the law, as make's)
+BENCHMARK(BM_ForcePass)
+    ->Args({4, 1, 0})
+    ->Args({40, 1, 0})
+    ->Args({40, 2, 0})
+    ->Args({4, 1, 1})
+    ->Args({40, 1, 1})
+    ->Args({4, 1, 2})
+    ->Args({40, 1, 2})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NeighbourBuild)->Args({4, 1})->Args({40, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StepFused)->Args({4, 1})->Args({40, 1})->Args({40, 2})->Unit(benchmark::kMicrosecond);
