@@ -40,10 +40,16 @@ DPI = 150
 N_TRACES = 10
 MAX_MARKERS = 40          # pick markers per case and kind in arrivals.png
 PICK_STYLE = {  # kind -> (label, marker, filled, fit line style)
-    "peak": ("first peak", "o", True, "-"),
-    "threshold": ("10 % threshold", "s", False, "--"),
-    "precursor": ("precursor (front)", "^", False, ":"),
+    "main_lobe": ("main lobe (tracked)", "o", True, "-"),
+    "front": ("front (onset of the first lobe)", "^", False, ":"),
+    "lobe_threshold": ("10 % of the main lobe", "s", False, "--"),
+    "peak": ("first peak (diagnostic)", "x", True, "-."),
+    "threshold": ("10 % of the first peak", "+", True, (0, (1, 3))),
+    "precursor": ("precursor", "v", False, (0, (3, 1, 1, 1))),
 }
+# the picks arrivals.png shows: the tracked ones and the first-peak diagnostic (analyses written
+# before the tracker: the per-layer picks)
+ARRIVAL_KINDS = ("main_lobe", "front", "lobe_threshold", "peak")
 OVERLAP_FRACTION = 0.004  # fit lines closer than this fraction of the axis height look like one
 
 
@@ -75,6 +81,11 @@ def save_atomically(fig, path):
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+def arrival_kinds(case):
+    kinds = [k for k in ARRIVAL_KINDS if k in case.ana.picks]
+    return kinds if "main_lobe" in kinds else list(granwave_h5.PICK_KINDS)
+
 
 def speed_text(fit):
     """'218.08 \u00b1 0.012 m/s': the speed to the precision of its standard error."""
@@ -114,7 +125,7 @@ def fig_signals(cases, out, baseline, fmax):
         spacing = (dist[layers[-1]] - dist[layers[0]]) / max(1, len(layers) - 1)
         ax = axes[0, j]
         tms = res.time * 1e3
-        tp = ana.picks["peak"]
+        tp = ana.picks.get("main_lobe", ana.picks["peak"])
         for l in layers:
             y = x[:, l]
             peak = np.max(np.abs(y))
@@ -136,7 +147,8 @@ def fig_signals(cases, out, baseline, fmax):
                      f"to its peak |value| (right)", fontsize=9)
         ax.grid(alpha=0.3)
         if j == 0:
-            ax.plot([], [], "v", color="crimson", ms=4, label="first-peak pick")
+            ax.plot([], [], "v", color="crimson", ms=4,
+                    label="main-lobe pick" if "main_lobe" in ana.picks else "first-peak pick")
             ax.plot([], [], "|", color="0.45", ms=8, mew=1.2, label="t$_{reflect}$ (picks only before)")
             ax.legend(loc="lower right", fontsize=7, framealpha=0.9)
 
@@ -271,7 +283,7 @@ def fig_arrivals(cases, out):
     # the fit lines first, to find the ones that would hide each other
     lines = []   # (case index, kind, fit, t on grid [s] with NaN outside the fit range)
     for ci, case in enumerate(cases):
-        for kind in granwave_h5.PICK_KINDS:
+        for kind in arrival_kinds(case):
             fit = case.ana.fits.get(kind)
             if fit is None:
                 continue
@@ -318,7 +330,7 @@ def fig_arrivals(cases, out):
         nl = dist.size
         step = max(1, int(math.ceil(nl / MAX_MARKERS)))
         idx = np.arange((ci * step) // len(cases), nl, step)
-        for kind in granwave_h5.PICK_KINDS:
+        for kind in arrival_kinds(case):
             t = ana.picks[kind]
             if not np.any(np.isfinite(t)):
                 continue
@@ -334,6 +346,8 @@ def fig_arrivals(cases, out):
     jumps = {}
     for ci, case in enumerate(cases):
         for kind, fit in case.ana.fits.items():
+            if kind not in arrival_kinds(case):
+                continue
             for layer, size in fit.steps:
                 if layer >= 0:
                     jumps.setdefault((kind, layer), []).append((ci, size))

@@ -29,7 +29,8 @@ KNOWN_VERSIONS = {RESULTS_FORMAT: {1}, ANALYSIS_FORMAT: {1}}
 RESULTS_FILE = "results.h5"
 ANALYSIS_FILE = "analysis.h5"
 # pick kinds, in the order the figures draw them; also the names of the /speed/<kind> fits
-PICK_KINDS = ("peak", "threshold", "precursor")
+PICK_KINDS = ("peak", "threshold", "precursor")     # per-layer picks: picks/<kind>_time, _found
+TRACKED_KINDS = {"main_lobe": "main_lobe_time", "front": "front_time", "lobe_threshold": "lobe_threshold_time"}
 
 
 class LayoutError(RuntimeError):
@@ -217,9 +218,14 @@ def read_analysis(path_or_dir):
             t = data(f"picks/{kind}_time").copy()
             t[data(f"picks/{kind}_found", np.uint8) == 0] = np.nan
             picks[kind] = t
+        # the tracked main lobe, its flank and the front (NaN where not found); analyses
+        # written before the tracker have none
+        tracked = [k for k, name in TRACKED_KINDS.items() if f"picks/{name}" in f and f"speed/{k}" in f]
+        for kind in tracked:
+            picks[kind] = data(f"picks/{TRACKED_KINDS[kind]}")
         fit_layers = data("speed/fit_layers", np.int64)
         fits = {}
-        for kind in PICK_KINDS:
+        for kind in tuple(tracked) + PICK_KINDS:
             fit = _read_fit(f, path, kind, fit_layers)
             if fit is not None:
                 fits[kind] = fit

@@ -2,6 +2,8 @@
 // (study/output_folder.hpp). Each test runs the real binary on a sandbox folder and checks exit
 // codes, messages, and which files changed, byte for byte.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -9,6 +11,7 @@
 #include <H5Cpp.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -307,8 +310,8 @@ TEST(OutputFolder, ASignalDuringTheAnalysisLeavesNoAnalysisAndNoTemporary) {
 
 TEST(OutputFolder, AnInterruptedPaperResumesToTheTableOfAnUninterruptedOne) {
   const fs::path s = sandbox("paper");
-  ASSERT_EQ(run_cli({"paper", "--out", "whole", "--no-figures", "--quiet", "--threads", "1"}, s).code, 0);
-  const pid_t pid = start({"paper", "--out", "cut", "--no-figures", "--quiet", "--threads", "1"}, s, s / "cut.log");
+  ASSERT_EQ(run_cli({"paper", "--seeds", "2", "--out", "whole", "--no-figures", "--quiet", "--threads", "1"}, s).code, 0);
+  const pid_t pid = start({"paper", "--seeds", "2", "--out", "cut", "--no-figures", "--quiet", "--threads", "1"}, s, s / "cut.log");
   ASSERT_TRUE(wait_until([&] { return fs::exists(s / "cut" / "poly-half-delta" / "seed-1" / "analysis.h5"); }, 300));
   ::kill(pid, SIGINT);
   ASSERT_EQ(wait_for(pid), 130) << read_file(s / "cut.log");
@@ -317,10 +320,10 @@ TEST(OutputFolder, AnInterruptedPaperResumesToTheTableOfAnUninterruptedOne) {
   EXPECT_FALSE(fs::exists(s / "cut" / "table.md"));
   const auto kept = read_file(s / "cut" / "monodisperse" / "seed-1" / "results.h5");
   // a plain re-run refuses, and names --resume
-  const Outcome plain = run_cli({"paper", "--out", "cut", "--no-figures", "--quiet"}, s);
+  const Outcome plain = run_cli({"paper", "--seeds", "2", "--out", "cut", "--no-figures", "--quiet"}, s);
   EXPECT_EQ(plain.code, 2) << plain.log;
   EXPECT_NE(plain.log.find("--resume"), std::string::npos) << plain.log;
-  const Outcome resumed = run_cli({"paper", "--out", "cut", "--no-figures", "--quiet", "--resume", "--threads", "1"}, s);
+  const Outcome resumed = run_cli({"paper", "--seeds", "2", "--out", "cut", "--no-figures", "--quiet", "--resume", "--threads", "1"}, s);
   ASSERT_EQ(resumed.code, 0) << resumed.log;
   EXPECT_EQ(read_file(s / "cut" / "monodisperse" / "seed-1" / "results.h5"), kept);  // kept, not run again
   EXPECT_EQ(read_file(s / "cut" / "table.md"), read_file(s / "whole" / "table.md"));
@@ -332,4 +335,41 @@ TEST(OutputFolder, AnInterruptedPaperResumesToTheTableOfAnUninterruptedOne) {
   };
   EXPECT_EQ(without_seconds(read_file(s / "cut" / "table.csv")), without_seconds(read_file(s / "whole" / "table.csv")));
   EXPECT_TRUE(temporaries(s).empty());
+
+  // The table of this 2-seed study: its columns, one realisation of the monodisperse packing and
+  // two of each polydisperse one, and standard errors that are the standard deviations / sqrt(2).
+  std::istringstream csv(read_file(s / "whole" / "table.csv"));
+  std::string header;
+  std::getline(csv, header);
+  std::vector<std::string> names;
+  for (std::istringstream h(header); std::getline(h, names.emplace_back(), ',');) {}
+  names.pop_back();
+  for (const char* column : {"case", "da_over_delta", "realisations", "coordination_mean", "coordination_std", "v_theory_mean",
+                             "v_theory_std", "v_main_lobe_mean", "v_main_lobe_std", "v_main_lobe_sem", "v_front_mean",
+                             "v_front_std", "v_threshold_mean", "v_threshold_std", "fit_first_layer", "fit_last_layer",
+                             "seconds"})
+    EXPECT_NE(std::find(names.begin(), names.end(), column), names.end()) << "table.csv has no column " << column;
+  auto at = [&](const std::vector<std::string>& row, const std::string& column) {
+    return row.at(static_cast<std::size_t>(std::find(names.begin(), names.end(), column) - names.begin()));
+  };
+  int rows = 0;
+  for (std::string line; std::getline(csv, line); ++rows) {
+    std::vector<std::string> row;
+    for (std::istringstream l(line); std::getline(l, row.emplace_back(), ',');) {}
+    row.pop_back();
+    ASSERT_EQ(row.size(), names.size()) << line;
+    const int realisations = std::stoi(at(row, "realisations"));
+    EXPECT_EQ(realisations, std::stod(at(row, "da_over_delta")) > 0.0 ? 2 : 1) << line;
+    EXPECT_EQ(at(row, "fit_first_layer"), "50");
+    EXPECT_EQ(at(row, "fit_last_layer"), "150");
+    for (const std::string v : {"v_main_lobe", "v_front", "v_threshold"}) {
+      const double mean = std::stod(at(row, v + "_mean")), std = std::stod(at(row, v + "_std")),
+                   sem = std::stod(at(row, v + "_sem"));
+      EXPECT_GT(mean, 150.0) << v << ": " << line;
+      EXPECT_LT(mean, 230.0) << v << ": " << line;
+      EXPECT_NEAR(sem, std / std::sqrt(static_cast<double>(realisations)), 2e-6) << v << ": " << line;
+      if (realisations > 1) EXPECT_GT(std, 0.0) << v << ": " << line;  // two seeds, two packings
+    }
+  }
+  EXPECT_EQ(rows, 4);
 }

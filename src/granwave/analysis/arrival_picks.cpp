@@ -101,4 +101,32 @@ ArrivalPick pick_arrival(std::span<const double> time, std::span<const double> s
   return pick;
 }
 
+double rising_crossing(std::span<const double> time, std::span<const double> s, std::size_t top, double level,
+                       std::size_t first) {
+  if (top >= s.size() || top >= time.size() || !(s[top] >= level)) return ArrivalPick::nan;
+  std::size_t j = top;
+  while (j > first && s[j - 1] >= level) --j;
+  if (j <= first) return ArrivalPick::nan;  // the flank starts before `first`
+  const double f = (level - s[j - 1]) / (s[j] - s[j - 1]);
+  return time[j - 1] + f * (time[j] - time[j - 1]);
+}
+
+int gate_pick(ArrivalPick& pick, double earliest) {
+  int removed = 0;
+  const double floor = std::isfinite(pick.noise_floor) ? pick.noise_floor : 0.0;
+  if (pick.peak_found && (pick.peak_time < earliest || !(pick.peak_height > floor))) {
+    pick.peak_found = false, pick.peak_time = pick.peak_height = ArrivalPick::nan, pick.peak_index = -1;
+    ++removed;
+  }
+  if (pick.threshold_found && (!pick.peak_found || pick.threshold_time < earliest)) {
+    pick.threshold_found = false, pick.threshold_time = ArrivalPick::nan;
+    ++removed;
+  }
+  if (pick.precursor_found && (pick.precursor_time < earliest || !(pick.precursor_height > floor))) {
+    pick.precursor_found = false, pick.precursor_time = pick.precursor_height = ArrivalPick::nan, pick.precursor_index = -1;
+    ++removed;
+  }
+  return removed;
+}
+
 }  // namespace granwave::analysis

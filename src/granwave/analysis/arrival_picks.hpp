@@ -66,6 +66,17 @@ struct ArrivalPick {
   std::size_t samples = 0;       // samples with t < t_reflect
 };
 
+// The last upward crossing of `level` before sample `top`, searching back to sample `first` at
+// the earliest: the time where the line between the two samples that straddle the level meets
+// it. NaN if s is at or above the level from `first` to `top`, or below it at `top`.
+double rising_crossing(std::span<const double> time, std::span<const double> s, std::size_t top, double level,
+                       std::size_t first);
+
+// The gate: a pick earlier than `earliest` (the earliest time anything can reach the layer) or,
+// for the peak and precursor, not above the layer's noise floor, is a pick of noise: it becomes
+// "not found" (NaN). A threshold pick goes with its peak. Returns the number of picks removed.
+int gate_pick(ArrivalPick& pick, double earliest);
+
 // Throws granwave::Error if time and s differ in length, or t_reflect or a setting is not finite
 // or out of range (fractions in (0, 1], noise_floor >= 0).
 ArrivalPick pick_arrival(std::span<const double> time, std::span<const double> s, double t_reflect,

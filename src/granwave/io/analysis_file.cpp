@@ -75,6 +75,15 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(set, "dispersion_before_reflection", static_cast<i64>(s.dispersion_before_reflection));
     h5::attribute(set, "time_padding", static_cast<i64>(s.dispersion.time_padding));
     h5::attribute(set, "space_window", static_cast<i64>(s.dispersion.space_window));
+    h5::attribute(set, "reference_layer", static_cast<i64>(s.track.reference_entry));
+    h5::attribute(set, "track_max_gap", static_cast<i64>(s.track.max_gap));
+    h5::attribute(set, "track_tolerance_steps", s.track.tolerance_steps);
+    h5::attribute(set, "track_min_height_ratio", s.track.min_height_ratio);
+    h5::attribute(set, "lobe_threshold_fraction", s.track.threshold_fraction);
+    h5::attribute(set, "gate_margin", s.track.gate_margin);
+    h5::attribute(set, "front_fraction", s.track.front_fraction);
+    h5::attribute(set, "lobe_fit_first", static_cast<i64>(s.lobe_fit.first));
+    h5::attribute(set, "lobe_fit_last", static_cast<i64>(s.lobe_fit.last));
 
     h5::write(file, "layer_z", d.layer_z, {nl});
     h5::write(file, "rest_sigma_zz", d.rest_sigma_zz, {nl});
@@ -102,6 +111,24 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::write(picks, "precursor_found", qf, {nl});
     h5::write(picks, "max_compression", mc, {nl});
     h5::write(picks, "noise_floor", nf, {nl});
+    // the tracked main lobe, its flank and the front, per layer (status 3: not on the fit path)
+    h5::write(picks, "earliest", r.earliest, {nl});
+    h5::attribute(picks, "gated_picks", static_cast<i64>(r.gated_picks));
+    h5::attribute(picks, "reference_layer", r.tracked.tracked ? static_cast<i64>(r.fit_layers.at(r.tracked.reference)) : i64{-1});
+    h5::attribute(picks, "not_reached", static_cast<i64>(r.tracked.not_reached));
+    h5::attribute(picks, "lost", static_cast<i64>(r.tracked.lost));
+    std::vector<double> lt(nl, analysis::TrackedPicks::nan), lh = lt, lq = lt, ft = lt;
+    std::vector<std::uint8_t> ls(nl, 3);
+    for (std::size_t i = 0; i < r.fit_layers.size() && i < r.tracked.lobe_time.size(); ++i) {
+      const std::size_t l = r.fit_layers[i];
+      lt[l] = r.tracked.lobe_time[i], lh[l] = r.tracked.lobe_height[i], lq[l] = r.tracked.threshold_time[i];
+      ft[l] = r.front_time.at(i), ls[l] = static_cast<std::uint8_t>(r.tracked.lobe_status[i]);
+    }
+    h5::write(picks, "main_lobe_time", lt, {nl});
+    h5::write(picks, "main_lobe_height", lh, {nl});
+    h5::write(picks, "main_lobe_status", ls, {nl});
+    h5::write(picks, "lobe_threshold_time", lq, {nl});
+    h5::write(picks, "front_time", ft, {nl});
 
     H5::Group speed = file.createGroup("speed");
     std::vector<std::int32_t> fit_layers(r.fit_layers.begin(), r.fit_layers.end());
@@ -109,6 +136,9 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     write_fit(speed, "peak", r.peak_fit, r.fit_layers);
     write_fit(speed, "threshold", r.threshold_fit, r.fit_layers);
     write_fit(speed, "precursor", r.precursor_fit, r.fit_layers);
+    write_fit(speed, "main_lobe", r.lobe_fit, r.fit_layers);
+    write_fit(speed, "front", r.front_fit, r.fit_layers);
+    write_fit(speed, "lobe_threshold", r.lobe_threshold_fit, r.fit_layers);
 
     H5::Group th = file.createGroup("theory");
     const auto& t = r.theory;
@@ -121,6 +151,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(th, "particle_mass", t.particle_mass);
     h5::attribute(th, "lattice_speed", t.lattice_speed);
     h5::attribute(th, "reflection_speed", t.reflection_speed);
+    h5::attribute(th, "fastest_speed", t.fastest_speed);
     h5::attribute(th, "major_asymmetry", t.major_asymmetry);
     h5::attribute(th, "minor_asymmetry", t.minor_asymmetry);
     h5::write(th, "stiffness", std::vector<double>(t.tensor.c.begin(), t.tensor.c.end()), {3, 3, 3, 3});

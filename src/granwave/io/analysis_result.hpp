@@ -9,6 +9,7 @@
 
 #include "granwave/analysis/arrival_picks.hpp"
 #include "granwave/analysis/dispersion.hpp"
+#include "granwave/analysis/lobe_tracker.hpp"
 #include "granwave/analysis/spectra.hpp"
 #include "granwave/analysis/speed_fit.hpp"
 #include "granwave/analysis/stiffness_tensor.hpp"
@@ -17,8 +18,10 @@
 namespace granwave {
 
 struct AnalysisSettings {
-  analysis::PickSettings picks;
-  analysis::SpeedFitSettings fit;  // entries counted from the source (study/analyse_case.hpp)
+  analysis::PickSettings picks;    // the per-layer picks (first peak: a diagnostic of lobe jumps)
+  analysis::SpeedFitSettings fit;  // their fits; entries counted from the source (study/analyse_case.hpp)
+  analysis::TrackSettings track;   // the main-lobe tracker, the front and the threshold on the lobe's flank
+  analysis::SpeedFitSettings lobe_fit{50, 151, 3.0};  // their fits: layers 50 to 150 from the source
   double reflection_margin = 1.1;  // v_bound = margin x the fastest theory speed
   double noise_multiple = 5.0;     // precursor floor >= this x the pre-arrival noise (0: off)
   int noise_min_layers = 20;       // layers nearer the source do not enter the noise estimate
@@ -59,6 +62,7 @@ struct TheoryResult {
   double particle_mass = 0.0;    // m = rho_p (4/3) pi a0^3 [kg]
   double lattice_speed = 0.0;    // l sqrt(k/m) [m/s]
   double reflection_speed = 0.0; // v_bound [m/s]
+  double fastest_speed = 0.0;    // v_max = max(l sqrt(k/m), v_P,z): nothing arrives earlier [m/s]
 };
 
 struct AnalysisResult {
@@ -66,11 +70,16 @@ struct AnalysisResult {
   AnalysisSettings settings;
   std::vector<double> distance;            // [nl] |z_l - z_e| [m]
   std::vector<double> t_reflect;           // [nl] [s]
+  std::vector<double> earliest;            // [nl] distance / (gate_margin x v_max) [s]: the gate's start
   double noise_level = 0.0;                // pre-arrival noise, max |s| [Pa]
   double noise_floor = 0.0;                // absolute floor given to the picks [Pa]
   std::vector<analysis::ArrivalPick> picks;  // [nl]
   std::vector<std::size_t> fit_layers;     // layer of each fit entry (entry 0 = the source)
   analysis::SpeedFit peak_fit, threshold_fit, precursor_fit;  // entries, not layers: map with fit_layers
+  analysis::TrackedPicks tracked;          // per fit entry (map with fit_layers)
+  std::vector<double> front_time;          // per fit entry: the onset of the first lobe [s]
+  analysis::SpeedFit lobe_fit, front_fit, lobe_threshold_fit;  // over settings.lobe_fit's window
+  std::size_t gated_picks = 0;             // per-layer picks outside the gate, turned "not found"
   TheoryResult theory;
   analysis::LayerSpectra spectra;
   analysis::DispersionMap dispersion;

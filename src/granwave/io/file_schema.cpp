@@ -77,20 +77,25 @@ std::vector<Entry> analysis() {
   for (const char* s : {"sample_interval", "layer_spacing"}) e.push_back(attr(s, T::Float64));
   e.push_back(group("settings"));
   for (const char* s : {"peak_fraction", "prominence_fraction", "threshold_fraction", "noise_fraction", "noise_floor",
-                        "jump_factor", "reflection_margin", "noise_multiple"})
+                        "jump_factor", "reflection_margin", "noise_multiple", "track_tolerance_steps",
+                        "track_min_height_ratio", "lobe_threshold_fraction", "gate_margin", "front_fraction"})
     e.push_back(attr(std::string("settings/") + s, T::Float64));
   for (const char* s : {"fit_first", "fit_last", "noise_min_layers", "time_window", "dispersion_before_reflection",
-                        "time_padding", "space_window"})
+                        "time_padding", "space_window", "reference_layer", "track_max_gap", "lobe_fit_first",
+                        "lobe_fit_last"})
     e.push_back(attr(std::string("settings/") + s, T::Int64));
   for (const char* s : {"layer_z", "rest_sigma_zz", "distance", "t_reflect"}) e.push_back(data(s, T::Float64, 1));
   e.insert(e.end(), {group("picks"), attr("picks/noise_level", T::Float64), attr("picks/noise_floor", T::Float64)});
+  for (const char* s : {"gated_picks", "reference_layer", "not_reached", "lost"})
+    e.push_back(attr(std::string("picks/") + s, T::Int64));
   for (const char* s : {"peak_time", "peak_height", "threshold_time", "precursor_time", "precursor_height",
-                        "max_compression", "noise_floor"})
+                        "max_compression", "noise_floor", "earliest", "main_lobe_time", "main_lobe_height",
+                        "lobe_threshold_time", "front_time"})
     e.push_back(data(std::string("picks/") + s, T::Float64, 1));
-  for (const char* s : {"peak_found", "threshold_found", "precursor_found"})
+  for (const char* s : {"peak_found", "threshold_found", "precursor_found", "main_lobe_status"})
     e.push_back(data(std::string("picks/") + s, T::UInt8, 1));
   e.insert(e.end(), {group("speed"), data("speed/fit_layers", T::Int32, 1)});
-  for (const std::string fit : {"peak", "threshold", "precursor"}) {
+  for (const std::string fit : {"peak", "threshold", "precursor", "main_lobe", "front", "lobe_threshold"}) {
     const std::string g = "speed/" + fit + "/";
     e.push_back(group("speed/" + fit));
     for (const char* s : {"ok", "first", "last", "used", "max_residual_layer", "step_detected", "step_layer"})
@@ -103,7 +108,7 @@ std::vector<Entry> analysis() {
   }
   e.push_back(group("theory"));
   for (const char* s : {"density", "volume", "mass", "p_speed_z", "lattice_spacing", "particle_mass", "lattice_speed",
-                        "reflection_speed", "major_asymmetry", "minor_asymmetry"})
+                        "reflection_speed", "fastest_speed", "major_asymmetry", "minor_asymmetry"})
     e.push_back(attr(std::string("theory/") + s, T::Float64));
   e.insert(e.end(), {
       attr("theory/contacts", T::Int64), data("theory/stiffness", T::Float64, 4), data("theory/voigt", T::Float64, 2),

@@ -124,7 +124,8 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   th.lattice_spacing = lattice_branch_length(data.radius, data.overlap);
   th.particle_mass = sphere_mass_by_pow(data.radius, data.density);
   th.lattice_speed = th.lattice_spacing * std::sqrt((data.stiffness + data.tangential_stiffness) / th.particle_mass);
-  th.reflection_speed = settings.reflection_margin * std::max(th.lattice_speed, th.p_speed_z);
+  th.fastest_speed = std::max(th.lattice_speed, th.p_speed_z);
+  th.reflection_speed = settings.reflection_margin * th.fastest_speed;
 
   // Geometry and reflection cut-off.
   const std::size_t e = static_cast<std::size_t>(data.excited_layer);
@@ -133,9 +134,11 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   const double ztop = data.layer_z[nl - 1] + d, zbot = data.layer_z[0] - d;
   r.distance.resize(nl);
   r.t_reflect.resize(nl);
+  r.earliest.resize(nl);
   for (std::size_t l = 0; l < nl; ++l) {
     const double z = data.layer_z[l];
     r.distance[l] = std::abs(z - ze);
+    r.earliest[l] = data.time[0] + r.distance[l] / (settings.track.gate_margin * th.fastest_speed);
     const double path = z >= ze ? 2.0 * ztop - ze - z : ze + z - 2.0 * zbot;
     r.t_reflect[l] = path / th.reflection_speed;
   }
@@ -162,6 +165,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   for (std::size_t l = 0; l < nl; ++l) {
     for (std::size_t n = 0; n < nt; ++n) column[n] = data.signal[n * nl + l];
     r.picks[l] = analysis::pick_arrival(data.time, column, r.t_reflect[l], picks);
+    r.gated_picks += static_cast<std::size_t>(analysis::gate_pick(r.picks[l], r.earliest[l]));
   }
 
   // Speed fits on the far side of the source.
@@ -182,6 +186,31 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   r.peak_fit = analysis::fit_speed(pos, tp, settings.fit);
   r.threshold_fit = analysis::fit_speed(pos, tt, settings.fit);
   r.precursor_fit = analysis::fit_speed(pos, tq, settings.fit);
+
+  // The main lobe, followed from the reference layer, its flank and the front, gated.
+  std::vector<double> gate_start(ne), cut(ne), floor(ne);
+  for (std::size_t i = 0; i < ne; ++i) {
+    const std::size_t l = r.fit_layers[i];
+    gate_start[i] = r.earliest[l];
+    cut[i] = r.t_reflect[l];
+    floor[i] = r.picks[l].noise_floor;
+  }
+  std::vector<double> trace(nt);
+  auto signal_of = [&](std::size_t i) {
+    for (std::size_t n = 0; n < nt; ++n) trace[n] = data.signal[n * nl + r.fit_layers[i]];
+    return std::span<const double>(trace);
+  };
+  r.tracked = analysis::track_main_lobe(data.time, signal_of, pos, gate_start, cut, floor, th.p_speed_z, settings.track);
+  r.front_time.resize(ne);
+  for (std::size_t i = 0; i < ne; ++i) {
+    const auto& p = r.picks[r.fit_layers[i]];
+    const auto gate_first = std::lower_bound(data.time.begin(), data.time.end(), gate_start[i]) - data.time.begin();
+    r.front_time[i] = analysis::front_pick(data.time, signal_of(i), p.precursor_index, p.precursor_height,
+                                           static_cast<std::size_t>(gate_first), settings.track);
+  }
+  r.lobe_fit = analysis::fit_speed(pos, r.tracked.lobe_time, settings.lobe_fit);
+  r.front_fit = analysis::fit_speed(pos, r.front_time, settings.lobe_fit);
+  r.lobe_threshold_fit = analysis::fit_speed(pos, r.tracked.threshold_time, settings.lobe_fit);
 
   // Spectra and dispersion.
   throw_if_stop_requested(stopped);

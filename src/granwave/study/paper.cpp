@@ -38,7 +38,10 @@ namespace {
 Statistic statistic(const std::vector<double>& values) {
   Statistic s;
   s.count = static_cast<int>(values.size());
-  if (values.empty()) return s;
+  if (values.empty()) {
+    s.mean = s.std = NAN;  // "n/a" in table.md, nan in table.csv
+    return s;
+  }
   for (double v : values) s.mean += v;
   s.mean /= s.count;
   if (s.count > 1) {
@@ -56,28 +59,31 @@ std::string cell(const Statistic& s, int digits) {
 }
 
 struct Realisation {
-  double coordination, v_theory, v_first_peak, v_threshold, v_front;
+  double coordination, v_theory, v_main_lobe, v_front, v_threshold, v_first_peak;
+  double not_reached;
   bool lobe_jump;
   double seconds;
 };
-constexpr std::size_t kRealisationValues = 7;  // as doubles, for the gather
+constexpr std::size_t kRealisationValues = 9;  // as doubles, for the gather
 
 Realisation realisation_of(double coordination, const AnalysisResult& a) {
   Realisation r;
   r.coordination = coordination;
   r.v_theory = a.theory.p_speed_z;
+  r.v_main_lobe = a.lobe_fit.ok ? a.lobe_fit.speed : NAN;
+  r.v_front = a.front_fit.ok ? a.front_fit.speed : NAN;
+  r.v_threshold = a.lobe_threshold_fit.ok ? a.lobe_threshold_fit.speed : NAN;
   r.v_first_peak = a.peak_fit.ok ? a.peak_fit.speed : NAN;
-  r.v_threshold = a.threshold_fit.ok ? a.threshold_fit.speed : NAN;
-  r.v_front = a.precursor_fit.ok ? a.precursor_fit.speed : NAN;
+  r.not_reached = static_cast<double>(a.tracked.not_reached);
   r.lobe_jump = a.peak_fit.step_detected;
   r.seconds = 0.0;
   return r;
 }
 
 void report(const fs::path& dir, const Realisation& r, const char* how, Progress& progress) {
-  progress.note(fmt::format("{}{}: v_theory {:.2f} m/s, first peak {:.2f} m/s{}, 10 % pick {:.2f} m/s, front {:.2f} m/s",
-                            dir.string(), how, r.v_theory, r.v_first_peak, r.lobe_jump ? " (picks jump lobes)" : "",
-                            r.v_threshold, r.v_front));
+  progress.note(fmt::format("{}{}: v_theory {:.2f} m/s, main lobe {:.2f} m/s, front {:.2f} m/s, 10 % of the lobe {:.2f} m/s, "
+                            "first peak {:.2f} m/s{}", dir.string(), how, r.v_theory, r.v_main_lobe, r.v_front, r.v_threshold,
+                            r.v_first_peak, r.lobe_jump ? " (its picks jump lobes)" : ""));
 }
 
 // A realisation of an interrupted study that can be kept: its results verify and are of this
@@ -254,8 +260,8 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
       const auto start = std::chrono::steady_clock::now();
       Realisation r = run_realisation(config, folder_of(tasks[t]), settings, progress);
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_first_peak, r.v_threshold,
-                               r.v_front, r.lobe_jump ? 1.0 : 0.0, r.seconds});
+      mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_main_lobe, r.v_front, r.v_threshold,
+                               r.v_first_peak, r.not_reached, r.lobe_jump ? 1.0 : 0.0, r.seconds});
     }
   } catch (const Interrupted& e) {
     interrupted = true;
@@ -286,7 +292,7 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
   std::vector<bool> seen(tasks.size(), false);
   for (std::size_t k = 0; k + kRealisationValues + 1 <= all.size(); k += kRealisationValues + 1) {
     const auto t = static_cast<std::size_t>(all[k]);
-    done[t] = {all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6] != 0.0, all[k + 7]};
+    done[t] = {all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6], all[k + 7], all[k + 8] != 0.0, all[k + 9]};
     seen[t] = true;
   }
   if (std::find(seen.begin(), seen.end(), false) != seen.end()) {
@@ -299,27 +305,34 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     PaperRow row;
     row.name = reference.name;
     row.polydispersity = reference.packing.polydispersity;
-    std::vector<double> z, vt, vp, vth, vf, dp, dth;
+    const AnalysisSettings defaults;  // the window of the speed fits (layers from the source)
+    row.fit_first_layer = static_cast<int>(defaults.lobe_fit.first);
+    row.fit_last_layer = static_cast<int>(defaults.lobe_fit.last) - 1;
+    std::vector<double> z, vt, vm, vf, vth, vp, dm, dth, nr;
     for (std::size_t t = 0; t < tasks.size(); ++t) {
       if (tasks[t].case_index != c) continue;
       const Realisation& r = done[t];
       z.push_back(r.coordination);
       vt.push_back(r.v_theory);
-      vp.push_back(r.v_first_peak);
-      vth.push_back(r.v_threshold);
+      vm.push_back(r.v_main_lobe);
       vf.push_back(r.v_front);
-      dp.push_back(100.0 * (r.v_first_peak - r.v_theory) / r.v_theory);
+      vth.push_back(r.v_threshold);
+      vp.push_back(r.v_first_peak);
+      dm.push_back(100.0 * (r.v_main_lobe - r.v_theory) / r.v_theory);
       dth.push_back(100.0 * (r.v_threshold - r.v_theory) / r.v_theory);
+      nr.push_back(r.not_reached);
       row.lobe_jumps += r.lobe_jump ? 1 : 0;
       row.seconds += r.seconds;
     }
     row.coordination = statistic(z);
     row.v_theory = statistic(vt);
-    row.v_first_peak = statistic(finite(vp));
-    row.v_threshold = statistic(finite(vth));
+    row.v_main_lobe = statistic(finite(vm));
     row.v_front = statistic(finite(vf));
-    row.discrepancy_first_peak = statistic(finite(dp));
+    row.v_threshold = statistic(finite(vth));
+    row.v_first_peak = statistic(finite(vp));
+    row.discrepancy_main_lobe = statistic(finite(dm));
     row.discrepancy_threshold = statistic(finite(dth));
+    row.not_reached = statistic(nr);
     rows.push_back(row);
   }
   on_root(comm, [&] { write_outputs(settings, rows, figure_cases, *folder, progress); });
@@ -379,31 +392,37 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
 
 std::string paper_table_markdown(const std::vector<PaperRow>& rows) {
   std::string out =
-      "| da/delta | realisations | coordination number | v_theory [m/s] | v_sim first peak [m/s] | v_sim 10 % [m/s] | "
-      "discrepancy first peak [%] | discrepancy 10 % [%] | v_front [m/s] | first-peak lobe jumps |\n"
-      "|---|---|---|---|---|---|---|---|---|---|\n";
+      "| da/delta | realisations | coordination number | v_theory [m/s] | v_sim main lobe [m/s] | v_sim front [m/s] | "
+      "v_sim 10 % of the lobe [m/s] | discrepancy main lobe [%] | discrepancy 10 % [%] | fit layers | "
+      "first peak (diagnostic) [m/s] | first-peak lobe jumps |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    out += fmt::format("| {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} |\n", r.polydispersity,
-                       r.coordination.count, cell(r.coordination, 3), cell(r.v_theory, 2), cell(r.v_first_peak, 2),
-                       cell(r.v_threshold, 2), cell(r.discrepancy_first_peak, 2), cell(r.discrepancy_threshold, 2),
-                       cell(r.v_front, 2), r.lobe_jumps, r.coordination.count);
+    out += fmt::format("| {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {}-{} | {} | {} of {} |\n", r.polydispersity,
+                       r.coordination.count, cell(r.coordination, 3), cell(r.v_theory, 2), cell(r.v_main_lobe, 2),
+                       cell(r.v_front, 2), cell(r.v_threshold, 2), cell(r.discrepancy_main_lobe, 2),
+                       cell(r.discrepancy_threshold, 2), r.fit_first_layer, r.fit_last_layer, cell(r.v_first_peak, 2),
+                       r.lobe_jumps, r.coordination.count);
   }
+  out += "\nmean ± sample standard deviation over the realisations; the standard errors are in table.csv.\n";
   return out;
 }
 
 std::string paper_table_csv(const std::vector<PaperRow>& rows) {
   std::string out =
       "case,da_over_delta,realisations,coordination_mean,coordination_std,v_theory_mean,v_theory_std,"
-      "v_first_peak_mean,v_first_peak_std,v_threshold_mean,v_threshold_std,discrepancy_first_peak_mean,"
-      "discrepancy_first_peak_std,discrepancy_threshold_mean,discrepancy_threshold_std,v_front_mean,v_front_std,"
-      "first_peak_lobe_jumps,seconds\n";
+      "v_main_lobe_mean,v_main_lobe_std,v_main_lobe_sem,v_front_mean,v_front_std,v_front_sem,v_threshold_mean,"
+      "v_threshold_std,v_threshold_sem,fit_first_layer,fit_last_layer,discrepancy_main_lobe_mean,discrepancy_main_lobe_std,"
+      "discrepancy_threshold_mean,discrepancy_threshold_std,v_first_peak_mean,v_first_peak_std,first_peak_lobe_jumps,"
+      "not_reached_mean,seconds\n";
   for (const auto& r : rows) {
-    out += fmt::format("{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f}\n",
+    out += fmt::format("{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
+                       "{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f},{:.3f}\n",
                        r.name, r.polydispersity, r.coordination.count, r.coordination.mean, r.coordination.std,
-                       r.v_theory.mean, r.v_theory.std, r.v_first_peak.mean, r.v_first_peak.std, r.v_threshold.mean,
-                       r.v_threshold.std, r.discrepancy_first_peak.mean, r.discrepancy_first_peak.std,
-                       r.discrepancy_threshold.mean, r.discrepancy_threshold.std, r.v_front.mean, r.v_front.std,
-                       r.lobe_jumps, r.seconds);
+                       r.v_theory.mean, r.v_theory.std, r.v_main_lobe.mean, r.v_main_lobe.std, r.v_main_lobe.sem(),
+                       r.v_front.mean, r.v_front.std, r.v_front.sem(), r.v_threshold.mean, r.v_threshold.std,
+                       r.v_threshold.sem(), r.fit_first_layer, r.fit_last_layer, r.discrepancy_main_lobe.mean,
+                       r.discrepancy_main_lobe.std, r.discrepancy_threshold.mean, r.discrepancy_threshold.std,
+                       r.v_first_peak.mean, r.v_first_peak.std, r.lobe_jumps, r.not_reached.mean, r.seconds);
   }
   return out;
 }

@@ -10,6 +10,7 @@
 // the same case, an analysis of exactly those results) and runs the rest; the table is then the
 // one an uninterrupted study gives (the kept realisations are analysed again, which is
 // deterministic), but for the `seconds` column, which times this invocation.
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -22,7 +23,7 @@ namespace granwave {
 
 struct PaperSettings {
   std::filesystem::path out = "out/paper";
-  int seeds = 1;                 // realisations of each polydisperse packing
+  int seeds = 10;                // realisations of each polydisperse packing (seeds 1 .. seeds)
   bool force = false;            // replace an earlier study in `out` (granwave's own files only)
   bool resume = false;           // continue an interrupted study: keep its complete, verified realisations
   bool figures = true;
@@ -33,13 +34,21 @@ struct PaperSettings {
 struct Statistic {
   double mean = 0.0, std = 0.0;  // sample standard deviation (0 for one realisation)
   int count = 0;
+  double sem() const { return count > 1 ? std / std::sqrt(static_cast<double>(count)) : 0.0; }  // standard error of the mean
 };
 
+// One case of the table. The speeds (study/analyse_case.hpp, analysis/lobe_tracker.hpp):
+// main lobe = the tracked main lobe's arrivals, front = the onset of the first lobe, threshold =
+// 10 % of the tracked lobe on its rising flank, all fitted over layers fit_first_layer ..
+// fit_last_layer from the source; first peak = the per-layer first-peak rule over its own
+// range, a diagnostic of lobe jumps.
 struct PaperRow {
   std::string name;
   double polydispersity = 0.0;   // da / delta
-  Statistic coordination, v_theory, v_first_peak, v_threshold, v_front;
-  Statistic discrepancy_first_peak, discrepancy_threshold;  // (v_sim - v_theory) / v_theory [%]
+  Statistic coordination, v_theory, v_main_lobe, v_front, v_threshold, v_first_peak;
+  Statistic discrepancy_main_lobe, discrepancy_threshold;  // (v_sim - v_theory) / v_theory [%]
+  Statistic not_reached;         // layers the wave did not reach before the reflection cut-off
+  int fit_first_layer = 0, fit_last_layer = 0;
   int lobe_jumps = 0;            // realisations whose first-peak picks jump lobes
   double seconds = 0.0;          // wall time of the case (all realisations)
 };
