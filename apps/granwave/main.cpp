@@ -270,9 +270,14 @@ int cmd_analyse(const std::string& folder_name, bool force) {
   write_analysis(folder.stage("analysis.h5"), a);
   folder.commit();
   auto speed = [](const analysis::SpeedFit& f) { return f.ok ? fmt::format("{:.2f} +- {:.2f} m/s", f.speed, f.speed_error) : std::string("n/a"); };
-  fmt::print("case {}: v_theory = sqrt(C_zzzz/rho) = {:.2f} m/s; first peak {}{}; 10 % pick {}; front {}\n", a.data.name,
-             a.theory.p_speed_z, speed(a.peak_fit), a.peak_fit.step_detected ? " (the picks jump lobes)" : "",
-             speed(a.threshold_fit), speed(a.precursor_fit));
+  const std::string relaxed = a.theory.relaxed.computed ? fmt::format("{:.2f} m/s", a.theory.p_speed_z_relaxed)
+                                                       : fmt::format("n/a ({})", a.theory.relaxed.why_not);
+  fmt::print("case {}: theory: affine sqrt(C_zzzz/rho) = {:.2f} m/s, relaxed (non-affine) {}\n"
+             "  layers {}-{} from the source: main lobe {}, front {}, 10 % of the main lobe {}; {} layers not reached\n"
+             "  first peak (diagnostic) {}{}\n",
+             a.data.name, a.theory.p_speed_z, relaxed, a.settings.lobe_fit.first, a.settings.lobe_fit.last - 1, speed(a.lobe_fit),
+             speed(a.front_fit), speed(a.lobe_threshold_fit), a.tracked.not_reached, speed(a.peak_fit),
+             a.peak_fit.step_detected ? " (its picks jump lobes)" : "");
   fmt::print("analysis -> {}\n", (fs::path(folder_name) / "analysis.h5").string());
   return 0;
 }

@@ -166,6 +166,23 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::write(ch, "direction", dir, {3, 3});
     h5::write(ch, "speed", spd, {3, 3});
     h5::write(ch, "p_polarisation", pol, {3, 3});
+    // the relaxed (non-affine) moduli beside the affine ones with the stress term
+    H5::Group rel = th.createGroup("relaxed");
+    h5::attribute(rel, "computed", static_cast<i64>(t.relaxed.computed));
+    h5::attribute(rel, "why_not", t.relaxed.why_not);
+    h5::attribute(rel, "particles", static_cast<i64>(t.relaxed.particles));
+    h5::attribute(rel, "rattlers", static_cast<i64>(t.relaxed.rattlers));
+    h5::attribute(rel, "dofs", static_cast<i64>(t.relaxed.dofs));
+    h5::attribute(rel, "residual", t.relaxed.residual);
+    h5::attribute(rel, "p_speed_z", t.p_speed_z_relaxed);
+    h5::attribute(rel, "p_speed_z_born", t.p_speed_z_born);
+    h5::attribute(rel, "stress_term_share", t.stress_term_share);
+    h5::write(rel, "stiffness", std::vector<double>(t.relaxed.relaxed.begin(), t.relaxed.relaxed.end()), {3, 3, 3, 3});
+    h5::write(rel, "born_stiffness", std::vector<double>(t.relaxed.affine.begin(), t.relaxed.affine.end()), {3, 3, 3, 3});
+    h5::write(rel, "stress_term", std::vector<double>(t.relaxed.stress_term.begin(), t.relaxed.stress_term.end()), {3, 3, 3, 3});
+    std::vector<double> rspd;
+    for (const auto& w : t.christoffel_relaxed) rspd.insert(rspd.end(), {w.p, w.s_fast, w.s_slow});
+    h5::write(rel, "christoffel_speed", rspd, {3, 3});
 
     H5::Group sp = file.createGroup("spectra");
     const hsize_t nfs = r.spectra.frequencies;

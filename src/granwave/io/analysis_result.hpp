@@ -4,12 +4,14 @@
 // defined here so that the writer needs nothing of study/.
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "granwave/analysis/arrival_picks.hpp"
 #include "granwave/analysis/dispersion.hpp"
 #include "granwave/analysis/lobe_tracker.hpp"
+#include "granwave/analysis/relaxed_moduli.hpp"
 #include "granwave/analysis/spectra.hpp"
 #include "granwave/analysis/speed_fit.hpp"
 #include "granwave/analysis/stiffness_tensor.hpp"
@@ -63,6 +65,13 @@ struct TheoryResult {
   double lattice_speed = 0.0;    // l sqrt(k/m) [m/s]
   double reflection_speed = 0.0; // v_bound [m/s]
   double fastest_speed = 0.0;    // v_max = max(l sqrt(k/m), v_P,z): nothing arrives earlier [m/s]
+  // The relaxed (non-affine) moduli (analysis/relaxed_moduli.hpp) and their speeds; NaN where
+  // not computed (relaxed.why_not says why).
+  analysis::RelaxedModuli relaxed;
+  double p_speed_z_born = std::numeric_limits<double>::quiet_NaN();     // sqrt(C_zzzz / rho), affine with the stress term
+  double p_speed_z_relaxed = std::numeric_limits<double>::quiet_NaN();  // sqrt(C_zzzz,relaxed / rho)
+  double stress_term_share = std::numeric_limits<double>::quiet_NaN();  // stress term / affine C_zzzz with it
+  std::array<analysis::WaveSpeeds, 3> christoffel_relaxed{};            // along x, y, z
 };
 
 struct AnalysisResult {

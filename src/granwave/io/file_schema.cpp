@@ -65,6 +65,9 @@ std::vector<Entry> results() {
       group("contacts"), data("contacts/branch", T::Float64, 2), data("contacts/weight", T::Float64, 1),
       attr("contacts/stiffness", T::Float64), attr("contacts/volume", T::Float64), attr("contacts/mass", T::Float64),
       data("contacts/normal_stiffness", T::Float64, 1), data("contacts/tangential_stiffness", T::Float64, 1),
+      data("contacts/first", T::Int32, 1), data("contacts/second", T::Int32, 1), data("contacts/force", T::Float64, 1),
+      data("contacts/arm_first", T::Float64, 1), data("contacts/arm_second", T::Float64, 1),
+      data("contacts/frozen", T::UInt8, 1),
       attr("contact_law", T::String),
   });
   return e;
@@ -113,6 +116,13 @@ std::vector<Entry> analysis() {
   e.insert(e.end(), {
       attr("theory/contacts", T::Int64), data("theory/stiffness", T::Float64, 4), data("theory/voigt", T::Float64, 2),
       group("theory/christoffel"), data("theory/christoffel/direction", T::Float64, 2),
+      group("theory/relaxed"), attr("theory/relaxed/computed", T::Int64), attr("theory/relaxed/why_not", T::String),
+      attr("theory/relaxed/particles", T::Int64), attr("theory/relaxed/rattlers", T::Int64),
+      attr("theory/relaxed/dofs", T::Int64), attr("theory/relaxed/residual", T::Float64),
+      attr("theory/relaxed/p_speed_z", T::Float64), attr("theory/relaxed/p_speed_z_born", T::Float64),
+      attr("theory/relaxed/stress_term_share", T::Float64), data("theory/relaxed/stiffness", T::Float64, 4),
+      data("theory/relaxed/born_stiffness", T::Float64, 4), data("theory/relaxed/stress_term", T::Float64, 4),
+      data("theory/relaxed/christoffel_speed", T::Float64, 2),
       data("theory/christoffel/speed", T::Float64, 2), data("theory/christoffel/p_polarisation", T::Float64, 2),
       group("spectra"), data("spectra/frequency", T::Float64, 1), data("spectra/amplitude", T::Float64, 2),
       data("spectra/power", T::Float64, 2),

@@ -75,6 +75,14 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
       h5::write(net, "normal_stiffness", r.network.normal_stiffness, {nc});
       h5::write(net, "tangential_stiffness", r.network.tangential_stiffness, {nc});
     }
+    if (!r.network.first.empty()) {  // connectivity, for the relaxed moduli
+      h5::write(net, "first", std::vector<std::int32_t>(r.network.first.begin(), r.network.first.end()), {nc});
+      h5::write(net, "second", std::vector<std::int32_t>(r.network.second.begin(), r.network.second.end()), {nc});
+      h5::write(net, "force", r.network.force, {nc});
+      h5::write(net, "arm_first", r.network.arm_first, {nc});
+      h5::write(net, "arm_second", r.network.arm_second, {nc});
+      h5::write(net, "frozen", r.network.frozen, {r.network.frozen.size()});
+    }
     h5::attribute(net, "volume", r.network.volume);
     h5::attribute(net, "mass", r.network.mass);
   });

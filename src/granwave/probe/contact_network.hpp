@@ -4,6 +4,7 @@
 //   weight = 1 when both particles are mobile, 1/2 for a contact with a frozen boundary
 //   particle (the formula sums over mobile particles p and their contacts c, so such a contact
 //   is counted from one side only).
+#include <cstdint>
 #include <vector>
 
 #include "granwave/core/vec3.hpp"
@@ -19,6 +20,13 @@ struct ContactNetwork {
   // (empty otherwise: `stiffness` for all, no tangential spring): the tangent stiffnesses
   // dF_n/ddelta and k_t of each contact's present overlap [N/m].
   std::vector<double> normal_stiffness, tangential_stiffness;
+  // Connectivity, for the relaxed moduli (analysis/relaxed_moduli.hpp): per contact its two
+  // particles (indices into the packing; branch = x_second - x_first, minimum image), its normal
+  // force F > 0 [N] and the distances from each centre to the contact point, r - overlap / 2 [m];
+  // per particle of the packing, 1 where frozen. Empty for results files of earlier releases.
+  std::vector<std::uint32_t> first, second;
+  std::vector<double> force, arm_first, arm_second;
+  std::vector<std::uint8_t> frozen;
   double volume = 0.0;          // volume the mobile particles fill, Lx * Ly * layers * d [m^3]
   double mass = 0.0;            // total mass of the mobile particles [kg]
 };

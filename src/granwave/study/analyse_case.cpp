@@ -74,6 +74,23 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
       d.network.normal_stiffness = h5::read_doubles(net, "normal_stiffness", name).data;
       d.network.tangential_stiffness = h5::read_doubles(net, "tangential_stiffness", name).data;
     }
+    if (net.nameExists("first")) {  // connectivity (not in files of earlier releases)
+      auto index = [&](const char* what) {
+        const auto v = h5::read_ints(net, what, name).data;
+        std::vector<std::uint32_t> out(v.size());
+        for (std::size_t i = 0; i < v.size(); ++i) {
+          if (v[i] < 0) throw Error(fmt::format("{}: contacts/{} holds a negative particle index; the file is corrupted", name, what));
+          out[i] = static_cast<std::uint32_t>(v[i]);
+        }
+        return out;
+      };
+      d.network.first = index("first");
+      d.network.second = index("second");
+      d.network.force = h5::read_doubles(net, "force", name).data;
+      d.network.arm_first = h5::read_doubles(net, "arm_first", name).data;
+      d.network.arm_second = h5::read_doubles(net, "arm_second", name).data;
+      d.network.frozen = h5::read_bytes(net, "frozen", name).data;
+    }
     d.network.volume = h5::read_double_attribute(net, "volume", name);
     d.network.mass = h5::read_double_attribute(net, "mass", name);
   } catch (const H5::Exception& e) {
@@ -125,6 +142,20 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   th.particle_mass = sphere_mass_by_pow(data.radius, data.density);
   th.lattice_speed = th.lattice_spacing * std::sqrt((data.stiffness + data.tangential_stiffness) / th.particle_mass);
   th.fastest_speed = std::max(th.lattice_speed, th.p_speed_z);
+  try {
+    th.relaxed = analysis::relaxed_moduli(data.network);
+  } catch (const Error& e) {
+    th.relaxed.why_not = e.what();  // recorded in analysis.h5 (theory/relaxed@why_not) and printed by `analyse`
+  }
+  if (th.relaxed.computed) {
+    analysis::StiffnessTensor born = th.tensor, relaxed = th.tensor;
+    born.c = th.relaxed.affine;
+    relaxed.c = th.relaxed.relaxed;
+    th.p_speed_z_born = analysis::p_wave_speed_z(born);
+    th.p_speed_z_relaxed = analysis::p_wave_speed_z(relaxed);
+    th.stress_term_share = th.relaxed.stress_term[analysis::index4(2, 2, 2, 2)] / th.relaxed.affine[analysis::index4(2, 2, 2, 2)];
+    th.christoffel_relaxed = analysis::christoffel_speeds_xyz(relaxed);
+  }
   th.reflection_speed = settings.reflection_margin * th.fastest_speed;
 
   // Geometry and reflection cut-off.

@@ -59,17 +59,18 @@ std::string cell(const Statistic& s, int digits) {
 }
 
 struct Realisation {
-  double coordination, v_theory, v_main_lobe, v_front, v_threshold, v_first_peak;
+  double coordination, v_theory, v_relaxed, v_main_lobe, v_front, v_threshold, v_first_peak;
   double not_reached;
   bool lobe_jump;
   double seconds;
 };
-constexpr std::size_t kRealisationValues = 9;  // as doubles, for the gather
+constexpr std::size_t kRealisationValues = 10;  // as doubles, for the gather
 
 Realisation realisation_of(double coordination, const AnalysisResult& a) {
   Realisation r;
   r.coordination = coordination;
   r.v_theory = a.theory.p_speed_z;
+  r.v_relaxed = a.theory.p_speed_z_relaxed;
   r.v_main_lobe = a.lobe_fit.ok ? a.lobe_fit.speed : NAN;
   r.v_front = a.front_fit.ok ? a.front_fit.speed : NAN;
   r.v_threshold = a.lobe_threshold_fit.ok ? a.lobe_threshold_fit.speed : NAN;
@@ -81,8 +82,8 @@ Realisation realisation_of(double coordination, const AnalysisResult& a) {
 }
 
 void report(const fs::path& dir, const Realisation& r, const char* how, Progress& progress) {
-  progress.note(fmt::format("{}{}: v_theory {:.2f} m/s, main lobe {:.2f} m/s, front {:.2f} m/s, 10 % of the lobe {:.2f} m/s, "
-                            "first peak {:.2f} m/s{}", dir.string(), how, r.v_theory, r.v_main_lobe, r.v_front, r.v_threshold,
+  progress.note(fmt::format("{}{}: v_theory {:.2f} m/s, relaxed {:.2f} m/s, main lobe {:.2f} m/s, front {:.2f} m/s, 10 % of the lobe {:.2f} m/s, "
+                            "first peak {:.2f} m/s{}", dir.string(), how, r.v_theory, r.v_relaxed, r.v_main_lobe, r.v_front, r.v_threshold,
                             r.v_first_peak, r.lobe_jump ? " (its picks jump lobes)" : ""));
 }
 
@@ -260,7 +261,7 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
       const auto start = std::chrono::steady_clock::now();
       Realisation r = run_realisation(config, folder_of(tasks[t]), settings, progress);
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_main_lobe, r.v_front, r.v_threshold,
+      mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_relaxed, r.v_main_lobe, r.v_front, r.v_threshold,
                                r.v_first_peak, r.not_reached, r.lobe_jump ? 1.0 : 0.0, r.seconds});
     }
   } catch (const Interrupted& e) {
@@ -292,7 +293,8 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
   std::vector<bool> seen(tasks.size(), false);
   for (std::size_t k = 0; k + kRealisationValues + 1 <= all.size(); k += kRealisationValues + 1) {
     const auto t = static_cast<std::size_t>(all[k]);
-    done[t] = {all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6], all[k + 7], all[k + 8] != 0.0, all[k + 9]};
+    done[t] = {all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6], all[k + 7], all[k + 8],
+               all[k + 9] != 0.0, all[k + 10]};
     seen[t] = true;
   }
   if (std::find(seen.begin(), seen.end(), false) != seen.end()) {
@@ -308,12 +310,13 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     const AnalysisSettings defaults;  // the window of the speed fits (layers from the source)
     row.fit_first_layer = static_cast<int>(defaults.lobe_fit.first);
     row.fit_last_layer = static_cast<int>(defaults.lobe_fit.last) - 1;
-    std::vector<double> z, vt, vm, vf, vth, vp, dm, dth, nr;
+    std::vector<double> z, vt, vr, vm, vf, vth, vp, dm, dth, nr;
     for (std::size_t t = 0; t < tasks.size(); ++t) {
       if (tasks[t].case_index != c) continue;
       const Realisation& r = done[t];
       z.push_back(r.coordination);
       vt.push_back(r.v_theory);
+      vr.push_back(r.v_relaxed);
       vm.push_back(r.v_main_lobe);
       vf.push_back(r.v_front);
       vth.push_back(r.v_threshold);
@@ -326,6 +329,7 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     }
     row.coordination = statistic(z);
     row.v_theory = statistic(vt);
+    row.v_relaxed = statistic(finite(vr));
     row.v_main_lobe = statistic(finite(vm));
     row.v_front = statistic(finite(vf));
     row.v_threshold = statistic(finite(vth));
@@ -392,13 +396,14 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
 
 std::string paper_table_markdown(const std::vector<PaperRow>& rows) {
   std::string out =
-      "| da/delta | realisations | coordination number | v_theory [m/s] | v_sim main lobe [m/s] | v_sim front [m/s] | "
+      "| da/delta | realisations | coordination number | v_theory (affine) [m/s] | v_relaxed [m/s] | v_sim main lobe [m/s] | v_sim front [m/s] | "
       "v_sim 10 % of the lobe [m/s] | discrepancy main lobe [%] | discrepancy 10 % [%] | fit layers | "
       "first peak (diagnostic) [m/s] | first-peak lobe jumps |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    out += fmt::format("| {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {}-{} | {} | {} of {} |\n", r.polydispersity,
-                       r.coordination.count, cell(r.coordination, 3), cell(r.v_theory, 2), cell(r.v_main_lobe, 2),
+    out += fmt::format("| {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}-{} | {} | {} of {} |\n", r.polydispersity,
+                       r.coordination.count, cell(r.coordination, 3), cell(r.v_theory, 2), cell(r.v_relaxed, 2),
+                       cell(r.v_main_lobe, 2),
                        cell(r.v_front, 2), cell(r.v_threshold, 2), cell(r.discrepancy_main_lobe, 2),
                        cell(r.discrepancy_threshold, 2), r.fit_first_layer, r.fit_last_layer, cell(r.v_first_peak, 2),
                        r.lobe_jumps, r.coordination.count);
@@ -410,15 +415,15 @@ std::string paper_table_markdown(const std::vector<PaperRow>& rows) {
 std::string paper_table_csv(const std::vector<PaperRow>& rows) {
   std::string out =
       "case,da_over_delta,realisations,coordination_mean,coordination_std,v_theory_mean,v_theory_std,"
-      "v_main_lobe_mean,v_main_lobe_std,v_main_lobe_sem,v_front_mean,v_front_std,v_front_sem,v_threshold_mean,"
+      "v_relaxed_mean,v_relaxed_std,v_main_lobe_mean,v_main_lobe_std,v_main_lobe_sem,v_front_mean,v_front_std,v_front_sem,v_threshold_mean,"
       "v_threshold_std,v_threshold_sem,fit_first_layer,fit_last_layer,discrepancy_main_lobe_mean,discrepancy_main_lobe_std,"
       "discrepancy_threshold_mean,discrepancy_threshold_std,v_first_peak_mean,v_first_peak_std,first_peak_lobe_jumps,"
       "not_reached_mean,seconds\n";
   for (const auto& r : rows) {
-    out += fmt::format("{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
+    out += fmt::format("{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
                        "{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f},{:.3f}\n",
                        r.name, r.polydispersity, r.coordination.count, r.coordination.mean, r.coordination.std,
-                       r.v_theory.mean, r.v_theory.std, r.v_main_lobe.mean, r.v_main_lobe.std, r.v_main_lobe.sem(),
+                       r.v_theory.mean, r.v_theory.std, r.v_relaxed.mean, r.v_relaxed.std, r.v_main_lobe.mean, r.v_main_lobe.std, r.v_main_lobe.sem(),
                        r.v_front.mean, r.v_front.std, r.v_front.sem(), r.v_threshold.mean, r.v_threshold.std,
                        r.v_threshold.sem(), r.fit_first_layer, r.fit_last_layer, r.discrepancy_main_lobe.mean,
                        r.discrepancy_main_lobe.std, r.discrepancy_threshold.mean, r.discrepancy_threshold.std,

@@ -37,7 +37,8 @@ struct Statistic {
   double sem() const { return count > 1 ? std / std::sqrt(static_cast<double>(count)) : 0.0; }  // standard error of the mean
 };
 
-// One case of the table. The speeds (study/analyse_case.hpp, analysis/lobe_tracker.hpp):
+// One case of the table. v_theory: the affine theory; v_relaxed: the relaxed (non-affine) one
+// (analysis/relaxed_moduli.hpp). The speeds (study/analyse_case.hpp, analysis/lobe_tracker.hpp):
 // main lobe = the tracked main lobe's arrivals, front = the onset of the first lobe, threshold =
 // 10 % of the tracked lobe on its rising flank, all fitted over layers fit_first_layer ..
 // fit_last_layer from the source; first peak = the per-layer first-peak rule over its own
@@ -45,7 +46,7 @@ struct Statistic {
 struct PaperRow {
   std::string name;
   double polydispersity = 0.0;   // da / delta
-  Statistic coordination, v_theory, v_main_lobe, v_front, v_threshold, v_first_peak;
+  Statistic coordination, v_theory, v_relaxed, v_main_lobe, v_front, v_threshold, v_first_peak;
   Statistic discrepancy_main_lobe, discrepancy_threshold;  // (v_sim - v_theory) / v_theory [%]
   Statistic not_reached;         // layers the wave did not reach before the reflection cut-off
   int fit_first_layer = 0, fit_last_layer = 0;
