@@ -18,7 +18,7 @@ dispersion map).
 import math
 import os
 from dataclasses import dataclass, field
-from typing import Dict
+from typing import Dict, Optional
 
 import h5py
 import numpy as np
@@ -136,10 +136,16 @@ class Fit:
     step_layer: int              # first layer after the largest step (-1: none)
     step_size: float             # its excess time [s] (> 0: a later lobe)
     steps: list = field(default_factory=list)   # every step: (first layer after it, excess [s])
+    first_entry: int = 0         # the fit's entries [first_entry, last_entry) of /speed/fit_layers
+    last_entry: int = 0
 
     def arrival(self, distance):
         """Fitted arrival time [s] at `distance` from the source [m]: t = (z - intercept) / speed."""
         return (np.asarray(distance, dtype=float) - self.intercept) / self.speed
+
+    def residual(self, distance, time):
+        """Pick time minus the fitted line [s] (the file's residual_time, at any entry)."""
+        return np.asarray(time, dtype=float) - self.arrival(distance)
 
 
 @dataclass
@@ -167,6 +173,8 @@ class Analysis:
     ridge_frequency: np.ndarray               # [nq] Hz, NaN where not valid
     ridge: Dict[str, float] = field(default_factory=dict)   # q_min, q_max, points, *_abs_deviation
     results_checksum: str = ""                # checksum of the results.h5 analysed ("" : not recorded)
+    fit_layers: np.ndarray = None             # [ne] layer of each fit entry (entry n: n layers from the source)
+    attenuation: Optional[Dict[str, np.ndarray]] = None   # /attenuation datasets by name; None: no group
 
     @property
     def p_speed(self):
@@ -193,12 +201,18 @@ def _read_fit(f, path, kind, fit_layers):
                last_layer=int(fit_layers[last - 1]), used=int(g["used"]),
                step_detected=bool(int(g["step_detected"])), step_layer=int(g["step_layer"]),
                step_size=float(g["step_size"]),
-               steps=list(zip((int(v) for v in steps["layer"][()]), (float(v) for v in steps["size"][()]))))
+               steps=list(zip((int(v) for v in steps["layer"][()]), (float(v) for v in steps["size"][()]))),
+               first_entry=first, last_entry=last)
 
 
 def _scalars(attrs):
     return {k: float(v) for k, v in attrs.items()
             if np.ndim(v) == 0 and not isinstance(v, (str, bytes, np.bytes_))}
+
+
+def _datasets(group):
+    """The datasets directly in `group` as float arrays, by name."""
+    return {k: np.asarray(v[()], dtype=float) for k, v in group.items() if isinstance(v, h5py.Dataset)}
 
 
 def read_analysis(path_or_dir):
@@ -260,6 +274,10 @@ def read_analysis(path_or_dir):
             ridge_frequency=ridge,
             ridge=_scalars(f["dispersion/ridge"].attrs),
             results_checksum=_str(a.get("results_checksum", "")),
+            fit_layers=fit_layers,
+            # attenuation: alpha(f), Q(f), cutoff frequency per layer (names provisional; absent
+            # in analyses of earlier builds)
+            attenuation=_datasets(f["attenuation"]) if "attenuation" in f else None,
         )
 
 

@@ -9,10 +9,13 @@ $<TARGET_FILE_DIR:granwave>) or the path of the executable itself.
 For two tiny cases (4 x 4 x 30 layers, duration 2e-4 s, da/delta = 0 and 1) it runs
 `granwave run CASE --out DIR --quiet` and `granwave analyse DIR`, then figures.py on both folders,
 and checks that every expected PNG exists, is a valid PNG (signature, IHDR width and height
->= 300 px) and is not trivially small.  It also checks that figures.py fails, with a message
-naming analysis.h5, on a folder without analysis.h5, and that it refuses an analysis.h5 of an
-unknown format_version.  The work happens in a temporary folder, removed on success and kept
-(its path printed) on failure.
+>= 300 px) and is not trivially small: signals, overlay, arrivals, freq_space_ and dispersion_
+per case, attenuation.png where the analyses have an /attenuation group (else the line saying it
+was skipped), and no headline.png without --table.  With --table and a two-row table.csv written
+here it checks headline.png, and that a file that is no granwave table is refused (exit 2).  It
+also checks that figures.py fails, with a message naming analysis.h5, on a folder without
+analysis.h5, and that it refuses an analysis.h5 of an unknown format_version.  The work happens
+in a temporary folder, removed on success and kept (its path printed) on failure.
 
 Needs Debian's Python (/usr/bin/python3 with numpy, h5py, matplotlib).  Exit status 0 when every
 check passes, 1 otherwise (2 for a usage error); the last line printed is always
@@ -79,20 +82,65 @@ def check_reader(folder, name):
           f"{name}: granwave_h5 reads results.h5 and analysis.h5 with consistent shapes")
 
 
-def check_pngs(figdir, names):
-    expected = ["signals.png", "arrivals.png"]
+def check_png(figdir, png):
+    path = os.path.join(figdir, png)
+    if not check(os.path.isfile(path), f"{png} exists"):
+        return
+    wh = png_size(path)
+    check(wh is not None, f"{png} is a PNG (signature, IHDR)")
+    if wh is not None:
+        check(min(wh) >= MIN_PIXELS, f"{png} is {wh[0]} x {wh[1]} px (>= {MIN_PIXELS})")
+    size = os.path.getsize(path)
+    check(size >= MIN_BYTES, f"{png} is {size} bytes (>= {MIN_BYTES})")
+
+
+def has_attenuation(folders):
+    import h5py
+    for folder in folders:
+        with h5py.File(os.path.join(folder, "analysis.h5"), "r") as f:
+            if "attenuation" in f:
+                return True
+    return False
+
+
+def check_pngs(figdir, names, folders, stdout):
+    expected = ["signals.png", "overlay.png", "arrivals.png"]
     for name in names:
         expected += [f"freq_space_{name}.png", f"dispersion_{name}.png"]
+    if has_attenuation(folders):
+        expected.append("attenuation.png")
+    else:
+        check("attenuation.png skipped" in stdout and not os.path.exists(os.path.join(figdir, "attenuation.png")),
+              "no /attenuation group: attenuation.png skipped, saying so", stdout)
     for png in expected:
-        path = os.path.join(figdir, png)
-        if not check(os.path.isfile(path), f"{png} exists"):
-            continue
-        wh = png_size(path)
-        check(wh is not None, f"{png} is a PNG (signature, IHDR)")
-        if wh is not None:
-            check(min(wh) >= MIN_PIXELS, f"{png} is {wh[0]} x {wh[1]} px (>= {MIN_PIXELS})")
-        size = os.path.getsize(path)
-        check(size >= MIN_BYTES, f"{png} is {size} bytes (>= {MIN_BYTES})")
+        check_png(figdir, png)
+    check(not os.path.exists(os.path.join(figdir, "headline.png")), "no headline.png without --table")
+
+
+TABLE_CSV = """case,da_over_delta,realisations,v_theory_mean,v_theory_std,v_main_lobe_mean,v_main_lobe_std,\
+v_main_lobe_sem,v_front_mean,v_front_std,v_front_sem,v_threshold_mean,v_threshold_std,v_threshold_sem,\
+fit_first_layer,fit_last_layer
+tiny-mono,0,1,218.4,0,211.6,0,0,221.8,0,0,212.9,0,0,5,20
+tiny-poly,1,2,212.1,0.3,206.6,0.6,0.4,212.6,0.5,0.35,212.6,0.5,0.35,5,20
+"""
+
+
+def check_headline(tmp, folders):
+    """--table: headline.png from a table.csv; a file that is no granwave table is refused."""
+    table = os.path.join(tmp, "table.csv")
+    with open(table, "w") as fh:
+        fh.write(TABLE_CSV)
+    figdir = os.path.join(tmp, "figs-table")
+    r = run([sys.executable, FIGURES, "--out", figdir, "--table", table, "--cases", *folders])
+    if check(r.returncode == 0, f"figures.py --table exits 0 (got {r.returncode})", r.stdout + r.stderr):
+        check_png(figdir, "headline.png")
+    bad = os.path.join(tmp, "not-a-table.csv")
+    with open(bad, "w") as fh:
+        fh.write("a,b\n1,2\n")
+    r = run([sys.executable, FIGURES, "--out", os.path.join(tmp, "figs-bad-table"), "--table", bad,
+             "--cases", *folders])
+    check(r.returncode == 2 and "table.csv" in r.stderr,
+          f"figures.py refuses a file that is no table.csv (exit {r.returncode})", r.stdout + r.stderr)
 
 
 def check_refusals(tmp, folder):
@@ -158,7 +206,8 @@ def main():
             r = run([sys.executable, FIGURES, "--require-analysis", "--out", figdir, "--cases", *folders])
             if check(r.returncode == 0, f"figures.py on {len(folders)} cases exits 0 (got {r.returncode})",
                      r.stdout + r.stderr):
-                check_pngs(figdir, list(CASES))
+                check_pngs(figdir, list(CASES), folders, r.stdout)
+            check_headline(tmp, folders)
             check_refusals(tmp, folders[0])
     finally:
         if failed():
