@@ -75,7 +75,11 @@ HEADLINE_SERIES = {
     "v_main_lobe": ("main lobe (tracked)", "o", 8),
     "v_front": ("front (onset of the first lobe)", "^", 10),
     "v_threshold": ("10 % of the main lobe", "s", 8),
-    "v_relaxed": ("relaxed (v_relaxed)", "D", 7),
+}
+# headline.png: the theories, lines with a +- std band: column prefix -> (label, colour, line style)
+HEADLINE_THEORIES = {
+    "v_theory": ("affine theory v$_{p,z}$ = \u221a(C$_{zzzz}$/\u03c1)", "k", "--"),
+    "v_relaxed": ("relaxed (non-affine) theory \u221a(C$_{zzzz,relaxed}$/\u03c1)", "tab:purple", ":"),
 }
 
 
@@ -494,16 +498,18 @@ def fig_headline(rows, out):
     """Speeds of table.csv (`rows`, read_table) against da/delta, and their deviation from theory."""
     rows = sorted(rows, key=lambda r: r["da_over_delta"])
     x = column(rows, "da_over_delta")
-    v_th, v_th_std = column(rows, "v_theory_mean"), column(rows, "v_theory_std")
+    v_th = column(rows, "v_theory_mean")
     fig, (ax, axd) = plt.subplots(2, 1, figsize=(8.5, 8.5), sharex=True, constrained_layout=True,
                                   gridspec_kw={"height_ratios": [1.5, 1]})
-    if v_th is not None:
-        std = np.nan_to_num(v_th_std) if v_th_std is not None else np.zeros_like(v_th)
-        ax.fill_between(x, v_th - std, v_th + std, color="0.8", lw=0)
-        ax.plot(x, v_th, color="k", ls="--", marker=".", ms=8, lw=1.2,
-                label="affine theory v$_{p,z}$ = \u221a(C$_{zzzz}$/\u03c1) (band: \u00b1 std)")
-        axd.fill_between(x, -100 * std / v_th, 100 * std / v_th, color="0.8", lw=0)
-        axd.axhline(0, color="k", ls="--", lw=1.2)
+    for prefix, (label, color, ls) in HEADLINE_THEORIES.items():
+        mean, std = column(rows, f"{prefix}_mean"), column(rows, f"{prefix}_std")
+        if mean is None or v_th is None:
+            continue
+        std = np.nan_to_num(std) if std is not None else np.zeros_like(mean)
+        for axis, y, k in ((ax, mean, 1.0), (axd, percent_of(mean, v_th), 100.0 / v_th)):
+            axis.fill_between(x, y - std * k, y + std * k, color=color, alpha=0.15, lw=0)
+            axis.plot(x, y, color=color, ls=ls, marker=".", ms=8, lw=1.2,
+                      label=f"{label} (band: \u00b1 std)" if axis is ax else None)
     series = {}   # prefix -> mean, for the note on coinciding series
     for prefix, (label, marker, size) in HEADLINE_SERIES.items():
         mean = column(rows, f"{prefix}_mean")

@@ -159,7 +159,8 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
 // figures.py makes them from the case names).
 std::vector<OutputFile> study_outputs(const std::vector<Config>& cases) {
   std::vector<OutputFile> outputs = {text_output("table.md", "| da/delta |"), text_output("table.csv", "case,da_over_delta,")};
-  for (const char* name : {"signals.png", "arrivals.png", "packing.png"}) outputs.push_back(png_output(fmt::format("figures/{}", name)));
+  for (const char* name : {"signals.png", "arrivals.png", "packing.png", "headline.png", "overlay.png"})
+    outputs.push_back(png_output(fmt::format("figures/{}", name)));
   for (const auto& c : cases) {
     std::string tag = c.name;
     for (char& ch : tag)
@@ -361,7 +362,8 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
                                                             : settings.figures_script;
     if (!fs::exists(script)) figures_failed(fmt::format("figures: {} not found; give --figures-script, or --no-figures", script.string()), {});
     const fs::path staged = folder.stage("figures/signals.png").parent_path();
-    std::vector<std::string> command = {settings.python, script.string(), "--require-analysis", "--out", staged.string(), "--cases"};
+    std::vector<std::string> command = {settings.python, script.string(), "--require-analysis", "--out", staged.string(),
+                                        "--table", folder.stage("table.csv").string(), "--cases"};
     for (const auto& c : figure_cases) command.push_back(c.string());
     progress.note("figures: " + shell_words(command));
     const int status = run_child(command);
