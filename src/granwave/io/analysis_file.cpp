@@ -184,6 +184,31 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     for (const auto& w : t.christoffel_relaxed) rspd.insert(rspd.end(), {w.p, w.s_fast, w.s_slow});
     h5::write(rel, "christoffel_speed", rspd, {3, 3});
 
+    // the main pulse's spectra: attenuation, cut-off frequency, band peaks (per layer: NaN off the fit path)
+    const auto& at = r.attenuation;
+    H5::Group att = file.createGroup("attenuation");
+    h5::attribute(att, "window", at.window);
+    h5::attribute(att, "speed", at.speed);
+    h5::attribute(att, "used", static_cast<i64>(at.used));
+    h5::attribute(att, "alpha_10khz", r.alpha_10khz);
+    h5::attribute(att, "cutoff_db", s.attenuation.cutoff_db);
+    h5::attribute(att, "reference_max_frequency", s.attenuation.reference_max_frequency);
+    h5::write(att, "frequency", at.frequency, {at.frequencies});
+    h5::write(att, "alpha", at.alpha, {at.frequencies});
+    h5::write(att, "alpha_error", at.alpha_error, {at.frequencies});
+    h5::write(att, "q", at.q, {at.frequencies});
+    h5::write(att, "amplitude", at.amplitude, {at.entries, at.frequencies});
+    const std::size_t nb = s.attenuation.bands.size();
+    std::vector<double> cutoff(nl, analysis::TrackedPicks::nan), peaks(nl * nb, analysis::TrackedPicks::nan), bands;
+    for (std::size_t i = 0; i < r.fit_layers.size() && i < at.entries; ++i) {
+      cutoff[r.fit_layers[i]] = at.cutoff_frequency[i];
+      for (std::size_t b = 0; b < nb; ++b) peaks[r.fit_layers[i] * nb + b] = at.band_peak[i * nb + b];
+    }
+    for (const auto& b : s.attenuation.bands) bands.insert(bands.end(), {b[0], b[1]});
+    h5::write(att, "cutoff_frequency", cutoff, {nl});
+    h5::write(att, "bands", bands, {nb, 2});
+    h5::write(att, "band_peak", peaks, {nl, nb});
+
     H5::Group sp = file.createGroup("spectra");
     const hsize_t nfs = r.spectra.frequencies;
     h5::write(sp, "frequency", r.spectra.frequency, {nfs});

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "granwave/analysis/arrival_picks.hpp"
+#include "granwave/analysis/attenuation.hpp"
 #include "granwave/analysis/dispersion.hpp"
 #include "granwave/analysis/lobe_tracker.hpp"
 #include "granwave/analysis/relaxed_moduli.hpp"
@@ -24,6 +25,7 @@ struct AnalysisSettings {
   analysis::SpeedFitSettings fit;  // their fits; entries counted from the source (study/analyse_case.hpp)
   analysis::TrackSettings track;   // the main-lobe tracker, the front and the threshold on the lobe's flank
   analysis::SpeedFitSettings lobe_fit{50, 151, 3.0};  // their fits: layers 50 to 150 from the source
+  analysis::AttenuationSettings attenuation;          // over the same window, on the main pulse
   double reflection_margin = 1.1;  // v_bound = margin x the fastest theory speed
   double noise_multiple = 5.0;     // precursor floor >= this x the pre-arrival noise (0: off)
   int noise_min_layers = 20;       // layers nearer the source do not enter the noise estimate
@@ -89,6 +91,9 @@ struct AnalysisResult {
   std::vector<double> front_time;          // per fit entry: the onset of the first lobe [s]
   analysis::SpeedFit lobe_fit, front_fit, lobe_threshold_fit;  // over settings.lobe_fit's window
   std::size_t gated_picks = 0;             // per-layer picks outside the gate, turned "not found"
+  analysis::Attenuation attenuation;       // per fit entry; alpha over lobe_fit's window
+  double alpha_10khz = std::numeric_limits<double>::quiet_NaN();          // alpha(10 kHz) [1/m]
+  double cutoff_layer150 = std::numeric_limits<double>::quiet_NaN();      // f_c of entry 150 [Hz]
   TheoryResult theory;
   analysis::LayerSpectra spectra;
   analysis::DispersionMap dispersion;

@@ -116,6 +116,13 @@ std::vector<Entry> analysis() {
   e.insert(e.end(), {
       attr("theory/contacts", T::Int64), data("theory/stiffness", T::Float64, 4), data("theory/voigt", T::Float64, 2),
       group("theory/christoffel"), data("theory/christoffel/direction", T::Float64, 2),
+      group("attenuation"), attr("attenuation/window", T::Float64), attr("attenuation/speed", T::Float64),
+      attr("attenuation/used", T::Int64), attr("attenuation/alpha_10khz", T::Float64),
+      attr("attenuation/cutoff_db", T::Float64), attr("attenuation/reference_max_frequency", T::Float64),
+      data("attenuation/frequency", T::Float64, 1), data("attenuation/alpha", T::Float64, 1),
+      data("attenuation/alpha_error", T::Float64, 1), data("attenuation/q", T::Float64, 1),
+      data("attenuation/amplitude", T::Float64, 2), data("attenuation/cutoff_frequency", T::Float64, 1),
+      data("attenuation/bands", T::Float64, 2), data("attenuation/band_peak", T::Float64, 2),
       group("theory/relaxed"), attr("theory/relaxed/computed", T::Int64), attr("theory/relaxed/why_not", T::String),
       attr("theory/relaxed/particles", T::Int64), attr("theory/relaxed/rattlers", T::Int64),
       attr("theory/relaxed/dofs", T::Int64), attr("theory/relaxed/residual", T::Float64),

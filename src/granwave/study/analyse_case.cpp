@@ -243,6 +243,13 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   r.front_fit = analysis::fit_speed(pos, r.front_time, settings.lobe_fit);
   r.lobe_threshold_fit = analysis::fit_speed(pos, r.tracked.threshold_time, settings.lobe_fit);
 
+  // The main pulse's spectra over distance: attenuation, cut-off, band peaks.
+  throw_if_stop_requested(stopped);
+  r.attenuation = analysis::attenuation(data.time, signal_of, pos, r.tracked.lobe_time, cut, r.lobe_fit.first, r.lobe_fit.last,
+                                        r.lobe_fit.ok ? r.lobe_fit.speed : th.p_speed_z, settings.attenuation);
+  r.alpha_10khz = r.attenuation.alpha_at(10e3);
+  if (ne > 150) r.cutoff_layer150 = r.attenuation.cutoff_frequency[150];
+
   // Spectra and dispersion.
   throw_if_stop_requested(stopped);
   r.spectra = analysis::layer_spectra(data.signal, nt, nl, data.sample_interval);

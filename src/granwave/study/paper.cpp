@@ -60,11 +60,11 @@ std::string cell(const Statistic& s, int digits) {
 
 struct Realisation {
   double coordination, v_theory, v_relaxed, v_main_lobe, v_front, v_threshold, v_first_peak;
-  double not_reached;
+  double not_reached, alpha_10khz, cutoff_layer150_khz;
   bool lobe_jump;
   double seconds;
 };
-constexpr std::size_t kRealisationValues = 10;  // as doubles, for the gather
+constexpr std::size_t kRealisationValues = 12;  // as doubles, for the gather
 
 Realisation realisation_of(double coordination, const AnalysisResult& a) {
   Realisation r;
@@ -76,6 +76,8 @@ Realisation realisation_of(double coordination, const AnalysisResult& a) {
   r.v_threshold = a.lobe_threshold_fit.ok ? a.lobe_threshold_fit.speed : NAN;
   r.v_first_peak = a.peak_fit.ok ? a.peak_fit.speed : NAN;
   r.not_reached = static_cast<double>(a.tracked.not_reached);
+  r.alpha_10khz = a.alpha_10khz;
+  r.cutoff_layer150_khz = 1e-3 * a.cutoff_layer150;
   r.lobe_jump = a.peak_fit.step_detected;
   r.seconds = 0.0;
   return r;
@@ -159,7 +161,7 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
 // figures.py makes them from the case names).
 std::vector<OutputFile> study_outputs(const std::vector<Config>& cases) {
   std::vector<OutputFile> outputs = {text_output("table.md", "| da/delta |"), text_output("table.csv", "case,da_over_delta,")};
-  for (const char* name : {"signals.png", "arrivals.png", "packing.png", "headline.png", "overlay.png"})
+  for (const char* name : {"signals.png", "arrivals.png", "packing.png", "headline.png", "overlay.png", "attenuation.png"})
     outputs.push_back(png_output(fmt::format("figures/{}", name)));
   for (const auto& c : cases) {
     std::string tag = c.name;
@@ -263,7 +265,8 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
       Realisation r = run_realisation(config, folder_of(tasks[t]), settings, progress);
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       mine.insert(mine.end(), {static_cast<double>(t), r.coordination, r.v_theory, r.v_relaxed, r.v_main_lobe, r.v_front, r.v_threshold,
-                               r.v_first_peak, r.not_reached, r.lobe_jump ? 1.0 : 0.0, r.seconds});
+                               r.v_first_peak, r.not_reached, r.alpha_10khz, r.cutoff_layer150_khz,
+                               r.lobe_jump ? 1.0 : 0.0, r.seconds});
     }
   } catch (const Interrupted& e) {
     interrupted = true;
@@ -295,7 +298,7 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
   for (std::size_t k = 0; k + kRealisationValues + 1 <= all.size(); k += kRealisationValues + 1) {
     const auto t = static_cast<std::size_t>(all[k]);
     done[t] = {all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6], all[k + 7], all[k + 8],
-               all[k + 9] != 0.0, all[k + 10]};
+               all[k + 9], all[k + 10], all[k + 11] != 0.0, all[k + 12]};
     seen[t] = true;
   }
   if (std::find(seen.begin(), seen.end(), false) != seen.end()) {
@@ -311,7 +314,7 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     const AnalysisSettings defaults;  // the window of the speed fits (layers from the source)
     row.fit_first_layer = static_cast<int>(defaults.lobe_fit.first);
     row.fit_last_layer = static_cast<int>(defaults.lobe_fit.last) - 1;
-    std::vector<double> z, vt, vr, vm, vf, vth, vp, dm, dth, nr;
+    std::vector<double> z, vt, vr, vm, vf, vth, vp, dm, dth, nr, al, fc;
     for (std::size_t t = 0; t < tasks.size(); ++t) {
       if (tasks[t].case_index != c) continue;
       const Realisation& r = done[t];
@@ -325,6 +328,8 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
       dm.push_back(100.0 * (r.v_main_lobe - r.v_theory) / r.v_theory);
       dth.push_back(100.0 * (r.v_threshold - r.v_theory) / r.v_theory);
       nr.push_back(r.not_reached);
+      al.push_back(r.alpha_10khz);
+      fc.push_back(r.cutoff_layer150_khz);
       row.lobe_jumps += r.lobe_jump ? 1 : 0;
       row.seconds += r.seconds;
     }
@@ -338,6 +343,8 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     row.discrepancy_main_lobe = statistic(finite(dm));
     row.discrepancy_threshold = statistic(finite(dth));
     row.not_reached = statistic(nr);
+    row.alpha_10khz = statistic(finite(al));
+    row.cutoff_layer150 = statistic(finite(fc));
     rows.push_back(row);
   }
   on_root(comm, [&] { write_outputs(settings, rows, figure_cases, *folder, progress); });
@@ -420,16 +427,17 @@ std::string paper_table_csv(const std::vector<PaperRow>& rows) {
       "v_relaxed_mean,v_relaxed_std,v_main_lobe_mean,v_main_lobe_std,v_main_lobe_sem,v_front_mean,v_front_std,v_front_sem,v_threshold_mean,"
       "v_threshold_std,v_threshold_sem,fit_first_layer,fit_last_layer,discrepancy_main_lobe_mean,discrepancy_main_lobe_std,"
       "discrepancy_threshold_mean,discrepancy_threshold_std,v_first_peak_mean,v_first_peak_std,first_peak_lobe_jumps,"
-      "not_reached_mean,seconds\n";
+      "not_reached_mean,alpha_10khz_per_m,alpha_10khz_per_m_std,f_cutoff_layer150_khz,f_cutoff_layer150_khz_std,seconds\n";
   for (const auto& r : rows) {
     out += fmt::format("{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
-                       "{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f},{:.3f}\n",
+                       "{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.3f}\n",
                        r.name, r.polydispersity, r.coordination.count, r.coordination.mean, r.coordination.std,
                        r.v_theory.mean, r.v_theory.std, r.v_relaxed.mean, r.v_relaxed.std, r.v_main_lobe.mean, r.v_main_lobe.std, r.v_main_lobe.sem(),
                        r.v_front.mean, r.v_front.std, r.v_front.sem(), r.v_threshold.mean, r.v_threshold.std,
                        r.v_threshold.sem(), r.fit_first_layer, r.fit_last_layer, r.discrepancy_main_lobe.mean,
                        r.discrepancy_main_lobe.std, r.discrepancy_threshold.mean, r.discrepancy_threshold.std,
-                       r.v_first_peak.mean, r.v_first_peak.std, r.lobe_jumps, r.not_reached.mean, r.seconds);
+                       r.v_first_peak.mean, r.v_first_peak.std, r.lobe_jumps, r.not_reached.mean, r.alpha_10khz.mean,
+                       r.alpha_10khz.std, r.cutoff_layer150.mean, r.cutoff_layer150.std, r.seconds);
   }
   return out;
 }

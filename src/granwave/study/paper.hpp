@@ -49,6 +49,8 @@ struct PaperRow {
   Statistic coordination, v_theory, v_relaxed, v_main_lobe, v_front, v_threshold, v_first_peak;
   Statistic discrepancy_main_lobe, discrepancy_threshold;  // (v_sim - v_theory) / v_theory [%]
   Statistic not_reached;         // layers the wave did not reach before the reflection cut-off
+  Statistic alpha_10khz;         // attenuation of the main pulse at 10 kHz [1/m] (analysis/attenuation.hpp)
+  Statistic cutoff_layer150;     // its cut-off frequency (-20 dB) at layer 150 from the source [kHz]
   int fit_first_layer = 0, fit_last_layer = 0;
   int lobe_jumps = 0;            // realisations whose first-peak picks jump lobes
   double seconds = 0.0;          // wall time of the case (all realisations)
