@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "granwave/io/hdf5_util.hpp"
@@ -135,4 +136,44 @@ TEST(Cli, VtkFramesAndContactNetworkForParaView) {
   EXPECT_EQ(late.code, 2) << late.output;
   EXPECT_NE(late.output.find("--vtk-times"), std::string::npos) << late.output;
   EXPECT_FALSE(fs::exists(workdir() / "vtk-late" / "results.h5"));
+}
+
+TEST(Cli, TheCasesAnalysisSectionAndSetOverridesAreTheSettingsTheAnalysisRecords) {
+  const fs::path dir = workdir() / "analysis-settings";
+  const fs::path config = workdir() / "analysed.toml";
+  std::ofstream(config) << "name = \"analysed\"\n[packing]\nlayers = 30\npolydispersity = 1.0\n[wave]\nduration = 3e-4\n"
+                           "[analysis]\nreference_layer = 8\nfit_first_layer = 5\nfit_last_layer = 20\n";
+  ASSERT_EQ(run_granwave("run " + config.string() + " --out " + dir.string() + " --force --quiet").code, 0);
+  auto recorded = [&](const char* name) {
+    H5::H5File f = h5::open_checked((dir / "analysis.h5").string(), "granwave-analysis");
+    return h5::read_int_attribute(f.openGroup("settings"), name, "analysis.h5");
+  };
+  auto used = [&] {
+    H5::H5File f = h5::open_checked((dir / "analysis.h5").string(), "granwave-analysis");
+    return h5::read_int_attribute(f.openGroup("speed").openGroup("main_lobe"), "used", "analysis.h5");
+  };
+  const Outcome first = run_granwave("analyse " + dir.string() + " --force");
+  ASSERT_EQ(first.code, 0) << first.output;
+  EXPECT_EQ(recorded("reference_layer"), 8);
+  EXPECT_EQ(recorded("lobe_fit_first"), 5);
+  EXPECT_EQ(recorded("lobe_fit_last"), 21);  // one past the last layer
+  EXPECT_EQ(used(), 16);
+  EXPECT_NE(first.output.find("layers 5-20 from the source"), std::string::npos) << first.output;
+
+  const Outcome narrower = run_granwave("analyse " + dir.string() + " --force --set fit_last_layer=15 --set analysis.gate_margin=1.2");
+  ASSERT_EQ(narrower.code, 0) << narrower.output;
+  EXPECT_EQ(recorded("lobe_fit_last"), 16);
+  EXPECT_EQ(used(), 11);
+
+  // a typo names the key and the fix, and leaves the analysis as it was
+  std::ifstream before_in(dir / "analysis.h5", std::ios::binary);
+  const std::string before((std::istreambuf_iterator<char>(before_in)), {});
+  const Outcome typo = run_granwave("analyse " + dir.string() + " --force --set fit_lst_layer=12");
+  EXPECT_EQ(typo.code, 2) << typo.output;
+  EXPECT_NE(typo.output.find("analysis.fit_last_layer"), std::string::npos) << typo.output;
+  const Outcome range = run_granwave("analyse " + dir.string() + " --force --set fit_last_layer=4");
+  EXPECT_EQ(range.code, 2) << range.output;
+  EXPECT_NE(range.output.find("fit_first_layer + 2"), std::string::npos) << range.output;
+  std::ifstream after_in(dir / "analysis.h5", std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(after_in)), {}), before);
 }

@@ -235,7 +235,7 @@ int cmd_run(const Common& c, const Communicator& comm, std::string packing_file,
   return 0;
 }
 
-int cmd_analyse(const std::string& folder_name, bool force) {
+int cmd_analyse(const std::string& folder_name, bool force, const std::vector<std::string>& set) {
   install_stop_handlers();
   const fs::path results = fs::path(folder_name) / "results.h5";
   std::error_code ec;
@@ -253,6 +253,15 @@ int cmd_analyse(const std::string& folder_name, bool force) {
   OutputFolder::Settings settings = folder_settings("analyse", force);
   settings.option = "";
   settings.create = false;
+  // the analysis settings: the case's [analysis] section, with --set key=value on top (checked
+  // before anything is written)
+  AnalysisSettings analysis;
+  {
+    H5::H5File file = h5::open_checked(results.string(), "granwave-results");
+    const Config recorded = parse_config(h5::read_string_attribute(file, "config", results.string()),
+                                         results.string() + " (config attribute)");
+    analysis = analysis_settings(with_assignments(recorded, set, "analysis", "--set").analysis);
+  }
   OutputFolder folder(folder_name, {hdf5_output("analysis.h5", "granwave-analysis")}, settings);
   {
     // The record must reach the layers the speed fit uses (io/config.hpp, Purpose::Analysis).
@@ -266,7 +275,7 @@ int cmd_analyse(const std::string& folder_name, bool force) {
                               "(granwave run CASE --out {} --force), then analyse", results.string(), e.what(), folder_name));
     }
   }
-  const AnalysisResult a = analyse_results(results);
+  const AnalysisResult a = analyse_results(results, analysis);
   write_analysis(folder.stage("analysis.h5"), a);
   folder.commit();
   auto speed = [](const analysis::SpeedFit& f) { return f.ok ? fmt::format("{:.2f} +- {:.2f} m/s", f.speed, f.speed_error) : std::string("n/a"); };
@@ -352,9 +361,12 @@ int main(int argc, char** argv) {
 
   std::string analyse_folder;
   bool analyse_force = false;
+  std::vector<std::string> analyse_set;
   CLI::App* analyse = app.add_subcommand("analyse", "arrival picks, speeds, theory, spectra, dispersion: DIR/results.h5 -> DIR/analysis.h5");
   analyse->add_option("folder", analyse_folder, "output folder of `granwave run`")->required();
   analyse->add_flag("--force", analyse_force, "replace an existing analysis.h5");
+  analyse->add_option("--set", analyse_set,
+                      "override an [analysis] key of the case, e.g. --set fit_last_layer=120 (repeatable; `granwave config` lists them)");
   analyse->add_flag("--accept-unchecked", accept_unchecked, "read a results.h5 that carries no checksum");
 
   PaperSettings paper_settings;
@@ -402,7 +414,7 @@ int main(int argc, char** argv) {
       throw_if_stop_requested("granwave config");  // (it writes nothing: a request just ends it with 130)
       return code;
     }
-    if (*analyse) return cmd_analyse(analyse_folder, analyse_force);
+    if (*analyse) return cmd_analyse(analyse_folder, analyse_force, analyse_set);
     if (*paper) {
       paper_settings.out = paper_out;
       paper_settings.figures = !no_figures;

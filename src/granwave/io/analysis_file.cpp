@@ -82,6 +82,8 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(set, "lobe_threshold_fraction", s.track.threshold_fraction);
     h5::attribute(set, "gate_margin", s.track.gate_margin);
     h5::attribute(set, "front_fraction", s.track.front_fraction);
+    h5::attribute(set, "attenuation_window", s.attenuation.window);
+    h5::attribute(set, "cutoff_db", s.attenuation.cutoff_db);
     h5::attribute(set, "lobe_fit_first", static_cast<i64>(s.lobe_fit.first));
     h5::attribute(set, "lobe_fit_last", static_cast<i64>(s.lobe_fit.last));
 

@@ -156,6 +156,16 @@ const std::vector<KeySpec>& schema() {
     k.push_back(plausible(real_key("wave", "sample_interval", "s", "interval between recorded samples (a whole multiple of time_step, at most the duration)", [](Config& c) -> double& { return c.wave.sample_interval; }, 0.0, true), 1e-15, 1e3));
     k.push_back(integer_key<int>("wave", "excited_layer", "index of the layer that is kicked (0: the first mobile layer; below packing.layers)", [](Config& c) -> int& { return c.wave.excited_layer; }, 0, 999'999));
     k.push_back(plausible(real_key("neighbours", "skin", "a0", "neighbour-list skin, in units of a0", [](Config& c) -> double& { return c.neighbours.skin; }, 0.0, true, 0.5), 1e-6, 0.5));
+    k.push_back(integer_key<int>("analysis", "reference_layer", "layer (from the source) where the main lobe is taken: the largest compressive lobe there is tracked to the others", [](Config& c) -> int& { return c.analysis.reference_layer; }, 0, 999'999));
+    k.push_back(integer_key<int>("analysis", "fit_first_layer", "first layer (from the source) of the speed fits and the attenuation", [](Config& c) -> int& { return c.analysis.fit_first_layer; }, 0, 999'999));
+    k.push_back(integer_key<int>("analysis", "fit_last_layer", "last layer (from the source) of the speed fits and the attenuation (>= fit_first_layer + 2)", [](Config& c) -> int& { return c.analysis.fit_last_layer; }, 2, 999'999));
+    k.push_back(real_key("analysis", "gate_margin", "1", "no pick earlier than distance / (gate_margin x the fastest theory speed)", [](Config& c) -> double& { return c.analysis.gate_margin; }, 1.0, false, 10.0));
+    k.push_back(real_key("analysis", "reflection_margin", "1", "no pick after the earliest reflection, at reflection_margin x the fastest theory speed", [](Config& c) -> double& { return c.analysis.reflection_margin; }, 1.0, false, 10.0));
+    k.push_back(real_key("analysis", "front_fraction", "1", "front pick: the onset of the first lobe at this fraction of its height", [](Config& c) -> double& { return c.analysis.front_fraction; }, 0.0, true, 1.0));
+    k.push_back(real_key("analysis", "threshold_fraction", "1", "threshold pick: this fraction of the main lobe's height, on its rising flank", [](Config& c) -> double& { return c.analysis.threshold_fraction; }, 0.0, true, 1.0));
+    k.push_back(real_key("analysis", "track_tolerance", "1", "the tracker takes the lobe top within this many travel times between layers of the predicted time", [](Config& c) -> double& { return c.analysis.track_tolerance; }, 0.0, true, 100.0));
+    k.push_back(plausible(real_key("analysis", "attenuation_window", "s", "window of the main pulse's spectra (attenuation, cut-off, band peaks)", [](Config& c) -> double& { return c.analysis.attenuation_window; }, 0.0, true), 1e-12, 1e3));
+    k.push_back(real_key("analysis", "cutoff_db", "dB", "cut-off frequency: where the pulse spectrum falls this far below its low-frequency level", [](Config& c) -> double& { return c.analysis.cutoff_db; }, 0.0, true, 200.0));
     return k;
   }();
   return keys;
@@ -347,7 +357,7 @@ Config parse_config(const std::string& text, const std::string& origin) {
     const std::string key(key_view.str());
     if (const auto* section = node.as_table()) {
       if (!is_section(key)) {
-        throw Error(fmt::format("{}: unknown section [{}]; did you mean [{}]? Valid sections: packing, contact, relaxation, wave, neighbours",
+        throw Error(fmt::format("{}: unknown section [{}]; did you mean [{}]? Valid sections: packing, contact, relaxation, wave, neighbours, analysis",
                                 where(origin, node), key, nearest_section(key)));
       }
       for (const auto& [sub_view, sub] : *section) {
@@ -662,6 +672,11 @@ void validate_contact_law(const Config& c) {
 
 void validate(const Config& c, Purpose purpose) {
   const auto& p = c.packing;
+  if (c.analysis.fit_last_layer < c.analysis.fit_first_layer + 2) {
+    throw Error(fmt::format("analysis.fit_last_layer = {} must be at least analysis.fit_first_layer + 2 = {} (a speed fit needs "
+                            "three layers); raise fit_last_layer or lower fit_first_layer",
+                            c.analysis.fit_last_layer, c.analysis.fit_first_layer + 2));
+  }
   if (p.half_width() >= p.radius) {
     throw Error(fmt::format("packing.polydispersity = {}: da = polydispersity x delta = {:.6g} m must be smaller than "
                             "radius = {:.6g} m, or some radii are zero or negative; use polydispersity < {:.6g}",
@@ -807,6 +822,46 @@ std::string to_toml(const Config& config) {
     }
   }
   return out;
+}
+
+Config with_assignments(const Config& config, const std::vector<std::string>& assignments, const std::string& default_section,
+                        const std::string& origin) {
+  if (assignments.empty()) return config;
+  toml::table table;
+  try {
+    table = toml::parse(to_toml(config));
+  } catch (const toml::parse_error& e) {
+    throw Error(fmt::format("{}: the configuration does not read back ({}); this is a bug", origin, e.description()));
+  }
+  for (const std::string& a : assignments) {
+    const auto eq = a.find('=');
+    std::string key = eq == std::string::npos ? a : a.substr(0, eq);
+    while (!key.empty() && key.back() == ' ') key.pop_back();
+    while (!key.empty() && key.front() == ' ') key.erase(key.begin());
+    if (eq == std::string::npos || key.empty()) {
+      throw Error(fmt::format("{} \"{}\": give key=value, e.g. --set gate_margin=1.1 or --set analysis.fit_last_layer=120", origin, a));
+    }
+    const auto dot = key.find('.');
+    const std::string section = dot == std::string::npos ? default_section : key.substr(0, dot);
+    const std::string name = dot == std::string::npos ? key : key.substr(dot + 1);
+    if (!find_spec(section, name)) {
+      throw Error(fmt::format("{} \"{}\": unknown key {}.{}; did you mean {}? (granwave config lists every key)", origin, a,
+                              section, name, nearest_key(name)));
+    }
+    toml::table value;
+    try {
+      value = toml::parse(fmt::format("v = {}", a.substr(eq + 1)));
+    } catch (const toml::parse_error& e) {
+      throw Error(fmt::format("{} \"{}\": the value is not a TOML value ({}); numbers as 1.1 or 2e-4, strings in double quotes",
+                              origin, a, e.description()));
+    }
+    toml::table* target = section.empty() ? &table : table[section].as_table();
+    if (!target) throw Error(fmt::format("{} \"{}\": no section [{}]", origin, a, section));
+    target->insert_or_assign(name, *value.get("v"));
+  }
+  std::ostringstream text;
+  text << table;
+  return parse_config(text.str(), origin);
 }
 
 std::vector<KeyInfo> schema_keys() {

@@ -61,6 +61,21 @@ struct NeighbourConfig {
   double skin = 0.05;                 // neighbour-list skin in units of a0
 };
 
+// How `granwave analyse` and `granwave paper` analyse a run (study/analyse_case.hpp maps these
+// to AnalysisSettings; `granwave analyse DIR --set key=value` overrides them).
+struct AnalysisConfig {
+  int reference_layer = 50;           // the main lobe is taken here (layers from the source)
+  int fit_first_layer = 50;           // the speed fits and the attenuation use layers
+  int fit_last_layer = 150;           //   fit_first_layer .. fit_last_layer from the source
+  double gate_margin = 1.05;          // no pick before distance / (gate_margin x fastest theory speed)
+  double reflection_margin = 1.1;     // no pick after the earliest reflection at margin x that speed
+  double front_fraction = 0.1;        // front: onset of the first lobe at this x its height
+  double threshold_fraction = 0.1;    // threshold pick: this x the main lobe on its rising flank
+  double track_tolerance = 2.0;       // the tracker searches +- this x the travel time between layers
+  double attenuation_window = 3e-4;   // [s] window of the pulse spectra
+  double cutoff_db = 20.0;            // [dB] cut-off: the drop below the low-frequency level
+};
+
 struct Config {
   std::string name = "case";
   PackingConfig packing;
@@ -68,6 +83,7 @@ struct Config {
   RelaxationConfig relaxation;
   WaveConfig wave;
   NeighbourConfig neighbours;
+  AnalysisConfig analysis;
 };
 
 // Parses and validates TOML text; `origin` names the source in messages. Throws Error.
@@ -90,6 +106,11 @@ std::string analysis_duration_problem(const Config& config);
 
 // The resolved configuration as TOML text: every key, defaults filled in.
 std::string to_toml(const Config& config);
+// The configuration with `key=value` assignments applied (key: "section.key", or a bare key of
+// `default_section`; the value as in a TOML file), validated as a case file is. Throws Error
+// naming the assignment (origin) and the fix.
+Config with_assignments(const Config& config, const std::vector<std::string>& assignments, const std::string& default_section,
+                        const std::string& origin);
 // The schema as a Markdown table: section, key, type, unit, default, allowed values, meaning.
 std::string config_reference();
 

@@ -81,7 +81,7 @@ std::vector<Entry> analysis() {
   e.push_back(group("settings"));
   for (const char* s : {"peak_fraction", "prominence_fraction", "threshold_fraction", "noise_fraction", "noise_floor",
                         "jump_factor", "reflection_margin", "noise_multiple", "track_tolerance_steps",
-                        "track_min_height_ratio", "lobe_threshold_fraction", "gate_margin", "front_fraction"})
+                        "track_min_height_ratio", "lobe_threshold_fraction", "gate_margin", "front_fraction", "attenuation_window", "cutoff_db"})
     e.push_back(attr(std::string("settings/") + s, T::Float64));
   for (const char* s : {"fit_first", "fit_last", "noise_min_layers", "time_window", "dispersion_before_reflection",
                         "time_padding", "space_window", "reference_layer", "track_max_gap", "lobe_fit_first",

@@ -14,6 +14,21 @@
 
 namespace granwave {
 
+AnalysisSettings analysis_settings(const AnalysisConfig& c) {
+  AnalysisSettings s;
+  s.track.reference_entry = c.reference_layer;
+  s.lobe_fit.first = c.fit_first_layer;
+  s.lobe_fit.last = static_cast<long>(c.fit_last_layer) + 1;
+  s.track.gate_margin = c.gate_margin;
+  s.reflection_margin = c.reflection_margin;
+  s.track.front_fraction = c.front_fraction;
+  s.track.threshold_fraction = c.threshold_fraction;
+  s.track.tolerance_steps = c.track_tolerance;
+  s.attenuation.window = c.attenuation_window;
+  s.attenuation.cutoff_db = c.cutoff_db;
+  return s;
+}
+
 CaseData read_case_data(const std::filesystem::path& results_h5) {
   const std::string name = results_h5.string();
   H5::H5File file = h5::open_checked(name, "granwave-results");

@@ -41,8 +41,12 @@
 #include <filesystem>
 
 #include "granwave/io/analysis_result.hpp"
+#include "granwave/io/config.hpp"
 
 namespace granwave {
+
+// The analysis settings of a case's [analysis] section (the others at their defaults).
+AnalysisSettings analysis_settings(const AnalysisConfig& config);
 
 // Reads a results file (format granwave-results). Throws Error for a missing, foreign, truncated or
 // inconsistent file, or a non-uniform time axis.

@@ -119,7 +119,7 @@ Realisation run_realisation(const Config& config, const fs::path& dir, const Pap
     const std::string why = why_not_kept(config, dir, &coordination);
     if (why.empty()) {
       // analysed again (deterministic): the table gets the numbers an uninterrupted study gives
-      const Realisation r = realisation_of(coordination, analyse_results(dir / "results.h5"));
+      const Realisation r = realisation_of(coordination, analyse_results(dir / "results.h5", analysis_settings(config.analysis)));
       report(dir, r, " (kept)", progress);
       return r;
     }
@@ -140,7 +140,7 @@ Realisation run_realisation(const Config& config, const fs::path& dir, const Pap
   write_text_atomically(folder.stage(kResolvedCaseFile), resolved_case_text(config));
   CaseData data = read_case_data(results);
   data.source = (dir / "results.h5").string();  // where it will be
-  const AnalysisResult a = analyse(data);
+  const AnalysisResult a = analyse(data, analysis_settings(config.analysis));
   write_analysis(folder.stage("analysis.h5"), a);
   folder.commit();
   const Realisation r = realisation_of(wave.coordination_number, a);
@@ -311,9 +311,8 @@ std::vector<PaperRow> run_paper(const PaperSettings& settings, Progress& progres
     PaperRow row;
     row.name = reference.name;
     row.polydispersity = reference.packing.polydispersity;
-    const AnalysisSettings defaults;  // the window of the speed fits (layers from the source)
-    row.fit_first_layer = static_cast<int>(defaults.lobe_fit.first);
-    row.fit_last_layer = static_cast<int>(defaults.lobe_fit.last) - 1;
+    row.fit_first_layer = reference.analysis.fit_first_layer;  // the window of the speed fits (layers from the source)
+    row.fit_last_layer = reference.analysis.fit_last_layer;
     std::vector<double> z, vt, vr, vm, vf, vth, vp, dm, dth, nr, al, fc;
     for (std::size_t t = 0; t < tasks.size(); ++t) {
       if (tasks[t].case_index != c) continue;
