@@ -177,3 +177,39 @@ TEST(Cli, TheCasesAnalysisSectionAndSetOverridesAreTheSettingsTheAnalysisRecords
   std::ifstream after_in(dir / "analysis.h5", std::ios::binary);
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(after_in)), {}), before);
 }
+
+TEST(Cli, ASweepOfKickVelocitiesWithoutOpeningContactsGivesOneSpeedAndItsTableAndFigure) {
+  // A linear-spring packing whose contacts all stay closed responds linearly: the signal scales
+  // with v0, so the main lobe's speed is the same at every v0; at 10x more some contacts open.
+  const fs::path dir = workdir() / "sweep";
+  const fs::path config = workdir() / "sweep.toml";
+  std::ofstream(config) << "name = \"sweep\"\n[packing]\nlayers = 30\npolydispersity = 1.0\n[wave]\nduration = 3e-4\n"
+                           "[analysis]\nreference_layer = 8\nfit_first_layer = 5\nfit_last_layer = 20\n";
+  const Outcome o = run_granwave("sweep " + config.string() + " --velocity 1e-5,1e-4,1e-1 --out " + dir.string() + " --force --quiet");
+  ASSERT_EQ(o.code, 0) << o.output;
+  for (const char* f : {"packing.h5", "sweep.csv", "sweep.md", "sweep.png", "v0-1e-05/results.h5", "v0-0.0001/analysis.h5",
+                        "v0-0.1/analysis.h5"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  std::ifstream csv(dir / "sweep.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("velocity,v_theory,v_relaxed,v_main_lobe,", 0), 0u) << header;
+  std::vector<std::vector<double>> rows;
+  while (std::getline(csv, line)) {
+    std::vector<double> row;
+    std::istringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  ASSERT_EQ(rows.size(), 3u);
+  // columns: velocity 0, v_main_lobe 3, contact_ends 8, opened_max 9
+  EXPECT_EQ(rows[0][9], 0.0);
+  EXPECT_EQ(rows[1][9], 0.0);
+  EXPECT_NEAR(rows[1][3], rows[0][3], 1e-6 * rows[0][3]);  // linear: the same speed
+  EXPECT_GT(rows[2][9], 0.0);                              // 0.1 m/s opens contacts
+  EXPECT_GT(rows[0][8], 0.0);
+  // a bad list names the option
+  const Outcome bad = run_granwave("sweep " + config.string() + " --velocity 1e-4,0 --out " + (workdir() / "sweep-bad").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--velocity"), std::string::npos) << bad.output;
+}

@@ -30,6 +30,7 @@
 #include "granwave/study/analyse_case.hpp"
 #include "granwave/study/output_folder.hpp"
 #include "granwave/study/paper.hpp"
+#include "granwave/study/sweep.hpp"
 #include "granwave/study/relax_case.hpp"
 #include "granwave/study/wave_experiment.hpp"
 
@@ -291,6 +292,18 @@ int cmd_analyse(const std::string& folder_name, bool force, const std::vector<st
   return 0;
 }
 
+int cmd_sweep(const std::string& case_file, const SweepSettings& settings, bool quiet, int threads) {
+  set_threads(threads);
+  install_stop_handlers();
+  const Config config = load_config(case_file);
+  Progress progress(quiet);
+  const auto rows = run_sweep(config, settings, progress);
+  fmt::print("\n{}", sweep_table_markdown(rows));
+  fmt::print("\ntable -> {} and {}{}\n", (settings.out / "sweep.md").string(), (settings.out / "sweep.csv").string(),
+             settings.figures ? fmt::format("; figure -> {}", (settings.out / "sweep.png").string()) : "");
+  return 0;
+}
+
 int cmd_paper(const PaperSettings& settings, bool quiet, int threads, const Communicator& comm) {
   set_threads(threads);
   install_stop_handlers();
@@ -369,6 +382,22 @@ int main(int argc, char** argv) {
                       "override an [analysis] key of the case, e.g. --set fit_last_layer=120 (repeatable; `granwave config` lists them)");
   analyse->add_flag("--accept-unchecked", accept_unchecked, "read a results.h5 that carries no checksum");
 
+  SweepSettings sweep_settings;
+  std::string sweep_case, sweep_out;
+  bool sweep_quiet = false, sweep_no_figures = false;
+  int sweep_threads = 0;
+  CLI::App* sweep = app.add_subcommand("sweep", "one case at several kick velocities: speeds and opened contacts against v0; table + figure");
+  sweep->add_option("case", sweep_case, "case file (TOML)")->required();
+  sweep->add_option("--velocity", sweep_settings.velocities, "kick velocities v0 [m/s], comma-separated, e.g. 1e-5,1e-4,1e-3")
+      ->required()
+      ->delimiter(',');
+  sweep->add_option("--out,-o", sweep_out, "output folder")->required();
+  sweep->add_flag("--force", sweep_settings.force, "replace an earlier sweep in the output folder (granwave's own files only)");
+  sweep->add_flag("--no-figures", sweep_no_figures, "skip the figure (python)");
+  sweep->add_option("--python", sweep_settings.python, "python interpreter with numpy and matplotlib")->capture_default_str();
+  sweep->add_flag("--quiet,-q", sweep_quiet, "one line per phase, no progress bar");
+  sweep->add_option("--threads", sweep_threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
+
   PaperSettings paper_settings;
   bool paper_quiet = false, no_figures = false;
   int paper_threads = 0;
@@ -415,6 +444,11 @@ int main(int argc, char** argv) {
       return code;
     }
     if (*analyse) return cmd_analyse(analyse_folder, analyse_force, analyse_set);
+    if (*sweep) {
+      sweep_settings.out = sweep_out;
+      sweep_settings.figures = !sweep_no_figures;
+      return cmd_sweep(sweep_case, sweep_settings, sweep_quiet, sweep_threads);
+    }
     if (*paper) {
       paper_settings.out = paper_out;
       paper_settings.figures = !no_figures;

@@ -9,6 +9,7 @@
 //                        recorded layers)
 //   kTallyElastic        elastic energy of the block's pairs (half of each pair)
 //   [kTallyMotion, +5)   BlockMotion::store: 3 velocity sums, count, kinetic energy
+//   kTallyContacts       touching neighbours of the block's mobile particles of recorded layers
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -24,7 +25,8 @@ namespace granwave::force_detail {
 inline constexpr int kTallyStress = 0;
 inline constexpr int kTallyElastic = 9;
 inline constexpr int kTallyMotion = 10;
-static_assert(kTallyMotion + 5 == kBlockValues, "the tally layout fills kBlockValues (force_pass.hpp)");
+inline constexpr int kTallyContacts = 15;
+static_assert(kTallyContacts + 1 == kBlockValues, "the tally layout fills kBlockValues (force_pass.hpp)");
 
 constexpr std::uint32_t kMaxBlock = 256;
 // Packings of at most this many particles (ghosts included) keep the lane copy of the positions.
@@ -65,13 +67,15 @@ inline void ensure_blocks(System& s) {
   s.cache.layer_block_groups.push_back(layer_blocks);
 }
 
-// Adds particle a's Love-Weber sums (column t of the nine rows st, row-major arm f_a n_b) to its
-// layer block's tally `out` when a is a mobile particle of a recorded layer (of `layers`).
+// Adds particle a's Love-Weber sums (column t of the nine rows st, row-major arm f_a n_b) and
+// its touching neighbours to its layer block's tally `out` when a is a mobile particle of a
+// recorded layer (of `layers`).
 inline void tally_stress(const Particles& p, std::uint32_t a, int layers, const double (*st)[kMaxBlock], std::uint32_t t,
-                         double* out) {
+                         double contacts, double* out) {
   const int l = p.layer[a];
   if (p.frozen[a] || l < 0 || l >= layers) return;
   for (int c = 0; c < 9; ++c) out[kTallyStress + c] += st[c][t];
+  out[kTallyContacts] += contacts;
 }
 
 // The minimum image of the kernels, d -= L round(d / L) along each axis, without branches:

@@ -80,6 +80,7 @@ void finish_sample(const System& s, ForceSample& sample) {
   sample.layer_stress.assign(9 * static_cast<std::size_t>(layers), 0.0);
   sample.layer_elastic.assign(static_cast<std::size_t>(layers) + 2, 0.0);
   sample.layer_motion.assign(sample.has_motion ? motion_values(layers) : 0, 0.0);
+  sample.layer_contacts.assign(static_cast<std::size_t>(layers), 0.0);
   const double inv_volume = 1.0 / sample.geometry.volume;
   for (std::size_t b = 0; b < blocks; ++b) {
     const int l = s.particles.layer[s.cache.block_start[b]];
@@ -88,6 +89,7 @@ void finish_sample(const System& s, ForceSample& sample) {
     if (sample.has_motion) add_block_motion(values + kTallyMotion, l, layers, sample.layer_motion);
     if (l < 0 || l >= layers) continue;
     for (int c = 0; c < 9; ++c) sample.layer_stress[9 * l + c] += values[c];
+    sample.layer_contacts[static_cast<std::size_t>(l)] += values[kTallyContacts];
   }
   for (double& c : sample.layer_stress) c *= inv_volume;
   sample.elastic_energy = 0.0;  // in layer order: the same sum however the layers are shared out

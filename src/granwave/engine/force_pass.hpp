@@ -18,6 +18,9 @@ struct ForceSample {
   std::vector<double> layer_stress;  // [layers][9] row-major [Pa], written by the pass
   std::vector<double> layer_elastic;  // [layers + 2]: per layer -1 .. layers (boundary layers at the ends) [J]
   double elastic_energy = 0.0;       // normal + tangential springs [J]: the sum of layer_elastic in order
+  // [layers]: the touching neighbours of each recorded layer's mobile particles, summed (a
+  // contact inside the layer counts twice, one with another layer once): its contacts' ends
+  std::vector<double> layer_contacts;
   // The motion at the end of the pass, if the pass summed it (has_motion; see motion_sums):
   // [layers][3] velocity sums and [layers] counts of the recorded layers' mobile particles,
   // [layers + 2] kinetic energy per layer -1 .. layers [J].
@@ -27,8 +30,8 @@ struct ForceSample {
 };
 
 // Values per layer block in ForceSample::block_values: 9 stress sums, elastic energy, then
-// the motion: 3 velocity sums, count, kinetic energy.
-inline constexpr int kBlockValues = 15;
+// the motion: 3 velocity sums, count, kinetic energy; then the contact ends.
+inline constexpr int kBlockValues = 16;
 
 // The size of ForceSample::layer_motion (and of that part of the recorder's layer sums).
 inline std::size_t motion_values(int layers) { return 3 * static_cast<std::size_t>(layers) + layers + layers + 2; }

@@ -124,12 +124,15 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
     alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock];
     alignas(64) double tx[kSpin ? kMaxBlock : 1], ty[kSpin ? kMaxBlock : 1], tz[kSpin ? kMaxBlock : 1];
     alignas(64) double st[Sampling ? 9 : 1][Sampling ? kMaxBlock : 1];
+    alignas(64) double zc[Sampling ? kMaxBlock : 1];  // touching neighbours
     double* energy = Sampling ? pair_energy_scratch(std::size_t{kEnergies} * slots * kMaxBlock).data() : nullptr;
     for (std::uint32_t t = 0; t < m; ++t) {
       fx[t] = fy[t] = fz[t] = 0.0;
       if constexpr (kSpin) tx[t] = ty[t] = tz[t] = 0.0;
-      if constexpr (Sampling)
+      if constexpr (Sampling) {
         for (int c = 0; c < 9; ++c) st[c][t] = 0.0;
+        zc[t] = 0.0;
+      }
     }
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
       const std::size_t e0 = slot * stride + a0;
@@ -210,6 +213,7 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
           st[7][t] += arm_a * fp.z * n.y;
           st[8][t] += arm_a * fp.z * n.z;
           en[t] = mask * (0.5 * normal.energy(c));  // each pair is visited from both sides
+          zc[t] += mask;
         }
       }
     }
@@ -231,7 +235,7 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
         double elastic = 0.0;
         for (std::uint32_t a = block_start[lb]; a < block_start[lb + 1]; ++a) {
           const std::uint32_t t = a - a0;
-          tally_stress(p, a, sample->geometry.layers, st, t, out);
+          tally_stress(p, a, sample->geometry.layers, st, t, zc[t], out);
           for (std::uint32_t slot = 0; slot < counts[a]; ++slot) {
             const double* en = energy + std::size_t{kEnergies} * slot * kMaxBlock;
             if constexpr (kTangential) elastic += en[kMaxBlock + t];

@@ -60,6 +60,7 @@ struct MindlinBlock {
   double *fx, *fy, *fz, *tx, *ty, *tz;
   double* const* stress;  // 9 rows, row-major arm f_a n_b
   double* el;
+  double* zc;             // touching neighbours
   const std::uint64_t* consecutive;  // NeighbourList::consecutive_slots from the block's first group, or null
   const std::uint8_t* images;        // NeighbourList::image_axes from the block's first particle
   unsigned periodic;                 // the box's periodic axes (bits x, y, z)
@@ -91,7 +92,7 @@ template <bool Sampling, bool UniformRadius, bool Image>
   const __m256i last_particle = _mm256_set1_epi32(static_cast<int>(in.n - 1));
   __m512d fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
   __m512d s[9] = {zero, zero, zero, zero, zero, zero, zero, zero, zero};
-  __m512d energy = zero;
+  __m512d energy = zero, contacts = zero;
   const std::uint64_t consecutive = in.consecutive ? in.consecutive[t / 8] : 0;
   for (std::uint32_t slot = 0; slot < in.slots; ++slot) {
     const __mmask8 valid = _mm256_mask_cmpgt_epu32_mask(lanes, count, _mm256_set1_epi32(static_cast<int>(slot)));
@@ -205,6 +206,7 @@ template <bool Sampling, bool UniformRadius, bool Image>
       const __m512d xi2 = dot3(nhx, nhy, nhz, nhx, nhy, nhz);
       energy = _mm512_fmadd_pd(_mm512_set1_pd(0.2), _mm512_mul_pd(fn, overlap), energy);
       energy = _mm512_fmadd_pd(_mm512_set1_pd(0.25), _mm512_mul_pd(kt, xi2), energy);
+      contacts = _mm512_mask_add_pd(contacts, touching, contacts, one);
     }
   }
   _mm512_mask_storeu_pd(in.fx + t, lanes, fx);
@@ -216,6 +218,7 @@ template <bool Sampling, bool UniformRadius, bool Image>
   if constexpr (Sampling) {
     for (int c = 0; c < 9; ++c) _mm512_mask_storeu_pd(in.stress[c] + t, lanes, s[c]);
     _mm512_mask_storeu_pd(in.el + t, lanes, energy);
+    _mm512_mask_storeu_pd(in.zc + t, lanes, contacts);
   }
 }
 
@@ -261,7 +264,7 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
     const std::uint32_t m = block_start[groups[g + 1]] - a0;
     alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock], tx[kMaxBlock], ty[kMaxBlock], tz[kMaxBlock];
     alignas(64) double st[Sampling ? 9 : 1][Sampling ? kMaxBlock : 1];
-    alignas(64) double el[Sampling ? kMaxBlock : 1];
+    alignas(64) double el[Sampling ? kMaxBlock : 1], zc[Sampling ? kMaxBlock : 1];
     double* stress[9];
     for (int c = 0; c < 9; ++c) stress[c] = Sampling ? st[c] : nullptr;
     const MindlinBlock in{X,     V,           W,
@@ -274,6 +277,7 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
                           ilz,   fx,          fy,
                           fz,    tx,          ty,
                           tz,    stress,      Sampling ? el : nullptr,
+                          Sampling ? zc : nullptr,
                           a0 % 8 == 0 ? s.neighbours.consecutive_slots().data() + a0 / 8 : nullptr,
                           s.neighbours.image_axes().data() + a0, periodic};
     if (uniform) mindlin_slots<Sampling, true>(in);
@@ -289,7 +293,7 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
         double* out = block_values + kBlockValues * lb;
         double elastic = 0.0;
         for (std::uint32_t a = block_start[lb]; a < block_start[lb + 1]; ++a) {
-          tally_stress(p, a, sample->geometry.layers, st, a - a0, out);
+          tally_stress(p, a, sample->geometry.layers, st, a - a0, zc[a - a0], out);
           elastic += el[a - a0];
         }
         out[kTallyElastic] = elastic;

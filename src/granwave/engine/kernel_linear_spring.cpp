@@ -52,6 +52,7 @@ struct BlockSlots {
   double k, lx, ilx, ly, ily, lz, ilz;
   double* const* stress;
   double* el;
+  double* zc;           // (Sampling) touching neighbours of each particle
   std::uint32_t first;  // the block's first particle
   const double *lane_x, *lane_y, *lane_z;  // LanePositions
   const std::int16_t* windows;             // the block's first group's (groups aligned to 8), or null
@@ -94,7 +95,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
     load_xyz(X + 3 * (static_cast<std::size_t>(in.first) + t), m - t, xa, ya, za);
     const __m512d ra = UniformRadius ? _mm512_set1_pd(radius[0]) : _mm512_maskz_loadu_pd(lanes, radius + in.first + t);
     __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
-    __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, syz = sxx, sxz = sxx, sxy = sxx, energy = sxx;
+    __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, syz = sxx, sxz = sxx, sxy = sxx, energy = sxx, contacts = sxx;
     // per side of a pair, half its energy: linear k overlap^2 / 4 (the sum of overlap^2 times
     // k/4), Hertz (2/5) F overlap / 2 (the sum of F overlap times 1/5)
     const __m512d energy_factor = _mm512_set1_pd(Hertz ? 0.2 : 0.25 * k);
@@ -185,6 +186,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
           energy = _mm512_mask3_fmadd_pd(_mm512_mul_pd(c, _mm512_mul_pd(r2, y)), overlap, energy, touching);
         else
           energy = _mm512_mask3_fmadd_pd(overlap, overlap, energy, touching);  // times k/4 after the slots
+        contacts = _mm512_mask_add_pd(contacts, touching, contacts, _mm512_set1_pd(1.0));
       }
     }
     if constexpr (Sampling) {
@@ -199,6 +201,7 @@ template <bool Sampling, bool PX, bool PY, bool PZ, bool UniformRadius, bool Kic
       _mm512_mask_storeu_pd(stress[4] + t, lanes, sxz);
       _mm512_mask_storeu_pd(stress[5] + t, lanes, sxy);
       _mm512_mask_storeu_pd(el + t, lanes, _mm512_mul_pd(energy_factor, energy));
+      _mm512_mask_storeu_pd(in.zc + t, lanes, contacts);
     }
     if constexpr (Kick) {
       double* v = in.V + 3 * (static_cast<std::size_t>(in.first) + t);
@@ -316,7 +319,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
     alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock];
     alignas(64) double sxx[Sampling ? kMaxBlock : 1], syy[Sampling ? kMaxBlock : 1], szz[Sampling ? kMaxBlock : 1];
     alignas(64) double syz[Sampling ? kMaxBlock : 1], sxz[Sampling ? kMaxBlock : 1], sxy[Sampling ? kMaxBlock : 1];
-    alignas(64) double el[Sampling ? kMaxBlock : 1];
+    alignas(64) double el[Sampling ? kMaxBlock : 1], zc[Sampling ? kMaxBlock : 1];
     alignas(64) double ux[Sampling ? kMaxBlock : 1], uy[Sampling ? kMaxBlock : 1], uz[Sampling ? kMaxBlock : 1];
     const std::uint32_t* __restrict cnt = counts + a0;
     // The velocities and inverse masses that the kicks after the slot loop read and write:
@@ -339,7 +342,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
       const std::uint32_t* packed_indices = packed ? s.neighbours.packed_indices().data() : nullptr;
       const std::uint32_t* packed_start = packed ? s.neighbours.packed_start().data() + a0 / 8 : nullptr;
       const BlockSlots in{X,  radius, nbr + a0, stride, slots,  cnt,    m,      p.size(), fx,      fy,    fz, k,
-                          lx, ilx,    ly,       ily,    lz,     ilz,    stress, el,     a0,       lane_x,  lane_y,
+                          lx, ilx,    ly,       ily,    lz,     ilz,    stress, el,     zc,     a0,       lane_x,  lane_y,
                           lane_z, windows, consecutive, packed_indices, packed_start, V, inv_m, half_kick,
                           ux, uy, uz};
       // a fused step (KickTwice): the groups do the kicks too
@@ -355,7 +358,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
       zi[t] = X[3 * (a0 + t) + 2];
       ri[t] = uniform ? radius[0] : radius[a0 + t];  // (monodisperse: one stream less)
       fx[t] = fy[t] = fz[t] = 0.0;
-      if constexpr (Sampling) sxx[t] = syy[t] = szz[t] = syz[t] = sxz[t] = sxy[t] = el[t] = 0.0;
+      if constexpr (Sampling) sxx[t] = syy[t] = szz[t] = syz[t] = sxz[t] = sxy[t] = el[t] = zc[t] = 0.0;
     }
     for (std::uint32_t slot = 0; slot < slots; ++slot) {
       const std::uint32_t* __restrict js = nbr + slot * stride + a0;
@@ -386,6 +389,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
           sxz[t] += w * dx * dz;
           sxy[t] += w * dx * dy;
           el[t] += touching ? 0.5 * normal.energy(ContactPair{overlap, rstar}) : 0.0;  // each pair is seen from both sides
+          zc[t] += touching ? 1.0 : 0.0;
         }
       }
     }
@@ -425,7 +429,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
       }
       if constexpr (Sampling) {
         double block_stress[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz yz xz xy
-        double block_elastic = 0.0;
+        double block_elastic = 0.0, block_contacts = 0.0;
         for (std::uint32_t t = t0; t < t1; ++t) {
           const std::uint32_t a = a0 + t;
           block_elastic += el[t];
@@ -436,6 +440,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
           block_stress[3] += syz[t];
           block_stress[4] += sxz[t];
           block_stress[5] += sxy[t];
+          block_contacts += zc[t];
         }
         double* out = block_values + kBlockValues * lb;
         out[0] = block_stress[0], out[1] = block_stress[5], out[2] = block_stress[4];
@@ -443,6 +448,7 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
         out[6] = block_stress[4], out[7] = block_stress[3], out[8] = block_stress[2];
         out[kTallyElastic] = block_elastic;
         motion.store(out + kTallyMotion);
+        out[kTallyContacts] = block_contacts;
       }
     }
   }

@@ -211,6 +211,18 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::write(att, "bands", bands, {nb, 2});
     h5::write(att, "band_peak", peaks, {nl, nb});
 
+    if (r.contacts.available) {
+      const auto& cc = r.contacts;
+      H5::Group ch = file.createGroup("contact_changes");
+      h5::attribute(ch, "rest_total", cc.rest_total);
+      h5::attribute(ch, "opened_max_total", cc.opened_max_total);
+      h5::attribute(ch, "reclosed_total", cc.reclosed_total);
+      h5::write(ch, "rest", cc.rest, {nl});
+      h5::write(ch, "opened_max", cc.opened_max, {nl});
+      h5::write(ch, "open_at_end", cc.open_at_end, {nl});
+      h5::write(ch, "open_total", cc.open_total, {cc.open_total.size()});
+    }
+
     H5::Group sp = file.createGroup("spectra");
     const hsize_t nfs = r.spectra.frequencies;
     h5::write(sp, "frequency", r.spectra.frequency, {nfs});

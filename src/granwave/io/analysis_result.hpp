@@ -46,6 +46,7 @@ struct CaseData {
   std::vector<double> layer_z;     // [nl] [m]
   std::vector<double> signal;      // [nt][nl] s = sigma_zz - rest sigma_zz of the layer [Pa]
   std::vector<double> rest_sigma_zz;  // [nl] [Pa]
+  std::vector<double> layer_contacts;  // [nt][nl] contact ends of each layer (empty: a file of an earlier release)
   double sigma_zz0 = 0.0;          // mean rest sigma_zz [Pa]
   double sample_interval = 0.0;    // dt [s], from the time axis (checked uniform)
   double layer_spacing = 0.0;      // d [m]
@@ -76,6 +77,20 @@ struct TheoryResult {
   std::array<analysis::WaveSpeeds, 3> christoffel_relaxed{};            // along x, y, z
 };
 
+// How the contacts change during the wave, from the results' layer_contacts (the touching
+// neighbours of each layer's mobile particles, summed: "contact ends"). Net counts: a contact
+// that opens while another closes in the same layer at the same sample cancels.
+struct ContactChanges {
+  bool available = false;          // the results hold layer_contacts
+  std::vector<double> rest;        // [nl] contact ends at t = 0
+  std::vector<double> opened_max;  // [nl] the largest loss against rest, over the record
+  std::vector<double> open_at_end; // [nl] the loss at the last sample
+  std::vector<double> open_total;  // [nt] the loss over all layers, per sample
+  double opened_max_total = 0.0;   // sum over layers of opened_max
+  double reclosed_total = 0.0;     // sum over layers of opened_max - max(open_at_end, 0): ends that opened and closed again
+  double rest_total = 0.0;
+};
+
 struct AnalysisResult {
   CaseData data;
   AnalysisSettings settings;
@@ -91,6 +106,7 @@ struct AnalysisResult {
   std::vector<double> front_time;          // per fit entry: the onset of the first lobe [s]
   analysis::SpeedFit lobe_fit, front_fit, lobe_threshold_fit;  // over settings.lobe_fit's window
   std::size_t gated_picks = 0;             // per-layer picks outside the gate, turned "not found"
+  ContactChanges contacts;
   analysis::Attenuation attenuation;       // per fit entry; alpha over lobe_fit's window
   double alpha_10khz = std::numeric_limits<double>::quiet_NaN();          // alpha(10 kHz) [1/m]
   double cutoff_layer150 = std::numeric_limits<double>::quiet_NaN();      // f_c of entry 150 [Hz]

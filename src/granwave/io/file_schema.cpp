@@ -60,6 +60,7 @@ std::vector<Entry> results() {
   e.insert(e.end(), {
       data("time", T::Float64, 1), data("layer_z", T::Float64, 1), data("sigma_zz", T::Float64, 2),
       data("sigma_zz_scaled", T::Float64, 2), data("stress", T::Float64, 4), data("layer_velocity", T::Float64, 3),
+      data("layer_contacts", T::Float64, 2),
       group("energy"), data("energy/kinetic", T::Float64, 1), data("energy/elastic", T::Float64, 1),
       group("equilibrium"), data("equilibrium/stress", T::Float64, 2), data("equilibrium/layer_stress", T::Float64, 3),
       group("contacts"), data("contacts/branch", T::Float64, 2), data("contacts/weight", T::Float64, 1),
@@ -116,6 +117,10 @@ std::vector<Entry> analysis() {
   e.insert(e.end(), {
       attr("theory/contacts", T::Int64), data("theory/stiffness", T::Float64, 4), data("theory/voigt", T::Float64, 2),
       group("theory/christoffel"), data("theory/christoffel/direction", T::Float64, 2),
+      group("contact_changes"), attr("contact_changes/rest_total", T::Float64),
+      attr("contact_changes/opened_max_total", T::Float64), attr("contact_changes/reclosed_total", T::Float64),
+      data("contact_changes/rest", T::Float64, 1), data("contact_changes/opened_max", T::Float64, 1),
+      data("contact_changes/open_at_end", T::Float64, 1), data("contact_changes/open_total", T::Float64, 1),
       group("attenuation"), attr("attenuation/window", T::Float64), attr("attenuation/speed", T::Float64),
       attr("attenuation/used", T::Int64), attr("attenuation/alpha_10khz", T::Float64),
       attr("attenuation/cutoff_db", T::Float64), attr("attenuation/reference_max_frequency", T::Float64),
@@ -158,6 +163,7 @@ std::vector<Entry> checkpoint() {
       group("recording"), attr("recording/layers", T::Int64), data("recording/time", T::Float64, 1),
       data("recording/stress", T::Float64, 3), data("recording/layer_velocity", T::Float64, 3),
       data("recording/kinetic", T::Float64, 1), data("recording/elastic", T::Float64, 1),
+      data("recording/contacts", T::Float64, 2),
   });
   return e;
 }

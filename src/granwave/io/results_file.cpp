@@ -54,6 +54,7 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::write(file, "sigma_zz_scaled", scaled, {nt, nl});
     h5::write(file, "stress", rec.stress, {nt, nl, 3, 3});
     h5::write(file, "layer_velocity", rec.layer_velocity, {nt, nl, 3});
+    h5::write(file, "layer_contacts", rec.contacts, {nt, nl});
 
     H5::Group energy = file.createGroup("energy");
     h5::write(energy, "kinetic", rec.kinetic, {nt});

@@ -27,7 +27,8 @@ Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity) : geomet
   reserve_touched(recording_.layer_velocity, capacity * layers * 3);
   reserve_touched(recording_.kinetic, capacity);
   reserve_touched(recording_.elastic, capacity);
-  scratch_.values.reserve(9 * layers + motion_values(geometry.layers) + layers + 2);
+  reserve_touched(recording_.contacts, capacity * layers);
+  scratch_.values.reserve(9 * layers + motion_values(geometry.layers) + layers + 2 + layers);
 }
 
 void Recorder::restore(const Recording& earlier) {
@@ -37,16 +38,19 @@ void Recorder::restore(const Recording& earlier) {
   r.layer_velocity.assign(earlier.layer_velocity.begin(), earlier.layer_velocity.end());
   r.kinetic.assign(earlier.kinetic.begin(), earlier.kinetic.end());
   r.elastic.assign(earlier.elastic.begin(), earlier.elastic.end());
+  r.contacts.assign(earlier.contacts.begin(), earlier.contacts.end());
 }
 
 void LayerSums::fill(const System& system, const ForceSample& forces, int layers) {
   const std::size_t L = static_cast<std::size_t>(layers);
-  values.assign(9 * L + motion_values(layers) + (L + 2), 0.0);
+  values.assign(9 * L + motion_values(layers) + (L + 2) + L, 0.0);
   double* stress = values.data();
   double* motion = stress + 9 * L;  // [L][3] velocity sums, [L] counts, [L + 2] kinetic
   double* elastic = motion + motion_values(layers);
+  double* contacts = elastic + (L + 2);
   std::copy(forces.layer_stress.begin(), forces.layer_stress.begin() + 9 * L, stress);
   std::copy(forces.layer_elastic.begin(), forces.layer_elastic.end(), elastic);
+  std::copy(forces.layer_contacts.begin(), forces.layer_contacts.begin() + L, contacts);
   if (forces.has_motion) {
     // summed by the pass that closed the step (its velocities may be half a step on by now)
     std::copy(forces.layer_motion.begin(), forces.layer_motion.end(), motion);
@@ -63,6 +67,7 @@ void Recorder::append(const LayerSums& sums, double time) {
   const double* stress = sums.values.data();
   const double* motion = stress + 9 * L;
   const double* elastic = motion + motion_values(geometry_.layers);
+  const double* contacts = elastic + (L + 2);
   const MotionLayout at(geometry_.layers);
   auto& r = recording_;
   r.time.push_back(time);
@@ -75,6 +80,7 @@ void Recorder::append(const LayerSums& sums, double time) {
   for (std::size_t l = 0; l < L + 2; ++l) k += motion[at.kinetic(l)], e += elastic[l];
   r.kinetic.push_back(k);
   r.elastic.push_back(e);
+  r.contacts.insert(r.contacts.end(), contacts, contacts + L);
 }
 
 void Recorder::sample(const System& system, const ForceSample& forces, double time) {

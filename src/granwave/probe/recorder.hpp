@@ -16,6 +16,7 @@ struct Recording {
   std::vector<double> layer_velocity;  // [samples][layers][3] (m/s)
   std::vector<double> kinetic;         // [samples] (J)
   std::vector<double> elastic;         // [samples] (J)
+  std::vector<double> contacts;        // [samples][layers] touching neighbours of each layer's mobile particles, summed
 
   std::size_t samples() const { return time.size(); }
   double sigma_zz(std::size_t sample, int layer) const { return stress[(sample * layers + layer) * 9 + 8]; }
@@ -24,7 +25,8 @@ struct Recording {
 // The per-layer sums behind one sample, over the particles a process owns, in one flat array
 // (so that a distributed run adds them up across ranks in one call):
 //   [layers][9] stress, [layers][3] velocity sum, [layers] particle count (mobile particles of
-//   the recorded layers), [layers + 2] kinetic and [layers + 2] elastic energy (layers -1 .. layers).
+//   the recorded layers), [layers + 2] kinetic and [layers + 2] elastic energy (layers -1 .. layers),
+//   [layers] contact ends (ForceSample::layer_contacts).
 // Each layer lives on one rank, so the sum across ranks adds exact zeros: the totals, taken in
 // layer order, do not depend on how the layers are shared out.
 struct LayerSums {

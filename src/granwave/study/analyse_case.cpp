@@ -70,6 +70,13 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.rest_sigma_zz.resize(nl);
     for (std::size_t l = 0; l < nl; ++l) d.rest_sigma_zz[l] = rest.data[9 * l + 8];
     d.signal = std::move(szz.data);
+    if (file.nameExists("layer_contacts")) {
+      auto zc = h5::read_doubles(file, "layer_contacts", name);
+      if (zc.data.size() != nt * nl) {
+        throw Error(fmt::format("{}: layer_contacts holds {} values, not [{}][{}]; the file is inconsistent", name, zc.data.size(), nt, nl));
+      }
+      d.layer_contacts = std::move(zc.data);
+    }
     for (std::size_t n = 0; n < nt; ++n)
       for (std::size_t l = 0; l < nl; ++l) d.signal[n * nl + l] -= d.rest_sigma_zz[l];
 
@@ -264,6 +271,28 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
                                         r.lobe_fit.ok ? r.lobe_fit.speed : th.p_speed_z, settings.attenuation);
   r.alpha_10khz = r.attenuation.alpha_at(10e3);
   if (ne > 150) r.cutoff_layer150 = r.attenuation.cutoff_frequency[150];
+
+  // The contacts that open during the wave (net, per layer).
+  if (!data.layer_contacts.empty()) {
+    ContactChanges& cc = r.contacts;
+    cc.available = true;
+    cc.rest.assign(data.layer_contacts.begin(), data.layer_contacts.begin() + static_cast<std::ptrdiff_t>(nl));
+    cc.opened_max.assign(nl, 0.0);
+    cc.open_at_end.resize(nl);
+    cc.open_total.assign(nt, 0.0);
+    for (std::size_t n = 0; n < nt; ++n)
+      for (std::size_t l = 0; l < nl; ++l) {
+        const double lost = cc.rest[l] - data.layer_contacts[n * nl + l];
+        cc.opened_max[l] = std::max(cc.opened_max[l], lost);
+        cc.open_total[n] += lost;
+      }
+    for (std::size_t l = 0; l < nl; ++l) {
+      cc.open_at_end[l] = cc.rest[l] - data.layer_contacts[(nt - 1) * nl + l];
+      cc.opened_max_total += cc.opened_max[l];
+      cc.reclosed_total += cc.opened_max[l] - std::max(cc.open_at_end[l], 0.0);
+      cc.rest_total += cc.rest[l];
+    }
+  }
 
   // Spectra and dispersion.
   throw_if_stop_requested(stopped);
