@@ -4,6 +4,7 @@
     /usr/bin/python3 bench/compare_lammps.py [--case bench/cases/paper.toml] [--steps N]
         [--granwave build/granwave] [--lmp /usr/bin/lmp] [--work DIR] [--threads 1]
         [--tolerance 1e-4] [--json FILE] [--lammps-var NAME=VALUE ...]
+        [--stress auto|virial|positions] [--dump-every N]
 
 1. granwave relax CASE -> packing.h5;  granwave run CASE --packing packing.h5 -> results.h5
    (--steps N replaces wave.duration by N x wave.time_step in a copy of the case).
@@ -19,10 +20,19 @@
      model = "hertz", tangential = "mindlin", friction = MU -> -var law hertz_mindlin ... -var mu MU
          (the same with tangential mindlin NULL 0 MU).
    Any other law (damping, restitution, rolling, linear tangential spring) is refused (exit 2).
-3. Per-layer sigma_zz(t) (granwave: results.h5 sigma_zz; LAMMPS: minus the chunk sum of
-   compute stress/atom NULL virial zz, divided by the layer volume Lx Ly d, which is granwave's
-   Love-Weber contact stress, compression positive) and the kinetic energy of the mobile
-   particles (translational + rotational) at the same steps.
+3. Per-layer sigma_zz(t), granwave's results.h5 sigma_zz against LAMMPS's, by one of two
+   definitions of LAMMPS's (--stress; 'auto', the default, takes virial when all radii are equal
+   and positions otherwise):
+     virial     minus the chunk sum of compute stress/atom NULL virial zz over the layer volume
+                Lx Ly d. LAMMPS splits each pair's virial half-and-half between its atoms,
+                granwave gives each particle arm n (x) f with arm = r - overlap/2: the same for
+                equal radii only (for da = 2 delta they differ by up to 64 Pa).
+     positions  granwave's own sum (LayerStressFromPositions) evaluated on the positions that
+                LAMMPS dumps (in.wave -var dump N, every sample unless --dump-every), with the
+                normal law LAMMPS ran (its k, or E and nu; hooke and hertz, no tangential law).
+                It is first checked on granwave's packing.h5 against granwave's rest stress
+                (equilibrium/layer_stress): it must agree within DEFINITION_TOLERANCE of the signal.
+   And the kinetic energy of the mobile particles (translational + rotational) at the same steps.
 
 Reports  max |sigma_LAMMPS - sigma_granwave| / max |sigma_granwave - sigma_zz0|  and
          max |KE_LAMMPS - KE_granwave| / max KE_granwave,
@@ -42,6 +52,9 @@ import h5py
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+# --stress positions: the Python layer stress on granwave's own packing must give granwave's rest
+# stress (equilibrium/layer_stress) within this fraction of the signal (it does to ~1e-11: round-off).
+DEFINITION_TOLERANCE = 1e-9
 ROOT = os.path.dirname(HERE)
 
 
@@ -81,6 +94,156 @@ def lammps_law(contact):
             lvars["mu"] = repr(float(contact.get("friction", 0.0)))
         return lvars
     raise SystemExit(f"compare_lammps: no LAMMPS input for model = {model!r}, tangential = {tangential!r}")
+
+
+# --- granwave's layer stress from positions (--stress positions) -------------------------------
+#
+# granwave's sampled layer stress (engine/kernel_linear_spring.cpp, kernel_generic.cpp; the same
+# sum as probe/particle_stress.cpp): each mobile particle i of layer L gets, for every contact
+# (overlap = r_i + r_j - |d| > 0, d = x_i - x_j by the minimum image along the periodic x and y),
+# arm_i F n (x) n with arm_i = r_i - overlap / 2 (its centre's distance to the contact point),
+# F the normal force and n = d / |d|; sigma(L) = that sum over layer L / (Lx Ly d), d the layer
+# spacing (case_setup.cpp: LayerGeometry::volume), compression positive. A contact with a frozen
+# boundary layer counts with its mobile side only (the frozen particle belongs to no layer
+# 0 .. layers-1). For equal radii arm_i = |d| / 2, LAMMPS's half-and-half virial split; for
+# unequal radii the two differ, and only this sum is granwave's.
+
+def normal_force_law(law_vars):
+    """F(overlap, r_i, r_j) of the law LAMMPS ran (in.wave variables): linear k overlap, or Hertz
+    (4/3) E* sqrt(R* overlap) overlap with 1/E* = 2 (1 - nu^2) / E, R* = r_i r_j / (r_i + r_j).
+    A tangential law puts forces off the normal: refused (use --stress virial)."""
+    law = law_vars["law"]
+    if law == "hooke":
+        k = float(law_vars["k"])
+        return lambda ov, ri, rj: k * ov
+    if law == "hertz":
+        e_star = float(law_vars["E"]) / (2.0 * (1.0 - float(law_vars["nu"]) ** 2))
+        return lambda ov, ri, rj: (4.0 / 3.0) * e_star * np.sqrt(ri * rj / (ri + rj) * ov) * ov
+    raise SystemExit(f"compare_lammps: --stress positions knows the normal force of hooke and hertz only, not "
+                     f"{law!r} (its tangential forces are not along n): use --stress virial")
+
+
+def candidate_pairs(x, radius, lengths, periodic, margin):
+    """Pairs i < j with |d| < r_i + r_j + margin (minimum image along the periodic axes), found
+    in blocks of the particles sorted by z. Returns int arrays i, j."""
+    if periodic[2]:
+        raise SystemExit("compare_lammps: candidate_pairs sorts along z, which must not be periodic")
+    order = np.argsort(x[:, 2], kind="stable")
+    xs, rs = x[order], radius[order]
+    reach = 2.0 * radius.max() + margin
+    out_i, out_j = [], []
+    block = 256
+    for a in range(0, len(order), block):
+        b = min(a + block, len(order))
+        hi = np.searchsorted(xs[:, 2], xs[b - 1, 2] + reach, side="right")
+        d = xs[a:b, None, :] - xs[None, a:hi, :]
+        for ax in range(3):
+            if periodic[ax]:
+                d[..., ax] -= lengths[ax] * np.rint(d[..., ax] / lengths[ax])
+        dist = np.sqrt(np.einsum("ijk,ijk->ij", d, d))
+        ii, jj = np.nonzero(dist < rs[a:b, None] + rs[None, a:hi] + margin)
+        ii += a
+        jj += a
+        keep = jj > ii
+        out_i.append(order[ii[keep]])
+        out_j.append(order[jj[keep]])
+    i, j = np.concatenate(out_i), np.concatenate(out_j)
+    swap = i > j
+    i[swap], j[swap] = j[swap], i[swap]
+    return i, j
+
+
+class LayerStressFromPositions:
+    """granwave's per-layer sigma_zz for positions [nt][N][3] (or [N][3]) of one packing."""
+
+    def __init__(self, packing, force, reference, margin):
+        self.radius = packing["radius"]
+        self.lengths = packing["hi"] - packing["lo"]
+        self.periodic = packing["periodic"].astype(bool)
+        self.layers = packing["layers"]
+        self.volume = self.lengths[0] * self.lengths[1] * packing["layer_spacing"]
+        self.force = force
+        self.reference = reference
+        self.margin = margin
+        self.i, self.j = candidate_pairs(reference, self.radius, self.lengths, self.periodic, margin)
+        layer, frozen = packing["layer"], packing["frozen"]
+        mobile = (frozen == 0) & (layer >= 0) & (layer < self.layers)
+        # the sums' bins: layer 0 .. layers-1 of a mobile particle, else the discard bin `layers`
+        self.bin = np.where(mobile, layer, self.layers)
+
+    def minimum_image(self, d):
+        for ax in range(3):
+            if self.periodic[ax]:
+                d[..., ax] -= self.lengths[ax] * np.rint(d[..., ax] / self.lengths[ax])
+        return d
+
+    def max_displacement(self, x):
+        """Largest distance of a particle from the reference positions (the pairs stay complete while
+        it is below margin / 2)."""
+        d = self.minimum_image(np.asarray(x, dtype=np.float64) - self.reference)
+        return float(np.sqrt(np.max(np.einsum("...k,...k->...", d, d))))
+
+    def sigma_zz(self, x):
+        x = np.asarray(x, dtype=np.float64)
+        single = x.ndim == 2
+        if single:
+            x = x[None]
+        d = self.minimum_image(x[:, self.i, :] - x[:, self.j, :])
+        dist = np.sqrt(np.einsum("tpk,tpk->tp", d, d))
+        ri, rj = self.radius[self.i], self.radius[self.j]
+        overlap = ri + rj - dist
+        touching = overlap > 0.0
+        ov = np.where(touching, overlap, 0.0)
+        # F n_z n_z for both sides; arm_i for i, arm_j for j
+        fzz = np.where(touching, self.force(ov, ri, rj) * (d[..., 2] / dist) ** 2, 0.0)
+        out = np.zeros((x.shape[0], self.layers + 1))
+        nbin = self.layers + 1
+        for side, r in ((self.i, ri), (self.j, rj)):
+            w = (r - 0.5 * ov) * fzz
+            flat = (np.arange(x.shape[0])[:, None] * nbin + self.bin[side][None, :]).ravel()
+            out += np.bincount(flat, weights=w.ravel(), minlength=x.shape[0] * nbin).reshape(x.shape[0], nbin)
+        s = out[:, : self.layers] / self.volume
+        return s[0] if single else s
+
+
+def read_packing(path):
+    with h5py.File(path, "r") as f:
+        return {
+            "position": np.asarray(f["position"][...], dtype=np.float64),
+            "radius": np.asarray(f["radius"][...], dtype=np.float64),
+            "layer": np.asarray(f["layer"][...], dtype=np.int64),
+            "frozen": np.asarray(f["frozen"][...], dtype=np.int64),
+            "lo": np.asarray(f["box/lo"][...], dtype=np.float64),
+            "hi": np.asarray(f["box/hi"][...], dtype=np.float64),
+            "periodic": np.asarray(f["box/periodic"][...], dtype=np.int64),
+            "layers": int(f.attrs["layers"]),
+            "layer_spacing": float(f.attrs["layer_spacing"]),
+        }
+
+
+def read_lammps_dump(path, n_atoms):
+    """A 'custom id x y z' dump sorted by id (in.wave -var dump N) -> steps [nt], positions [nt][N][3]."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    frame = 9 + n_atoms
+    if len(lines) % frame:
+        raise SystemExit(f"{path}: {len(lines)} lines, not a whole number of {n_atoms}-atom frames")
+    frames = len(lines) // frame
+    steps = np.empty(frames, dtype=np.int64)
+    for t in range(frames):
+        head = lines[t * frame : t * frame + 9]
+        if head[0] != "ITEM: TIMESTEP" or int(head[3]) != n_atoms or head[8].split() != "ITEM: ATOMS id x y z".split():
+            raise SystemExit(f"{path}: frame {t} is not an {n_atoms}-atom 'id x y z' frame")
+        steps[t] = int(head[1])
+    body = " ".join(ln for t in range(frames) for ln in lines[t * frame + 9 : (t + 1) * frame])
+    values = np.fromstring(body, sep=" ")  # strtod: correctly rounded, as float()
+    if values.size != frames * n_atoms * 4:
+        raise SystemExit(f"{path}: {values.size} numbers in the atom lines, expected {frames * n_atoms * 4}")
+    values = values.reshape(frames, n_atoms, 4)
+    ids = values[:, :, 0]
+    if not np.array_equal(ids, np.broadcast_to(np.arange(1, n_atoms + 1, dtype=np.float64), ids.shape)):
+        raise SystemExit(f"{path}: atoms not sorted by id 1 .. {n_atoms}")
+    return steps, values[:, :, 1:]
 
 
 def run(cmd, log_path, env=None):
@@ -145,6 +308,14 @@ def main():
     ap.add_argument("--json", default="", help="write the numbers here (default WORK/comparison.json)")
     ap.add_argument("--lammps-var", action="append", default=[], metavar="NAME=VALUE",
                     help="override a variable of in.wave (negative controls, e.g. k=1.0001e5)")
+    ap.add_argument("--stress", choices=("auto", "virial", "positions"), default="auto",
+                    help="LAMMPS's layer stress: 'virial' from compute stress/atom (its half-and-half split "
+                         "of each pair's virial: granwave's Love-Weber sum for equal radii only), 'positions' "
+                         "granwave's definition applied to LAMMPS's dumped positions; 'auto' (default): "
+                         "virial when all radii are equal, positions otherwise")
+    ap.add_argument("--dump-every", type=int, default=0,
+                    help="with --stress positions, dump LAMMPS positions every N steps (a multiple of the "
+                         "sample interval; 0, the default: every sample)")
     args = ap.parse_args()
 
     for exe in (args.granwave, args.lmp):
@@ -177,13 +348,22 @@ def main():
         gw_time = f["time"][...]
         gw_szz = f["sigma_zz"][...]
         gw_ke = f["energy/kinetic"][...]
-    with h5py.File(packing, "r") as f:
-        lo, hi = f["box/lo"][...], f["box/hi"][...]
-        n_particles = len(f["radius"])
+        gw_rest = f["equilibrium/layer_stress"][...][:, 2, 2]
+    pk = read_packing(packing)
+    lo, hi = pk["lo"], pk["hi"]
+    n_particles = len(pk["radius"])
+    equal_radii = bool(np.all(pk["radius"] == pk["radius"][0]))
+    stress_mode = args.stress if args.stress != "auto" else ("virial" if equal_radii else "positions")
+    if stress_mode == "positions":
+        normal_force_law(law_vars)  # refuses a law it cannot evaluate before LAMMPS runs
     steps, dt = int(a["steps"]), float(a["time_step"])
     every = int(round(float(a["sample_interval"]) / dt))
     layers = int(a["layers"])
     skin = cfg.get("neighbours", {}).get("skin", 0.05) * float(a["radius"])
+    dump_every = (args.dump_every or every) if stress_mode == "positions" else 0
+    if dump_every % every:
+        raise SystemExit(f"compare_lammps: --dump-every {dump_every} is not a multiple of the sample interval "
+                         f"({every} steps)")
 
     # LAMMPS
     data = os.path.join(lmp_dir, "packing.data")
@@ -193,7 +373,7 @@ def main():
     env = dict(os.environ, OMP_NUM_THREADS="1")
     lvars = {"data": data, "out": lmp_dir, "steps": str(steps), "layers": str(layers),
              "kicked": str(int(a["excited_layer"])), "v0": repr(float(a["velocity"])),
-             "dt": repr(dt), "skin": repr(skin), "every": str(every)}
+             "dt": repr(dt), "skin": repr(skin), "every": str(every), "dump": str(dump_every)}
     lvars.update(law_vars)
     for item in args.lammps_var:
         name, _, value = item.partition("=")
@@ -217,16 +397,44 @@ def main():
     volume = lx * ly * float(a["layer_spacing"])
     # LAMMPS per-atom stress is -(virial) in stress*volume units (pressure positive = compression),
     # so the compression-positive contact stress of a layer is -sum/V. Chunk L+2 = layer L.
-    l_szz = -l_virial[:, 1 : layers + 1] / volume
+    l_szz_virial = -l_virial[:, 1 : layers + 1] / volume
     l_ke = l_energy.sum(axis=1)
 
     sigma0 = float(a["sigma_zz0"])
     signal = np.max(np.abs(gw_szz - sigma0))
-    diff = np.abs(l_szz - gw_szz)
+    extra = {}
+    if stress_mode == "positions":
+        # granwave's definition, with the law LAMMPS ran (its k or E, nu after --lammps-var), on
+        # the packing's radii and layers; first checked against granwave's own rest stress.
+        t0 = time.monotonic()
+        probe = LayerStressFromPositions(pk, normal_force_law({k: lvars[k] for k in law_vars}), pk["position"], skin)
+        gw_probe = LayerStressFromPositions(pk, normal_force_law(law_vars), pk["position"], skin)
+        rest = gw_probe.sigma_zz(pk["position"])
+        definition_abs = float(np.max(np.abs(rest - gw_rest)))
+        d_steps, d_x = read_lammps_dump(os.path.join(lmp_dir, "positions.dump"), n_particles)
+        if not np.array_equal(d_steps, gw_steps[:: dump_every // every]):
+            raise SystemExit(f"compare_lammps: dump steps {d_steps[:4]}...{d_steps[-1]} are not every "
+                             f"{dump_every // every}th sample of granwave's")
+        moved = probe.max_displacement(d_x)
+        if not moved < 0.5 * skin:
+            raise SystemExit(f"compare_lammps: a particle moved {moved:.3g} m, more than half the pair margin "
+                             f"({0.5 * skin:.3g} m): the candidate pairs may be incomplete")
+        l_szz = probe.sigma_zz(d_x)
+        gw_szz_cmp = gw_szz[:: dump_every // every]
+        extra = {
+            "definition_check_abs": definition_abs, "definition_check_rel": definition_abs / float(signal),
+            "dump_every": dump_every, "dumped_frames": int(len(d_steps)), "candidate_pairs": int(len(probe.i)),
+            "max_displacement": moved, "positions_stress_seconds": time.monotonic() - t0,
+            "virial_stress_rel_diff": float(np.max(np.abs(l_szz_virial - gw_szz)) / signal),
+        }
+        cmp_steps = d_steps
+    else:
+        l_szz, gw_szz_cmp, cmp_steps = l_szz_virial, gw_szz, gw_steps
+    diff = np.abs(l_szz - gw_szz_cmp)
     worst = np.unravel_index(np.argmax(diff), diff.shape)
     stress_rel = float(diff.max() / signal)
     ke_rel = float(np.max(np.abs(l_ke - gw_ke)) / np.max(gw_ke))
-    eq_rel = float(np.max(np.abs(l_szz[0] - gw_szz[0])) / signal)
+    eq_rel = float(np.max(np.abs(l_szz[0] - gw_szz_cmp[0])) / signal)
 
     loop = lammps_loop_time(lmp_log)
     particle_steps = float(steps) * n_particles
@@ -235,7 +443,8 @@ def main():
         "granwave_law": a["contact_law"].decode() if isinstance(a["contact_law"], bytes) else str(a["contact_law"]),
         "steps": steps, "samples": int(len(gw_steps)), "layers": layers,
         "particles": n_particles, "sigma_zz0": sigma0, "signal_max_abs_dsigma_zz": float(signal),
-        "max_abs_diff_sigma_zz": float(diff.max()), "worst_sample_step": int(gw_steps[worst[0]]),
+        "stress_definition": stress_mode,
+        "max_abs_diff_sigma_zz": float(diff.max()), "worst_sample_step": int(cmp_steps[worst[0]]),
         "worst_layer": int(worst[1]), "stress_rel_diff": stress_rel, "equilibrium_rel_diff": eq_rel,
         "kinetic_max": float(np.max(gw_ke)), "kinetic_rel_diff": ke_rel, "tolerance": args.tolerance,
         "lammps_version": lammps_version(args.lmp), "lammps_loop_seconds": loop[0] if loop else None,
@@ -245,15 +454,28 @@ def main():
         "granwave_ns_per_particle_step": 1e9 * float(a["stepping_seconds"]) / particle_steps,
         "granwave_wall_seconds": gw_wall,
     }
+    result.update(extra)
     with open(args.json or os.path.join(work, "comparison.json"), "w") as f:
         json.dump(result, f, indent=2)
 
     ok = stress_rel <= args.tolerance and ke_rel <= args.tolerance
+    if stress_mode == "positions" and not extra["definition_check_rel"] <= DEFINITION_TOLERANCE:
+        ok = False
+        print(f"compare_lammps: the Python layer stress misses granwave's rest stress by "
+              f"{extra['definition_check_rel']:.3e} of the signal (> {DEFINITION_TOLERANCE:g}): it is not "
+              f"granwave's definition", file=sys.stderr)
     print(f"compare_lammps: {n_particles} spheres, {layers} mobile layers, {steps} steps, {len(gw_steps)} samples "
           f"(LAMMPS {result['lammps_version']})")
     print(f"  law:      granwave {result['granwave_law']}; LAMMPS in.wave law {law_vars['law']} "
           f"({' '.join(f'{k}={v}' for k, v in law_vars.items() if k != 'law')})")
-    print(f"  sigma_zz: max |LAMMPS - granwave| = {diff.max():.4g} Pa (layer {worst[1]}, step {gw_steps[worst[0]]}); "
+    if stress_mode == "positions":
+        print(f"  stress:   granwave's Love-Weber sum on LAMMPS's positions (every {dump_every} steps, "
+              f"{len(cmp_steps)} frames, {len(probe.i)} candidate pairs); on granwave's packing it gives granwave's "
+              f"rest stress within {definition_abs:.3g} Pa ({extra['definition_check_rel']:.3e} of the signal); "
+              f"LAMMPS's virial split would give {extra['virial_stress_rel_diff']:.3e}")
+    else:
+        print("  stress:   LAMMPS compute stress/atom virial (half-and-half split; equal radii)")
+    print(f"  sigma_zz: max |LAMMPS - granwave| = {diff.max():.4g} Pa (layer {worst[1]}, step {cmp_steps[worst[0]]}); "
           f"signal max |sigma_zz - sigma_zz0| = {signal:.4g} Pa (sigma_zz0 = {sigma0:.6g} Pa); "
           f"relative {stress_rel:.3e}")
     print(f"  kinetic:  max |LAMMPS - granwave| / max KE = {ke_rel:.3e} (max KE {np.max(gw_ke):.6g} J)")

@@ -4,7 +4,13 @@
 //   - bench/cases/hertz.toml, the same packing with the Hertz law (pair_style granular
 //     hertz/material E 0 nu tangential linear_nohistory 0 0 damping viscoelastic), 5,000 steps;
 //   - bench/cases/hertz_mindlin.toml, Hertz + Mindlin with friction 0.5 (tangential mindlin NULL 0 0.5),
-//     5,000 steps (pair granular is slow: --steps keeps each test within a minute or two).
+//     5,000 steps (pair granular is slow: --steps keeps each test within a minute or two);
+//   - bench/cases/poly_2delta.toml, 4 x 4 x 80 spheres with radii a0 +- 2 delta (linear spring),
+//     8,000 steps. Its layer stress is granwave's Love-Weber sum (arm = r - overlap/2) evaluated
+//     by compare_lammps.py on LAMMPS's dumped positions (--stress positions, the script's default
+//     for unequal radii), after that sum has reproduced granwave's own rest stress; LAMMPS's
+//     compute stress/atom splits each pair's virial half-and-half, which is granwave's sum for
+//     equal radii only (the monodisperse cases compare that virial).
 // The per-layer sigma_zz(t) and the kinetic energy must agree within 1e-4 of the signal's maximum
 // (they agree to about 1e-6: round-off). Skipped where LAMMPS or python3-h5py is missing
 // (scripts/install-deps.sh --bench installs LAMMPS).
@@ -59,9 +65,18 @@ std::string missing_tools(const std::string& pair_style) {
   return "";
 }
 
+// A string value from the same JSON; empty when the key is missing.
+std::string json_string(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\":\\s*\"([^\"]*)\"");
+  std::smatch m;
+  return std::regex_search(json, m, re) ? m[1].str() : std::string();
+}
+
 // bench/compare_lammps.py on a bench case, shortened to `steps` (0: the case's own duration);
 // checks the two measures and the equilibrium stresses, and that the run had the expected length.
-void expect_agreement(const std::string& case_name, int steps, double expected_steps, double expected_samples) {
+// numbers (if given) receives the JSON, for checks of the case's own.
+void expect_agreement(const std::string& case_name, int steps, double expected_steps, double expected_samples,
+                      std::string* numbers_out = nullptr) {
   const fs::path work =
       fs::temp_directory_path() / ("granwave-lammps-" + case_name + "-" + std::to_string(::getpid()));
   fs::remove_all(work);
@@ -80,6 +95,7 @@ void expect_agreement(const std::string& case_name, int steps, double expected_s
   ASSERT_TRUE(fs::exists(json)) << output;
 
   const std::string numbers = slurp(json);
+  if (numbers_out) *numbers_out = numbers;
   const double stress = json_number(numbers, "stress_rel_diff");
   const double kinetic = json_number(numbers, "kinetic_rel_diff");
   const double equilibrium = json_number(numbers, "equilibrium_rel_diff");
@@ -112,4 +128,20 @@ TEST(Lammps, PaperCaseAgreesWithLammpsWithin1e4OfTheSignal) {
   const std::string missing = missing_tools("gran/hooke");
   if (!missing.empty()) GTEST_SKIP() << missing;
   expect_agreement("paper", 0, 20000.0, 2001.0);
+}
+
+// Radii uniform in a0 +- da, da = 2 delta: LAMMPS's half-and-half virial split is not granwave's
+// arm = r - overlap/2 (it misses by about a quarter of the signal), so the stress is granwave's sum
+// on LAMMPS's positions, dumped at every sample.
+TEST(Lammps, APolydisperse2DeltaPackingAgreesWithLammpsWithin1e4OfTheSignal) {
+  const std::string missing = missing_tools("gran/hooke");
+  if (!missing.empty()) GTEST_SKIP() << missing;
+  std::string numbers;
+  expect_agreement("poly_2delta", 0, 8000.0, 801.0, &numbers);
+  EXPECT_EQ(json_string(numbers, "stress_definition"), "positions") << numbers;
+  EXPECT_EQ(json_number(numbers, "dumped_frames"), 801.0) << numbers;
+  // the Python sum is granwave's: on granwave's packing it gives granwave's rest stress to round-off
+  EXPECT_LE(json_number(numbers, "definition_check_rel"), 1e-9) << numbers;
+  // and the radii do differ enough for the virial split to fail: the case tests what it claims
+  EXPECT_GT(json_number(numbers, "virial_stress_rel_diff"), 1e-2) << numbers;
 }
