@@ -50,8 +50,10 @@ target_include_directories(granwave_lib SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(granwave_lib PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt
                       PkgConfig::FFTW3 ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 target_compile_definitions(granwave_lib PUBLIC ${HDF5_DEFINITIONS})
-# Where `granwave paper` finds python/figures.py (overridable with --figures-script).
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/granwave/study/paper.cpp PROPERTIES
+# Where `granwave paper` and `granwave sweep` find python/figures.py and sweep_figure.py
+# (paper: overridable with --figures-script).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/granwave/study/paper.cpp
+  ${PROJECT_SOURCE_DIR}/src/granwave/study/sweep.cpp PROPERTIES
   COMPILE_DEFINITIONS GRANWAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(granwave_lib PRIVATE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 # sqrt need not set errno (we never read it): lets the force loops vectorise.

@@ -113,3 +113,34 @@ TEST(RelaxedModuli, OfA2DeltaPackingAgreeWithAFiniteStrainRelaxedByFire) {
   EXPECT_NEAR(c_finite / c_hessian, 1.0, 1e-6) << "finite strain " << c_finite << " Pa, Hessian " << c_hessian
                                                << " Pa, affine " << c_affine << " Pa";
 }
+
+TEST(RelaxedModuli, WithATangentialSpringTheLatticeTurnsNoParticleAndStaysAtItsBornModuli) {
+  // Every sphere of the square-layer lattice sits at a centre of symmetry and its contact normals
+  // have an isotropic second moment (sum n n = 4 I): a homogeneous strain neither pushes nor
+  // turns it, so the rotations that the tangential spring brings in stay at zero.
+  Config c;
+  c.packing.nx = c.packing.ny = 4;
+  c.packing.layers = 20;
+  c.contact.tangential = "linear";
+  c.contact.tangential_stiffness = 5e4;
+  c.contact.friction = 0.5;
+  const Packing packing = build_packing(c);
+  const ContactNetwork net = network_at_rest(packing, c);
+  const RelaxedModuli m = relaxed_moduli(net);
+  ASSERT_TRUE(m.computed) << m.why_not;
+  EXPECT_EQ(m.dofs, 6u * 16u * 20u);  // translations and rotations
+  double worst = 0.0;
+  for (std::size_t i = 0; i < m.relaxed.size(); ++i) worst = std::max(worst, std::abs(m.relaxed[i] - m.affine[i]));
+  EXPECT_LT(worst / largest(m.affine), 1e-9);
+  const StiffnessTensor affine = stiffness_tensor(net);  // k_n and k_t, no stress term
+  for (std::size_t i = 0; i < affine.c.size(); ++i)
+    EXPECT_NEAR(m.affine[i] - m.stress_term[i], affine.c[i], 1e-12 * largest(affine.c)) << "component " << i;
+  // the tangential spring stiffens C_zzzz: (k_n + k_t) against k_n
+  Config frictionless = c;
+  frictionless.contact.tangential = "none";
+  frictionless.contact.tangential_stiffness = 0.0;
+  const RelaxedModuli n = relaxed_moduli(network_at_rest(build_packing(frictionless), frictionless));
+  const double ratio = (m.relaxed[index4(2, 2, 2, 2)] - m.stress_term[index4(2, 2, 2, 2)]) /
+                       (n.relaxed[index4(2, 2, 2, 2)] - n.stress_term[index4(2, 2, 2, 2)]);
+  EXPECT_NEAR(ratio, 1.5, 1e-9);
+}

@@ -15,7 +15,7 @@
 #include "granwave/study/wave_experiment.hpp"
 
 #ifndef GRANWAVE_SOURCE_DIR
-#define GRANWAVE_SOURCE_DIR "."
+#error "GRANWAVE_SOURCE_DIR (where python/ lies) must be defined by the build (CMakeLists.txt)"
 #endif
 
 namespace granwave {
