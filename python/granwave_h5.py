@@ -277,7 +277,10 @@ def read_analysis(path_or_dir):
             fit_layers=fit_layers,
             # attenuation: alpha(f), Q(f), cutoff frequency per layer (names provisional; absent
             # in analyses of earlier builds)
-            attenuation=_datasets(f["attenuation"]) if "attenuation" in f else None,
+            # (a group with no frequencies: the window did not fit the record, see its why_not)
+            attenuation=(_datasets(f["attenuation"])
+                         if "attenuation" in f and f["attenuation"].get("frequency") is not None
+                         and f["attenuation"]["frequency"].size > 0 else None),
         )
 
 

@@ -59,7 +59,8 @@ def make_case(binary, tmp, name, poly):
         return None
     if not check(os.path.isfile(os.path.join(out, "results.h5")), f"{name}: results.h5 written"):
         return None
-    r = run([binary, "analyse", out])
+    # a pulse window that fits the 200 us record, so that attenuation.png is drawn too
+    r = run([binary, "analyse", out, "--set", "attenuation_window=1e-4"])
     if not check(r.returncode == 0, f"granwave analyse {name} exits 0 (got {r.returncode})", r.stdout + r.stderr):
         return None
     if not check(os.path.isfile(os.path.join(out, "analysis.h5")), f"{name}: analysis.h5 written"):
@@ -95,10 +96,12 @@ def check_png(figdir, png):
 
 
 def has_attenuation(folders):
+    """Some analysis has pulse spectra (an /attenuation group with frequencies; a window longer
+    than the record gives none)."""
     import h5py
     for folder in folders:
         with h5py.File(os.path.join(folder, "analysis.h5"), "r") as f:
-            if "attenuation" in f:
+            if "attenuation" in f and f["attenuation"]["frequency"].size > 0:
                 return True
     return False
 

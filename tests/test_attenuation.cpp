@@ -78,6 +78,15 @@ TEST(Attenuation, APlaneWaveThatDecaysAsExpOfMinusAlphaZGivesBackItsAlphaWithinO
   EXPECT_TRUE(std::isnan(a.cutoff_frequency[10]));    // no pulse there
 }
 
+TEST(Attenuation, AWindowOfTooFewSamplesGivesNoSpectraAndSaysWhy) {
+  const std::vector<double> t = {0.0, 1e-4, 2e-4, 3e-4, 4e-4}, one = {0.0}, lobe = {2e-4};
+  auto signal = [&](std::size_t) { return std::span<const double>(t); };
+  const Attenuation a = attenuation(t, signal, one, lobe, one, 0, 1, 200.0);  // 300 us: 3 samples of 100 us
+  EXPECT_EQ(a.entries, 0u);
+  EXPECT_NE(a.why_not.find("attenuation_window"), std::string::npos) << a.why_not;
+  EXPECT_TRUE(std::isnan(a.alpha_at(10e3)));
+}
+
 TEST(Attenuation, SettingsOutOfRangeNameTheSetting) {
   const std::vector<double> t = {0.0, 1e-6, 2e-6}, one = {0.0};
   auto signal = [&](std::size_t) { return std::span<const double>(t); };

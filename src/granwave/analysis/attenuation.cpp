@@ -65,11 +65,15 @@ Attenuation attenuation(std::span<const double> time, const std::function<std::s
   if (nt < 3) throw Error("attenuation: fewer than 3 samples");
   const double dt = (time[nt - 1] - time[0]) / static_cast<double>(nt - 1);
   const auto nw = static_cast<std::size_t>(std::llround(settings.window / dt));
-  if (nw < 8) throw Error(fmt::format("attenuation: the window ({} s) holds {} samples; give at least 8", settings.window, nw));
+  Attenuation a;
+  if (nw < 8 || nw > nt) {
+    a.why_not = fmt::format("the window of {:.3g} s holds {} samples of {:.3g} s, the record {}: it needs 8 to {}; set "
+                            "analysis.attenuation_window", settings.window, nw, dt, nt, nt);
+    return a;
+  }
   std::size_t padded = 1;
   while (padded < 4 * nw) padded *= 2;
 
-  Attenuation a;
   a.entries = ne;
   a.window = static_cast<double>(nw) * dt;
   a.speed = speed;

@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <functional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace granwave::analysis {
@@ -42,6 +43,7 @@ struct AttenuationSettings {
 };
 
 struct Attenuation {
+  std::string why_not;                 // when nothing was computed (a window too short or too long for the record)
   std::size_t entries = 0, frequencies = 0;
   double window = 0.0;                 // [s]
   double speed = 0.0;                  // v for Q [m/s]
@@ -57,8 +59,9 @@ struct Attenuation {
   double alpha_at(double f) const;
 };
 
-// Throws granwave::Error for inconsistent sizes, a non-uniform or too short time axis, or
-// settings out of range.
+// Throws granwave::Error for inconsistent sizes, a time axis of fewer than 3 samples, or settings
+// out of range. A window of fewer than 8 samples, or longer than the record, gives no spectra
+// (entries = 0, why_not says why).
 Attenuation attenuation(std::span<const double> time, const std::function<std::span<const double>(std::size_t)>& signal,
                         std::span<const double> distance, std::span<const double> lobe_time,
                         std::span<const double> t_reflect, std::size_t fit_first, std::size_t fit_last, double speed,

@@ -190,6 +190,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     const auto& at = r.attenuation;
     H5::Group att = file.createGroup("attenuation");
     h5::attribute(att, "window", at.window);
+    h5::attribute(att, "why_not", at.why_not);
     h5::attribute(att, "speed", at.speed);
     h5::attribute(att, "used", static_cast<i64>(at.used));
     h5::attribute(att, "alpha_10khz", r.alpha_10khz);

@@ -121,7 +121,7 @@ std::vector<Entry> analysis() {
       attr("contact_changes/opened_max_total", T::Float64), attr("contact_changes/reclosed_total", T::Float64),
       data("contact_changes/rest", T::Float64, 1), data("contact_changes/opened_max", T::Float64, 1),
       data("contact_changes/open_at_end", T::Float64, 1), data("contact_changes/open_total", T::Float64, 1),
-      group("attenuation"), attr("attenuation/window", T::Float64), attr("attenuation/speed", T::Float64),
+      group("attenuation"), attr("attenuation/window", T::Float64), attr("attenuation/why_not", T::String), attr("attenuation/speed", T::Float64),
       attr("attenuation/used", T::Int64), attr("attenuation/alpha_10khz", T::Float64),
       attr("attenuation/cutoff_db", T::Float64), attr("attenuation/reference_max_frequency", T::Float64),
       data("attenuation/frequency", T::Float64, 1), data("attenuation/alpha", T::Float64, 1),

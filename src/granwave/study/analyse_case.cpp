@@ -270,7 +270,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   r.attenuation = analysis::attenuation(data.time, signal_of, pos, r.tracked.lobe_time, cut, r.lobe_fit.first, r.lobe_fit.last,
                                         r.lobe_fit.ok ? r.lobe_fit.speed : th.p_speed_z, settings.attenuation);
   r.alpha_10khz = r.attenuation.alpha_at(10e3);
-  if (ne > 150) r.cutoff_layer150 = r.attenuation.cutoff_frequency[150];
+  if (r.attenuation.cutoff_frequency.size() > 150) r.cutoff_layer150 = r.attenuation.cutoff_frequency[150];
 
   // The contacts that open during the wave (net, per layer).
   if (!data.layer_contacts.empty()) {
