@@ -48,6 +48,9 @@ import sys
 import time
 import tomllib
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from packing_to_lammps import read_packing  # noqa: E402  (the one reader of packing.h5 here)
+
 import h5py
 import numpy as np
 
@@ -204,21 +207,6 @@ class LayerStressFromPositions:
             out += np.bincount(flat, weights=w.ravel(), minlength=x.shape[0] * nbin).reshape(x.shape[0], nbin)
         s = out[:, : self.layers] / self.volume
         return s[0] if single else s
-
-
-def read_packing(path):
-    with h5py.File(path, "r") as f:
-        return {
-            "position": np.asarray(f["position"][...], dtype=np.float64),
-            "radius": np.asarray(f["radius"][...], dtype=np.float64),
-            "layer": np.asarray(f["layer"][...], dtype=np.int64),
-            "frozen": np.asarray(f["frozen"][...], dtype=np.int64),
-            "lo": np.asarray(f["box/lo"][...], dtype=np.float64),
-            "hi": np.asarray(f["box/hi"][...], dtype=np.float64),
-            "periodic": np.asarray(f["box/periodic"][...], dtype=np.int64),
-            "layers": int(f.attrs["layers"]),
-            "layer_spacing": float(f.attrs["layer_spacing"]),
-        }
 
 
 def read_lammps_dump(path, n_atoms):

@@ -38,6 +38,7 @@ def read_packing(path):
             "periodic": np.asarray(f["box/periodic"][...], dtype=np.int64),
             "density": float(f.attrs["density"]),
             "layers": int(f.attrs["layers"]),
+            "layer_spacing": float(f.attrs["layer_spacing"]),
         }
 
 
