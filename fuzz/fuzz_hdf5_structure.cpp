@@ -41,7 +41,7 @@ namespace {
 std::string packing_base, results_base, scratch;
 
 const char* const kPackingDatasets[] = {"position", "radius", "layer", "frozen", "box/lo", "box/hi", "box/periodic"};
-const char* const kResultsDatasets[] = {"time", "layer_z", "sigma_zz", "sigma_zz_scaled", "stress", "layer_velocity",
+const char* const kResultsDatasets[] = {"time", "layer_z", "sigma_zz", "sigma_zz_scaled", "stress", "layer_velocity", "layer_contacts",
                                         "energy/kinetic", "energy/elastic", "equilibrium/stress",
                                         "equilibrium/layer_stress", "contacts/branch", "contacts/weight"};
 const char* const kObjects[] = {"/", "/box", "/contacts", "/energy", "/equilibrium", "/user", "/position", "/time"};
@@ -237,6 +237,7 @@ void write_base_results(const std::string& path) {
     for (int l = 0; l < 3; ++l) {
       for (int k = 0; k < 9; ++k) rec.stress.push_back(k == 8 ? 7e4 + t * l : 0.0);
       for (int k = 0; k < 3; ++k) rec.layer_velocity.push_back(k == 2 ? 1e-3 * t : 0.0);
+      rec.contacts.push_back(t == 3 && l == 1 ? 100.0 : 108.0);
     }
   }
   r.layer_z = {1e-3, 2.4e-3, 3.8e-3};

@@ -54,6 +54,10 @@ TEST(RelaxedModuli, OfTheMonodisperseLatticeAreItsBornModuliWithAStressTermOfRel
   double worst = 0.0;
   for (std::size_t i = 0; i < m.relaxed.size(); ++i) worst = std::max(worst, std::abs(m.relaxed[i] - m.affine[i]));
   EXPECT_LT(worst / largest(m.affine), 1e-9);
+  // above the solver's limit: not computed, and said why
+  const RelaxedModuli too_large = relaxed_moduli(net, m.dofs - 1);
+  EXPECT_FALSE(too_large.computed);
+  EXPECT_NE(too_large.why_not.find("degrees of freedom"), std::string::npos) << too_large.why_not;
   // the stress term: C_zzzz = (k - F / l) / (4 ...) against k / (4 ...): share -(delta/l) / (1 - delta/l)
   const double delta = c.packing.overlap_ratio * c.packing.radius;
   const double l = lattice_branch_length(c.packing.radius, delta);

@@ -51,7 +51,7 @@ Mat3 unit_strain(int a, int b) {
 
 }  // namespace
 
-RelaxedModuli relaxed_moduli(const ContactNetwork& net) {
+RelaxedModuli relaxed_moduli(const ContactNetwork& net, std::size_t max_dofs) {
   RelaxedModuli out;
   const std::size_t nc = net.branch.size();
   if (net.first.empty() && nc > 0) {
@@ -94,6 +94,12 @@ RelaxedModuli relaxed_moduli(const ContactNetwork& net) {
     ++out.particles;
   }
   out.dofs = static_cast<std::size_t>(dofs);
+  if (out.dofs > max_dofs) {
+    out.why_not = fmt::format("{} degrees of freedom, more than the direct solver's limit of {} (its memory grows faster "
+                              "than the packing); analyse a smaller packing of the same material for the relaxed moduli",
+                              out.dofs, max_dofs);
+    return out;
+  }
 
   // affine moduli with the stress term; H; the force fields Xi (physical) and Xi_w (weighted)
   std::vector<Eigen::Triplet<double>> triplets;

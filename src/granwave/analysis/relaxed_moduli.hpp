@@ -49,9 +49,14 @@ struct RelaxedModuli {
   double residual = 0.0;     // largest |H x - Xi| / |Xi| of the six solves
 };
 
-// Needs the network's connectivity (first, second, force, arms, frozen). Without it, returns
-// computed = false and why_not. Throws granwave::Error for inconsistent sizes, or a Hessian that
-// cannot be solved (a packing that is not at a stable rest: a floppy or unstable mode).
-RelaxedModuli relaxed_moduli(const ContactNetwork& network);
+// The direct solver's fill grows faster than the packing: above this many degrees of freedom
+// (about 100,000 spheres without tangential springs) the moduli are not computed (why_not says so).
+inline constexpr std::size_t kRelaxedModuliMaxDofs = 300'000;
+
+// Needs the network's connectivity (first, second, force, arms, frozen). Without it, or with more
+// than max_dofs degrees of freedom, returns computed = false and why_not. Throws granwave::Error
+// for inconsistent sizes, or a Hessian that cannot be solved (a packing that is not at a stable
+// rest: a floppy or unstable mode).
+RelaxedModuli relaxed_moduli(const ContactNetwork& network, std::size_t max_dofs = kRelaxedModuliMaxDofs);
 
 }  // namespace granwave::analysis
