@@ -248,11 +248,11 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
     cut[i] = r.t_reflect[l];
     floor[i] = r.picks[l].noise_floor;
   }
-  std::vector<double> trace(nt);
-  auto signal_of = [&](std::size_t i) {
-    for (std::size_t n = 0; n < nt; ++n) trace[n] = data.signal[n * nl + r.fit_layers[i]];
-    return std::span<const double>(trace);
-  };
+  // each fit entry's trace, contiguous (the signal is stored time-major), made once
+  std::vector<double> traces(ne * nt);
+  for (std::size_t i = 0; i < ne; ++i)
+    for (std::size_t n = 0; n < nt; ++n) traces[i * nt + n] = data.signal[n * nl + r.fit_layers[i]];
+  auto signal_of = [&](std::size_t i) { return std::span<const double>(traces).subspan(i * nt, nt); };
   r.tracked = analysis::track_main_lobe(data.time, signal_of, pos, gate_start, cut, floor, th.p_speed_z, settings.track);
   r.front_time.resize(ne);
   for (std::size_t i = 0; i < ne; ++i) {
