@@ -334,7 +334,7 @@ def main():
     with h5py.File(os.path.join(gw_dir, "wave", "results.h5"), "r") as f:
         a = dict(f.attrs)
         gw_time = f["time"][...]
-        gw_szz = f["sigma_zz"][...]
+        gw_szz = f["sigma_zz"][...] if "sigma_zz" in f else f["stress"][:, :, 2, 2]   # (derived datasets optional)
         gw_ke = f["energy/kinetic"][...]
         gw_rest = f["equilibrium/layer_stress"][...][:, 2, 2]
     pk = read_packing(packing)

@@ -14,8 +14,14 @@ import numpy as np
 
 
 def datasets(f):
+    """Every dataset by path, with the derived ones a file may leave out (format version 2 stores
+    sigma_zz_scaled only with [output] derived = "all") derived from what it stores."""
     out = {}
     f.visititems(lambda name, obj: out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
+    if "sigma_zz" not in out and "stress" in out:
+        out["sigma_zz"] = out["stress"][:, :, 2, 2]
+    if "sigma_zz_scaled" not in out and "sigma_zz" in out and "sigma_zz0" in f.attrs:
+        out["sigma_zz_scaled"] = out["sigma_zz"] / f.attrs["sigma_zz0"]
     return out
 
 

@@ -41,13 +41,15 @@ namespace {
 std::string packing_base, results_base, scratch;
 
 const char* const kPackingDatasets[] = {"position", "radius", "layer", "frozen", "box/lo", "box/hi", "box/periodic"};
-const char* const kResultsDatasets[] = {"time", "layer_z", "sigma_zz", "sigma_zz_scaled", "stress", "layer_velocity", "layer_contacts",
+const char* const kResultsDatasets[] = {"time", "layer_z", "sigma_zz", "stress", "layer_velocity", "layer_contacts",
                                         "energy/kinetic", "energy/elastic", "equilibrium/stress",
                                         "equilibrium/layer_stress", "contacts/branch", "contacts/weight"};
 const char* const kObjects[] = {"/", "/box", "/contacts", "/energy", "/equilibrium", "/user", "/position", "/time"};
 const char* const kAttributeNames[] = {"format", "format_version", "checksum", "config", "layers", "density",
                                        "layer_spacing", "radius", "sigma_zz0", "name", "excited_layer", "stiffness",
-                                       "user_note", "user_", "note", "results_checksum"};
+                                       "user_note", "user_", "note", "results_checksum",
+                                       // format version 2: every dataset's units and long_name, the dimension scales'
+                                       "units", "long_name", "CLASS", "NAME", "DIMENSION_LIST", "REFERENCE_LIST"};
 const char* const kNewPaths[] = {"/user", "/user/data", "/extra", "/box/extra", "/contacts/extra", "/user/g/x"};
 
 void remove_files() {

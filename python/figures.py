@@ -2,6 +2,7 @@
 """Figures of granwave wave runs, drawn from the C++ analysis.
 
     /usr/bin/python3 python/figures.py --cases DIR1 DIR2 ... --out FIGDIR [--table table.csv]
+    /usr/bin/python3 python/figures.py --cases out/my-case --out out/my-figures   # one case alone
 
 Each DIR is an output folder of `granwave run` that `granwave analyse DIR` has analysed: it holds
 results.h5 (the signals) and analysis.h5 (picks, fits, theory, spectra, dispersion).  analysis.h5
@@ -98,12 +99,22 @@ class Case:
 
     @property
     def band_edge(self):
-        return self.ana.band_edge(self.res.stiffness)
+        return self.ana.band_edge(self.res.stiffness, self.res.tangential_stiffness)
+
+    @property
+    def component(self):
+        """The analysed stress component's subscript: "zz" (P wave) or "xz" (S wave)."""
+        return "xz" if self.ana.mode == "s" else "zz"
+
+    @property
+    def signal_label(self):
+        return f"\u03c3$_{{{self.component}}}$ \u2212 \u03c3$_{{{self.component}}}^{{rest}}$"
 
     @property
     def signal(self):
-        """s = sigma_zz - sigma_zz,rest of each layer [Pa], [nt][nl]: the signal the analysis picks."""
-        return self.res.sigma_zz - self.ana.rest_sigma_zz[None, :]
+        """s = sigma - sigma_rest of each layer [Pa], [nt][nl]: the signal the analysis picks (sigma_zz,
+        or sigma_xz for an S wave)."""
+        return self.res.signal_stress - self.ana.rest_sigma_zz[None, :]
 
     def entry_layers(self):
         """(n, layer): fit entries, n layers from the source on the far side, and their layers."""
@@ -198,7 +209,7 @@ def fig_signals(cases, out, baseline, fmax):
         if baseline == "layer":   # the signal of the analysis: sigma_zz - rest sigma_zz of each layer
             x = case.signal / res.sigma_zz0
         else:
-            x = (res.sigma_zz - res.sigma_zz0) / res.sigma_zz0
+            x = (res.signal_stress - (res.sigma_zz0 if res.mode == "p" else 0.0)) / res.sigma_zz0  # (S: rest sigma_xz ~ 0)
         layers = trace_layers(case)
         dist = ana.distance * 1e3
         spacing = (dist[layers[-1]] - dist[layers[0]]) / max(1, len(layers) - 1)
@@ -245,7 +256,7 @@ def fig_signals(cases, out, baseline, fmax):
         ax.set_ylim(pmax * 1e-9, pmax * 20)
         ax.set_xlim(0, fmax / 1e3)
         ax.set_xlabel("frequency [kHz]")
-        ax.set_ylabel("power spectral density of \u03c3$_{zz}$ \u2212 \u03c3$_{zz}^{rest}$ [Pa$^2$/Hz]")
+        ax.set_ylabel(f"power spectral density of {case.signal_label} [Pa$^2$/Hz]")
         ax.set_title(f"power spectra (Hann-windowed whole record), {res.name}", fontsize=9)
         ax.grid(alpha=0.3, which="both")
     fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes[:, -1], shrink=0.6,
@@ -277,7 +288,7 @@ def fig_overlay(cases, out):
             if np.isfinite(tr) and tr <= case.res.time[-1]:
                 ax.axvline(tr * US, color=case.color, ls=":", lw=1.2)
         ax.axhline(0, color="0.6", lw=0.6)
-        ax.set_ylabel("\u03c3$_{zz}$ \u2212 \u03c3$_{zz}^{rest}$ [Pa]")
+        ax.set_ylabel(f"{shown[0].signal_label} [Pa]")
         ax.set_title(f"{n} layers from the source ({n * d * 1e3:.1f} mm)", loc="left", fontsize=9,
                      fontweight="bold")
         ax.set_title("largest compression: " + ", ".join(peaks), loc="right", fontsize=8)
@@ -290,7 +301,8 @@ def fig_overlay(cases, out):
     axes[0, 0].legend(handles=handles, loc="upper right", ncol=2, fontsize=7.5, framealpha=0.9)
     axes[-1, 0].set_xlabel("time after the kick [\u00b5s]")
     axes[-1, 0].set_xlim(shown[0].res.time[0] * US, max(c.res.time[-1] for c in shown) * US)
-    fig.suptitle("stress pulse at fixed distances, same scale for both cases (compression positive, "
+    scale = ", same scale for both cases" if len(shown) > 1 else ""
+    fig.suptitle(f"stress pulse at fixed distances{scale} (compression positive, "
                  "each layer's rest stress removed)", fontsize=10)
     return save_atomically(fig, os.path.join(out, "overlay.png"))
 
@@ -322,7 +334,7 @@ def fig_freq_space(case, out, fmax, norm):
     ax.set_ylabel("frequency [kHz]")
     distance_axis(ax, ana.layer_spacing)
     ax.set_title(f"frequency\u2013space map: {case.title}", fontsize=10)
-    fig.colorbar(m, ax=ax, label="spectral amplitude of \u03c3$_{zz}$ \u2212 \u03c3$_{zz}^{rest}$  "
+    fig.colorbar(m, ax=ax, label=f"spectral amplitude of {case.signal_label}  "
                                  "[Pa, log scale, same for all cases]")
     return save_atomically(fig, os.path.join(out, f"freq_space_{case.tag}.png"))
 
@@ -342,7 +354,8 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
     m = ax.pcolormesh(q / 1e3, f[sel] / 1e3, np.clip(a, norm.vmin, None), norm=norm, cmap="magma",
                       shading="nearest", rasterized=True)
     ax.plot(q / 1e3, analytic / 1e3, color="cyan", ls="--", lw=1.3,
-            label="monodisperse lattice: f = (1/\u03c0)\u221a(2k/m) |sin(qd/2)|")
+            label="monodisperse lattice: f = (1/\u03c0)\u221a(2k/m) |sin(qd/2)|"
+                  + (", k = (k$_n$ + k$_t$)/2 (S)" if case.ana.mode == "s" else ""))
     rs = ana.ridge
     inside = np.isfinite(ridge) & (q >= rs.get("q_min", -np.inf) - 1e-9) & (q <= rs.get("q_max", np.inf) + 1e-9)
     if inside.any():
@@ -360,7 +373,7 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
     top.set_xlabel("q d / \u03c0")
     ax.set_title(f"dispersion map: {case.title}, t \u2264 {ana.dispersion_end_time * 1e3:.2f} ms", fontsize=10)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
-    fig.colorbar(m, ax=ax, label="|2-D Fourier amplitude| of \u03c3$_{zz}$ \u2212 \u03c3$_{zz}^{rest}$ "
+    fig.colorbar(m, ax=ax, label=f"|2-D Fourier amplitude| of {case.signal_label} "
                                  "[Pa, log scale]")
     return save_atomically(fig, os.path.join(out, f"dispersion_{case.tag}.png"))
 

@@ -25,7 +25,9 @@ import numpy as np
 
 RESULTS_FORMAT = "granwave-results"
 ANALYSIS_FORMAT = "granwave-analysis"
-KNOWN_VERSIONS = {RESULTS_FORMAT: {1}, ANALYSIS_FORMAT: {1}}
+# version 2: units, long_name and dimension scales, compressed datasets, results.h5 without the
+# derived sigma_zz_scaled unless asked for ([output] derived = "all"); version 1 reads the same
+KNOWN_VERSIONS = {RESULTS_FORMAT: {1, 2}, ANALYSIS_FORMAT: {1, 2}}
 RESULTS_FILE = "results.h5"
 ANALYSIS_FILE = "analysis.h5"
 # pick kinds, in the order the figures draw them; also the names of the /speed/<kind> fits
@@ -83,6 +85,19 @@ class Results:
     time: np.ndarray             # [nt] s
     sigma_zz: np.ndarray         # [nt][nl] Pa
     checksum: str = ""           # the file's `checksum` attribute ("" : none)
+    mode: str = "p"              # wave.mode: "p" (source along z) or "s" (along x); files of earlier builds: "p"
+    tangential_stiffness: float = 0.0   # k_t of the lattice contact [N/m]
+    sigma_xz: Optional[np.ndarray] = None   # [nt][nl] Pa, the S wave's component (mode "s" only)
+
+    @property
+    def signal_stress(self):
+        """The stress component the analysis picks [nt][nl] Pa: sigma_zz (P), sigma_xz (S)."""
+        return self.sigma_xz if self.mode == "s" else self.sigma_zz
+
+    @property
+    def sigma_zz_scaled(self):
+        """sigma_zz / sigma_zz0 [1]: derived here (results.h5 stores it only with [output] derived = "all")."""
+        return self.sigma_zz / self.sigma_zz0
 
     @property
     def nl(self):
@@ -95,6 +110,19 @@ class Results:
     @property
     def label(self):
         return f"{self.name} (da/\u03b4 = {self.polydispersity:g})"
+
+
+def _sigma_zz(f, path):
+    """[nt][nl] sigma_zz [Pa]: the dataset, or the zz component of the stress tensors where a file
+    stores only those (the derived datasets are optional, docs/hdf5-layout.md)."""
+    if "sigma_zz" in f:
+        return np.asarray(f["sigma_zz"][()], dtype=float)
+    return np.asarray(_need(f, path, "stress")[:, :, 2, 2], dtype=float)
+
+
+def units(f, name):
+    """The `units` attribute of dataset `name` of an open file ("" in files of format version 1)."""
+    return _str(f[name].attrs.get("units", ""))
 
 
 def read_results(path_or_dir):
@@ -114,8 +142,12 @@ def read_results(path_or_dir):
             sigma_zz0=float(a["sigma_zz0"]),
             excited_layer=int(a["excited_layer"]),
             time=np.asarray(_need(f, path, "time")[()], dtype=float),
-            sigma_zz=np.asarray(_need(f, path, "sigma_zz")[()], dtype=float),
+            sigma_zz=_sigma_zz(f, path),
             checksum=_str(a.get("checksum", "")),
+            mode=_str(a.get("mode", "p")),
+            tangential_stiffness=float(a.get("tangential_stiffness", 0.0)),
+            sigma_xz=(np.asarray(_need(f, path, "stress")[:, :, 0, 2], dtype=float)
+                      if _str(a.get("mode", "p")) == "s" else None),
         )
 
 
@@ -175,15 +207,23 @@ class Analysis:
     results_checksum: str = ""                # checksum of the results.h5 analysed ("" : not recorded)
     fit_layers: np.ndarray = None             # [ne] layer of each fit entry (entry n: n layers from the source)
     attenuation: Optional[Dict[str, np.ndarray]] = None   # /attenuation datasets by name; None: no group
+    mode: str = "p"                           # the wave analysed: "p" (picks on sigma_zz) or "s" (on sigma_xz)
 
     @property
     def p_speed(self):
         """Long-wavelength P speed along z of the contact stiffness tensor [m/s]."""
         return self.theory["p_speed_z"]
 
-    def band_edge(self, stiffness):
-        """Top of the monodisperse acoustic band (1/pi) sqrt(2k/m) [Hz], m = mass at a0."""
-        return math.sqrt(2.0 * stiffness / self.theory["particle_mass"]) / math.pi
+    @property
+    def mode_speed(self):
+        """The analysed wave's long-wavelength speed along z [m/s]: P's, or S's (sqrt(C_xzxz/rho))."""
+        return self.theory.get("mode_speed", self.theory["p_speed_z"])
+
+    def band_edge(self, stiffness, tangential_stiffness=0.0):
+        """Top of the monodisperse acoustic band (1/pi) sqrt(2k/m) [Hz], m = mass at a0; for an S wave
+        the branch of (k_n + k_t) / 2."""
+        k = 0.5 * (stiffness + tangential_stiffness) if self.mode == "s" else stiffness
+        return math.sqrt(2.0 * k / self.theory["particle_mass"]) / math.pi
 
 
 def _read_fit(f, path, kind, fit_layers):
@@ -253,6 +293,7 @@ def read_analysis(path_or_dir):
         return Analysis(
             path=path,
             name=_str(a["name"]),
+            mode=_str(a.get("mode", "p")),
             layers=int(a["layers"]),
             samples=int(a["samples"]),
             excited_layer=int(a["excited_layer"]),

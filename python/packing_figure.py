@@ -46,7 +46,7 @@ from matplotlib.patches import Circle  # noqa: E402
 import numpy as np  # noqa: E402
 
 PACKING_FORMAT = "granwave-packing"
-KNOWN_VERSIONS = {1}
+KNOWN_VERSIONS = {1, 2}          # 2: units, long_name, compressed datasets (docs/hdf5-layout.md)
 PACKING_FILE = "packing.h5"
 CMAP = "viridis"
 MM = 1e3

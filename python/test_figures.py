@@ -83,6 +83,31 @@ def check_reader(folder, name):
           f"{name}: granwave_h5 reads results.h5 and analysis.h5 with consistent shapes")
 
 
+def check_versions(folder):
+    """granwave_h5 reads format version 1 (tests/reference/format-v1, which stores sigma_zz_scaled)
+    and version 2 (which does not by default), and derives sigma_zz_scaled alike."""
+    import h5py
+    import numpy as np
+    import granwave_h5
+    v1 = os.path.join(HERE, "..", "tests", "reference", "format-v1")
+    try:
+        old, new = granwave_h5.read_results(v1), granwave_h5.read_results(folder)
+        granwave_h5.check_pair(old, granwave_h5.read_analysis(v1))
+    except Exception as e:  # noqa: BLE001
+        check(False, "granwave_h5 reads the version 1 reference files", repr(e))
+        return
+    with h5py.File(old.path, "r") as f:
+        stored = f["sigma_zz_scaled"][()]
+        check(int(f.attrs["format_version"]) == 1 and np.array_equal(old.sigma_zz_scaled, stored),
+              "version 1: the derived sigma_zz_scaled equals the one the file stores")
+    with h5py.File(new.path, "r") as f:
+        check(int(f.attrs["format_version"]) == 2 and "sigma_zz_scaled" not in f
+              and new.sigma_zz_scaled.shape == new.sigma_zz.shape,
+              "version 2: no sigma_zz_scaled stored, the reader derives it")
+        check(granwave_h5.units(f, "sigma_zz") == "Pa" and granwave_h5.units(f, "time") == "s",
+              "version 2: granwave_h5.units reads the datasets' units")
+
+
 def check_png(figdir, png):
     path = os.path.join(figdir, png)
     if not check(os.path.isfile(path), f"{png} exists"):
@@ -203,6 +228,8 @@ def main():
             if folder:
                 check_reader(folder, name)
                 folders.append(folder)
+        if folders:
+            check_versions(folders[0])
         if len(folders) == len(CASES):
             figdir = os.path.join(tmp, "figs")
             # as `granwave paper` calls it, --require-analysis included

@@ -56,7 +56,7 @@ start=$SECONDS
 # tests or benchmarks: only the library and the fuzz targets are built.
 cmake -S . -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DGRANWAVE_FUZZ=ON -DGRANWAVE_SANITIZE=address,undefined -DGRANWAVE_OPENMP=OFF \
-  -DGRANWAVE_TESTS=OFF -DGRANWAVE_BENCH=OFF
+  -DGRANWAVE_TESTS=OFF -DGRANWAVE_BENCH=OFF -DGRANWAVE_PYTHON=OFF
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 echo "fuzz: build took $((SECONDS - start)) s"
 

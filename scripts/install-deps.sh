@@ -11,7 +11,8 @@ packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libfftw3-dev libhdf5-dev libtomlplusplus-dev libcli11-dev
   libfmt-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-numpy python3-h5py python3-matplotlib
+  python3 python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest pybind11-dev
+  python3-h5netcdf netcdf-bin   # tests: results.h5 read as netCDF (its dimension scales)
   libopenmpi-dev openmpi-bin
 )
 for flag in "$@"; do

@@ -116,6 +116,8 @@ def main():
                 name = os.path.basename(word)
                 if name.startswith("test_") and os.path.isabs(word) and "." not in name:
                     targets.add(name)
+            if t.get("name", "").startswith("python."):  # the module's tests import the extension
+                targets.add("_granwave")
         print(" ".join(sorted(targets)))
         return
     sys.exit(f"mutants.py: unknown command '{cmd}'\n{__doc__}")

@@ -29,8 +29,10 @@ jobs="${JOBS:-$(nproc)}"
 scripts/install-deps.sh
 
 start=$SECONDS
+# No Python module: a sanitized extension cannot load into Debian's unsanitized python3 (the
+# ASan runtime must come first); the module's C++ is the study code tested here through the CLI.
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANWAVE_SANITIZE="$sanitizers" \
-  -DGRANWAVE_TESTS=ON -DGRANWAVE_BENCH=OFF
+  -DGRANWAVE_TESTS=ON -DGRANWAVE_BENCH=OFF -DGRANWAVE_PYTHON=OFF
 cmake --build "$build" -j "$jobs"
 echo "sanitize: build took $((SECONDS - start)) s"
 

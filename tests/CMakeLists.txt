@@ -33,17 +33,37 @@ endif()
 
 # The figure pipeline end to end: granwave run + granwave analyse on two tiny cases, then
 # python/figures.py (Debian's python3 with numpy, h5py and matplotlib; scripts/install-deps.sh).
-find_program(GRANWAVE_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(GRANWAVE_PYTHON)
+find_program(GRANWAVE_FIGURES_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(GRANWAVE_FIGURES_PYTHON)
   add_test(NAME python.figures
-    COMMAND ${GRANWAVE_PYTHON} ${PROJECT_SOURCE_DIR}/python/test_figures.py $<TARGET_FILE_DIR:granwave>)
+    COMMAND ${GRANWAVE_FIGURES_PYTHON} ${PROJECT_SOURCE_DIR}/python/test_figures.py $<TARGET_FILE_DIR:granwave>)
   set_tests_properties(python.figures PROPERTIES TIMEOUT 300
     ENVIRONMENT "OMP_NUM_THREADS=1;MPLBACKEND=Agg")
   # The packing figure: granwave relax on two tiny packings, then python/packing_figure.py.
   add_test(NAME python.packing_figure
-    COMMAND ${GRANWAVE_PYTHON} ${PROJECT_SOURCE_DIR}/python/test_packing_figure.py $<TARGET_FILE_DIR:granwave>)
+    COMMAND ${GRANWAVE_FIGURES_PYTHON} ${PROJECT_SOURCE_DIR}/python/test_packing_figure.py $<TARGET_FILE_DIR:granwave>)
   set_tests_properties(python.packing_figure PROPERTIES TIMEOUT 300
     ENVIRONMENT "OMP_NUM_THREADS=1;MPLBACKEND=Agg")
 else()
   message(STATUS "tests: no /usr/bin/python3, python.figures not registered")
 endif()
+
+# The Python module against the CLI (python/tests, Debian's python3-pytest), and the install
+# into a temporary prefix: find_package(granwave) in a consumer, the module imported from there.
+if(GRANWAVE_PYTHON)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, h5py, numpy" RESULT_VARIABLE GRANWAVE_NO_PYTEST
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(GRANWAVE_NO_PYTEST)
+    message(FATAL_ERROR "tests: the Python module's tests need python3-pytest, python3-h5py and python3-numpy "
+                        "(scripts/install-deps.sh); or configure with -DGRANWAVE_PYTHON=OFF")
+  endif()
+  add_test(NAME python.module
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python.module PROPERTIES TIMEOUT 600
+    ENVIRONMENT "OMP_NUM_THREADS=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRANWAVE_BINARY=$<TARGET_FILE:granwave>")
+  add_test(NAME install.FindPackageConsumerAndPythonModuleWorkFromAPrefix
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/install/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
+  set_tests_properties(install.FindPackageConsumerAndPythonModuleWorkFromAPrefix PROPERTIES TIMEOUT 600
+    ENVIRONMENT "OMP_NUM_THREADS=1")
+endif()
+

@@ -459,19 +459,34 @@ TEST(analysis, StiffnessRejectsAnEmptyNetwork) {
 
 // ----------------------------------------------------------- the analysis of a wave run
 
-TEST(analysis, ShortMonodisperseRunMatchesTheLatticeTheory) {
-#ifdef GRANWAVE_HAVE_OPENMP
-  omp_set_num_threads(1);  // small system: threads only contend with the other tests
-#endif
+// A monodisperse 4 x 4 x 100 wave run of `mode`, on one thread (small system: threads only
+// contend with the other tests), written to results.h5 in a scratch folder.
+struct WrittenRun {
   Config config;
-  config.name = "analysis-mono";
-  config.packing.layers = 100;
-  validate(config);
+  WaveResult wave;
+  fs::path folder;
+};
+WrittenRun written_run(const std::string& name, const std::string& mode) {
+#ifdef GRANWAVE_HAVE_OPENMP
+  omp_set_num_threads(1);
+#endif
+  WrittenRun w;
+  w.config.name = "analysis-" + name;
+  w.config.packing.layers = 100;
+  w.config.wave.mode = mode;
+  validate(w.config);
   Progress quiet(true);
-  const RelaxedCase relaxed = relax_case(config, quiet);
-  const WaveResult wave = run_wave(relaxed.packing, config, quiet);
-  const fs::path folder = scratch_folder("mono");
-  write_results(folder / "results.h5", config, wave, "in-process");
+  const RelaxedCase relaxed = relax_case(w.config, quiet);
+  w.wave = run_wave(relaxed.packing, w.config, quiet);
+  w.folder = scratch_folder(name);
+  write_results(w.folder / "results.h5", w.config, w.wave, "in-process");
+  return w;
+}
+
+TEST(analysis, ShortMonodisperseRunMatchesTheLatticeTheory) {
+  const WrittenRun run = written_run("mono", "p");
+  const Config& config = run.config;
+  const fs::path& folder = run.folder;
 
   const AnalysisResult r = analyse_results(folder / "results.h5");
   const double theory = theory_speed_monodisperse(config);
@@ -530,6 +545,36 @@ TEST(analysis, ShortMonodisperseRunMatchesTheLatticeTheory) {
     EXPECT_NE(std::string(e.what()).find("granwave-analysis"), std::string::npos) << e.what();
   }
   fs::remove_all(folder);
+}
+
+TEST(analysis, ShortSWaveRunIsAnalysedOnSigmaXzAtTheLatticesSSpeed) {
+  // The source kicked along x (wave.mode = "s"), frictionless: the S branch of the lattice is the
+  // chain's with half the stiffness, v_S = v_P / sqrt 2.
+  const WrittenRun run = written_run("s-wave", "s");
+  const Config& config = run.config;
+  const WaveResult& wave = run.wave;
+  const fs::path& folder = run.folder;
+  const AnalysisResult r = analyse_results(folder / "results.h5");
+  EXPECT_EQ(r.data.mode, "s");
+  const double theory = theory_speed_monodisperse(config) / std::numbers::sqrt2;
+  EXPECT_NEAR(mode_speed_monodisperse(config) / theory, 1.0, 1e-15);
+  EXPECT_NEAR(r.theory.s_speed_zx / theory, 1.0, 1e-9);
+  EXPECT_EQ(r.theory.mode_speed, r.theory.s_speed_zx);
+  EXPECT_NEAR(r.theory.fastest_speed / theory, 1.0, 1e-9);
+  // the signal is sigma_xz: layer 30's equals the recorded component, less its rest value
+  const std::size_t nl = 100, n = 300;
+  EXPECT_EQ(r.data.signal[n * nl + 30], wave.recording.stress[(n * nl + 30) * 9 + 2] - wave.equilibrium_stress[30 * 9 + 2]);
+  // the S wave's ridge follows the S branch within 1 %, and its picks give the S speed
+  EXPECT_GE(r.ridge_summary.points, 20u);
+  EXPECT_LT(r.ridge_summary.max_abs_deviation, 0.01);
+  ASSERT_TRUE(r.precursor_fit.ok && r.lobe_fit.ok);
+  EXPECT_NEAR(r.precursor_fit.speed / theory, 1.0, 0.02) << r.precursor_fit.speed;
+  EXPECT_NEAR(r.lobe_fit.speed / theory, 1.0, 0.04) << r.lobe_fit.speed;
+  write_analysis(folder / "analysis.h5", r);
+  H5::H5File file = h5::open_checked((folder / "analysis.h5").string(), "granwave-analysis");
+  EXPECT_EQ(h5::read_string_attribute(file, "mode", "analysis.h5"), "s");
+  H5::Group th = file.openGroup("theory");
+  EXPECT_EQ(h5::read_double_attribute(th, "mode_speed", "analysis.h5"), r.theory.s_speed_zx);
 }
 
 TEST(analysis, AnalysisWriteFailureLeavesNoFile) {

@@ -360,6 +360,17 @@ std::vector<Row> rows() {
   t.push_back({"UnknownKey", case_file("[packing]\nradious = 1e-3\n"), run, {"case.toml:2", "radious", "did you mean packing.radius?"}});
   t.push_back({"UnknownTopLevelKey", case_file("nmae = \"x\"\n"), run, {"case.toml:1", "nmae", "did you mean name?"}});
   t.push_back({"UnknownSection", case_file("[wave_]\nvelocity = 1e-3\n"), run, {"[wave_]", "did you mean [wave]?"}});
+  // suggestions: the keys of the section first, the names users reach for, then the right key in the wrong section
+  t.push_back({"UnknownKeySuggestsAKeyOfItsOwnSection", case_file("[wave]\ntime_stpe = 1e-7\n"), run,
+               {"case.toml:2", "wave.time_stpe", "did you mean wave.time_step?"}});
+  t.push_back({"ContactLawUnderAnotherNameSuggestsTheLawKey", case_file("[contact]\nlaw = \"hertz\"\n"), run,
+               {"case.toml:2", "contact.law", "did you mean contact.model?"}});
+  t.push_back({"KeyOfAnotherSectionNamesItsSection", case_file("[packing]\nstiffness = 1e5\n"), run,
+               {"case.toml:2", "packing.stiffness", "did you mean contact.stiffness? (a key of [contact], not of [packing])"}});
+  t.push_back({"KeyNearNothingListsTheSectionsKeys", case_file("[relaxation]\nzzzz = 1\n"), run,
+               {"case.toml:2", "relaxation.zzzz", "the keys of [relaxation] are force_tolerance, kinetic_tolerance, max_steps, time_step"}});
+  t.push_back({"SectionInsideASectionSaysSo", case_file("[wave]\ncontact.model = \"hertz\"\n"), run,
+               {"case.toml:2", "wave.contact is not a key: [contact] is a section of its own"}});
   t.push_back({"SectionGivenAsAValue", case_file("packing = 3\n"), run, {"case.toml:1", "packing is a section", "under a [packing] line"}});
   t.push_back({"WrongTypeInteger", case_file("[packing]\nlayers = \"many\"\n"), run,
                {"case.toml:2", "packing.layers must be an integer", "e.g. layers = 200"}});
@@ -442,8 +453,8 @@ std::vector<Row> rows() {
   t.push_back({"PackingIsAPng", all(good_case(), [](const fs::path& s) { png(s / "figure.png"); }), with_packing + "figure.png",
                {"figure.png", "not an HDF5 file (it is a PNG image)", "give the packing.h5 of `granwave relax`"}});
   t.push_back({"PackingIsATextFile", good_case(), with_packing + "case.toml", {"case.toml: not an HDF5 file (it is a text file)", "granwave relax"}});
-  t.push_back({"PackingOfAnIncompatibleVersion", all(good_case(), with("good/packing.h5", "old.h5", [](const fs::path& p) { set_format_version(p, 2); })),
-               with_packing + "old.h5", {"old.h5", "format version 2", "incompatible granwave version", "granwave relax"}});
+  t.push_back({"PackingOfAnIncompatibleVersion", all(good_case(), with("good/packing.h5", "old.h5", [](const fs::path& p) { set_format_version(p, 3); })),
+               with_packing + "old.h5", {"old.h5", "format version 3", "incompatible granwave version", "granwave relax"}});
   t.push_back({"PackingIsAResultsFile", all(good_case(), with("good/results.h5", "results.h5")), with_packing + "results.h5",
                {"results.h5", "holds a 'granwave-results', not a 'granwave-packing'", "give the right file (the packing.h5 of `granwave relax`)"}});
   t.push_back({"PackingOfAnotherStiffness", all(case_file(std::string(kGoodCase) + "[contact]\nstiffness = 2e5\n"), with("good/packing.h5", "p.h5")),
@@ -468,9 +479,9 @@ std::vector<Row> rows() {
   t.push_back({"CheckpointOfAnIncompatibleVersion",
                interrupted(with("good/packing.h5", ckpt, [](const fs::path& p) {
                  set_format(p, "granwave-checkpoint");
-                 set_format_version(p, 2);
+                 set_format_version(p, 3);
                })),
-               resume, {ckpt, "format version 2", "incompatible granwave version", "start the run again without --resume"}});
+               resume, {ckpt, "format version 3", "incompatible granwave version", "start the run again without --resume"}});
   // ---- the results file (granwave analyse DIR)
   t.push_back({"AnalyseMissingFolder", nullptr, "analyse nowhere", {"nowhere", "no such folder", "granwave run CASE --out DIR"}});
   t.push_back({"AnalyseFolderWithoutResults", [](const fs::path& s) { fs::create_directories(s / "empty"); }, "analyse empty",
@@ -483,8 +494,8 @@ std::vector<Row> rows() {
                {"run/results.h5", "does not match the checksum", "corrupted", "run the case again with `granwave run"}});
   t.push_back({"AnalyseResultsOfAnotherProgram", [](const fs::path& s) { foreign_hdf5(s / "run" / "results.h5"); }, "analyse run",
                {"run/results.h5", "written by another program", "give the results.h5 of `granwave run`"}});
-  t.push_back({"AnalyseResultsOfAnIncompatibleVersion", with("good/results.h5", "run/results.h5", [](const fs::path& p) { set_format_version(p, 2); }),
-               "analyse run", {"run/results.h5", "format version 2", "incompatible granwave version", "granwave run CASE"}});
+  t.push_back({"AnalyseResultsOfAnIncompatibleVersion", with("good/results.h5", "run/results.h5", [](const fs::path& p) { set_format_version(p, 3); }),
+               "analyse run", {"run/results.h5", "format version 3", "incompatible granwave version", "granwave run CASE"}});
   t.push_back({"AnalyseAPackingNamedResults", with("good/packing.h5", "run/results.h5"), "analyse run",
                {"run/results.h5", "holds a 'granwave-packing', not a 'granwave-results'", "the results.h5 of `granwave run`"}});
   t.push_back({"AnalyseAPngNamedResults", [](const fs::path& s) { png(s / "run" / "results.h5"); }, "analyse run",
@@ -877,9 +888,11 @@ TEST(BadInputRun, ARunOnAFullDiskExitsWithAClearMessageAndLeavesNoTemporary) {
   write_file(sandbox / "case.toml", kGoodCase);
   copy_fixture("good/packing.h5", sandbox / "p" / "packing.h5");
   fs::create_directories(sandbox / "full");
-  // (size, checkpoints): the first checkpoint does not fit; no checkpoints and the results do not fit.
+  // (size, checkpoints): the first checkpoint does not fit; no checkpoints and the results do not fit
+  // (about 710 kB in format version 2, sigma_zz and the contacts deflated; 1 MB in version 1,
+  // when this was 600k).
   // Either way nothing resumable was written, so the folder the run created is gone again.
-  for (const auto& [size, options] : std::vector<std::pair<std::string, std::string>>{{"100k", ""}, {"600k", "--checkpoint-every -1"}}) {
+  for (const auto& [size, options] : std::vector<std::pair<std::string, std::string>>{{"100k", ""}, {"300k", "--checkpoint-every -1"}}) {
     const std::string inner = fmt::format(
         "mount -t tmpfs -o size={} tmpfs full && {} run case.toml --packing p/packing.h5 --out full/out --quiet --threads 1 {} "
         "2> err; echo $? > code; ls -A -R full > left 2> /dev/null; true", size, GRANWAVE_BINARY, options);

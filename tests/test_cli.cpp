@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <fmt/format.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -114,8 +116,26 @@ TEST(Cli, ResultsAreReadableWithH5py) {
       "assert nl == 30 and f['time'].shape == (nt,) and f['stress'].shape == (nt, nl, 3, 3)\n"
       "assert f['layer_z'].shape == (nl,) and f.attrs['sigma_zz0'] > 0\n"
       "assert 'polydispersity = 1.0' in f.attrs['config']\n"
+      "assert 'sigma_zz_scaled' not in f, 'a derived dataset, stored only on request'\n"
+      "assert f['sigma_zz'].dims[0][0].name == '/time' and f['sigma_zz'].dims[1][0].name == '/layer_z'\n"
+      "assert f['stress'].attrs['units'] == 'Pa' and f['sigma_zz'].attrs['long_name']\n"
+      "assert (f['sigma_zz'][:] == f['stress'][:, :, 2, 2]).all()\n";
+  const fs::path py = dir / "check.py";
+  std::ofstream(py) << script;
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + py.string() + " " + (dir / "results.h5").string()).c_str()), 0);
+}
+
+TEST(Cli, TheDerivedDatasetsAreStoredWhenTheCaseAsksForThem) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3-h5py";
+  const fs::path dir = workdir() / "derived";
+  const Outcome run = run_granwave("run " + small_case("[output]\nderived = \"all\"\n").string() + " --out " + dir.string() + " --force --quiet");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const std::string script =
+      "import h5py, sys\n"
+      "f = h5py.File(sys.argv[1], 'r')\n"
       "s = f['sigma_zz'][:] / f.attrs['sigma_zz0']\n"
-      "assert abs(s[0] - f['sigma_zz_scaled'][0]).max() < 1e-12\n";
+      "assert (s == f['sigma_zz_scaled'][:]).all()\n"
+      "assert f['sigma_zz_scaled'].attrs['units'] == '1' and f['sigma_zz_scaled'].dims[0][0].name == '/time'\n";
   const fs::path py = dir / "check.py";
   std::ofstream(py) << script;
   EXPECT_EQ(std::system(("/usr/bin/python3 " + py.string() + " " + (dir / "results.h5").string()).c_str()), 0);
@@ -174,6 +194,11 @@ TEST(Cli, TheCasesAnalysisSectionAndSetOverridesAreTheSettingsTheAnalysisRecords
   const Outcome range = run_granwave("analyse " + dir.string() + " --force --set fit_last_layer=4");
   EXPECT_EQ(range.code, 2) << range.output;
   EXPECT_NE(range.output.find("fit_first_layer + 2"), std::string::npos) << range.output;
+  // a key of the run (not of [analysis]) would be taken and change nothing: refused, with the fix
+  const Outcome run_key = run_granwave("analyse " + dir.string() + " --force --set contact.stiffness=2e5");
+  EXPECT_EQ(run_key.code, 2) << run_key.output;
+  EXPECT_NE(run_key.output.find("changes only [analysis] keys; to change [contact], edit the case and run it again"),
+            std::string::npos) << run_key.output;
   std::ifstream after_in(dir / "analysis.h5", std::ios::binary);
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(after_in)), {}), before);
 }
@@ -212,4 +237,116 @@ TEST(Cli, ASweepOfKickVelocitiesWithoutOpeningContactsGivesOneSpeedAndItsTableAn
   const Outcome bad = run_granwave("sweep " + config.string() + " --velocity 1e-4,0 --out " + (workdir() / "sweep-bad").string());
   EXPECT_EQ(bad.code, 2) << bad.output;
   EXPECT_NE(bad.output.find("--velocity"), std::string::npos) << bad.output;
+}
+
+TEST(Cli, TheRelaxationSaysItsStepLimitIsABoundAndThenHowManyStepsItTook) {
+  // (not a terminal: one line when the phase starts, one when it ends)
+  const fs::path dir = workdir() / "relax-log";
+  const Outcome o = run_granwave("relax " + small_case().string() + " --out " + dir.string() + " --force --threads 1");
+  ASSERT_EQ(o.code, 0) << o.output;
+  EXPECT_NE(o.output.find("relax small: started (at most 2000000 steps)"), std::string::npos) << o.output;
+  EXPECT_EQ(o.output.find("started (2000000 steps)"), std::string::npos) << o.output;
+  const auto end = o.output.find("relax small: converged after ");
+  ASSERT_NE(end, std::string::npos) << o.output;
+  const long steps = std::stol(o.output.substr(end + std::string("relax small: converged after ").size()));
+  EXPECT_GT(steps, 0);
+  EXPECT_LT(steps, 2000000);
+}
+
+namespace {
+
+// A stand-in for python: prints `lines` lines on stdout, one on stderr, and exits with `code`.
+fs::path fake_python(const std::string& name, int lines, int code) {
+  const fs::path file = workdir() / name;
+  std::ofstream(file) << "#!/bin/sh\ni=0\nwhile [ $i -lt " << lines << " ]; do i=$((i+1)); echo \"figure script line $i\"; done\n"
+                      << "echo 'figure script to stderr' >&2\nexit " << code << "\n";
+  fs::permissions(file, fs::perms::owner_all);
+  return file;
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(Cli, AQuietSweepPrintsItsTableButNotTheFigureScriptsOutputUnlessTheScriptFails) {
+  const fs::path config = workdir() / "quiet-sweep.toml";
+  std::ofstream(config) << "name = \"quiet\"\n[packing]\nlayers = 30\npolydispersity = 1.0\n[wave]\nduration = 3e-4\n"
+                           "[analysis]\nreference_layer = 8\nfit_first_layer = 5\nfit_last_layer = 20\n";
+  const std::string sweep = "sweep " + config.string() + " --velocity 1e-4 --threads 1 --python ";
+  const Outcome quiet = run_granwave(sweep + fake_python("talkative.sh", 20, 0).string() + " --out " +
+                                     (workdir() / "quiet-sweep").string() + " --force --quiet");
+  ASSERT_EQ(quiet.code, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("figure script line"), std::string::npos) << quiet.output;
+  EXPECT_EQ(quiet.output.find("[granwave]"), std::string::npos) << quiet.output;  // no progress lines
+  EXPECT_NE(quiet.output.find("figure script to stderr"), std::string::npos) << quiet.output;  // stderr is the user's
+  EXPECT_NE(quiet.output.find("table -> "), std::string::npos) << quiet.output;
+  // without --quiet the script's lines are shown as it prints them
+  const Outcome loud = run_granwave(sweep + fake_python("talkative.sh", 20, 0).string() + " --out " +
+                                    (workdir() / "loud-sweep").string() + " --force");
+  ASSERT_EQ(loud.code, 0) << loud.output;
+  EXPECT_EQ(count(loud.output, "figure script line"), 20u) << loud.output;
+  // a script that fails: its lines are shown with the error, once
+  const Outcome failed = run_granwave(sweep + fake_python("failing.sh", 20, 1).string() + " --out " +
+                                      (workdir() / "failed-sweep").string() + " --force --quiet");
+  EXPECT_EQ(failed.code, 2) << failed.output;
+  EXPECT_EQ(count(failed.output, "figure script line"), 20u) << failed.output;
+  EXPECT_NE(failed.output.find("the figure script failed (exit 1"), std::string::npos) << failed.output;
+}
+
+TEST(Cli, AQuietPaperPrintsItsTableAndNoLineOfTheFigureScripts) {
+  const fs::path dir = workdir() / "quiet-paper";
+  const fs::path script = workdir() / "figures.py";  // prints what figures.py prints, draws nothing
+  std::ofstream(script) << "for i in range(20):\n    print(f'figure script line {i}')\n";
+  const Outcome o = run_granwave("paper --seeds 1 --threads 1 --quiet --force --out " + dir.string() + " --figures-script " +
+                                 script.string());
+  ASSERT_EQ(o.code, 0) << o.output;
+  EXPECT_EQ(o.output.find("figure script line"), std::string::npos) << o.output;
+  EXPECT_EQ(o.output.find("[granwave]"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("| da/delta |"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("table -> "), std::string::npos) << o.output;
+}
+
+TEST(Cli, SummaryGivesACasesHeadlineNumbersAndSaysHowToGetTheSpeeds) {
+  const fs::path config = workdir() / "summary.toml";
+  std::ofstream(config) << "name = \"summed\"\n[packing]\nlayers = 30\npolydispersity = 1.0\n[wave]\nduration = 3e-4\n"
+                           "[analysis]\nreference_layer = 8\nfit_first_layer = 5\nfit_last_layer = 20\n";
+  const fs::path dir = workdir() / "summary";
+  ASSERT_EQ(run_granwave("run " + config.string() + " --out " + dir.string() + " --force --quiet --threads 1").code, 0);
+  const Outcome before = run_granwave("summary " + dir.string());
+  ASSERT_EQ(before.code, 0) << before.output;
+  for (const std::string& s : std::vector<std::string>{"case summed", "4 x 4 x 30 layers: 480 mobile particles (+ 32 in the frozen layers)", "da/delta = 1,",
+                              "coordination number ", "sigma_zz0 = ", "FIRE steps", "3000 steps of 1e-07 s",
+                              "run `granwave analyse " + dir.string() + "` for the speeds"})
+    EXPECT_NE(before.output.find(s), std::string::npos) << s << "\n" << before.output;
+  ASSERT_EQ(run_granwave("analyse " + dir.string()).code, 0);
+  const Outcome after = run_granwave("summary " + dir.string());
+  ASSERT_EQ(after.code, 0) << after.output;
+  for (const char* s : {"affine v_p = ", "with the stress term (Born) ", "relaxed (non-affine) ", "layers 5-20 from the source",
+                        "main lobe", "first peak (diagnostic)", "front", "10 % of the main lobe", " +- ", "layers not reached: ",
+                        "attenuation: ", "contact ends opened"})
+    EXPECT_NE(after.output.find(s), std::string::npos) << s << "\n" << after.output;
+  EXPECT_EQ(after.output.find("granwave analyse"), std::string::npos) << after.output;
+  // the speeds are the analysis's: the line of `granwave analyse` shows the same main lobe
+  H5::H5File a = h5::open_checked((dir / "analysis.h5").string(), "granwave-analysis");
+  const double lobe = h5::read_double_attribute(a.openGroup("speed").openGroup("main_lobe"), "speed", "analysis.h5");
+  EXPECT_NE(after.output.find(fmt::format("{:.2f} +- ", lobe)), std::string::npos) << lobe << "\n" << after.output;
+  // a packing alone (granwave relax): what it holds, and how to run the wave
+  const fs::path relaxed = workdir() / "summary-relaxed";
+  ASSERT_EQ(run_granwave("relax " + config.string() + " --out " + relaxed.string() + " --force --quiet --threads 1").code, 0);
+  const Outcome packing = run_granwave("summary " + relaxed.string());
+  ASSERT_EQ(packing.code, 0) << packing.output;
+  EXPECT_NE(packing.output.find("480 mobile particles"), std::string::npos) << packing.output;
+  EXPECT_NE(packing.output.find("no results.h5: run the wave with `granwave run CASE --packing "), std::string::npos) << packing.output;
+  // a folder that is not there, or holds no case: named, with the fix
+  const Outcome missing = run_granwave("summary " + (workdir() / "nothere").string());
+  EXPECT_EQ(missing.code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("nothere: no such folder"), std::string::npos) << missing.output;
+  fs::create_directories(workdir() / "empty");
+  const Outcome empty = run_granwave("summary " + (workdir() / "empty").string());
+  EXPECT_EQ(empty.code, 2) << empty.output;
+  EXPECT_NE(empty.output.find("no results.h5 or packing.h5 there; run `granwave run CASE --out "), std::string::npos) << empty.output;
 }

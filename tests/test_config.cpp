@@ -5,6 +5,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <sstream>
 #include <limits>
 #include <string>
 
@@ -76,6 +80,24 @@ TEST(Config, UnknownKeyNamesItAndSuggestsTheNearest) {
   EXPECT_NE(s.find("[packing]"), std::string::npos) << s;
 }
 
+TEST(Config, TheDerivedDatasetsOfResultsAreAskedForInTheOutputSection) {
+  EXPECT_EQ(Config{}.output.derived, "none");
+  EXPECT_EQ(parse_config("[output]\nderived = \"all\"\n", "case.toml").output.derived, "all");
+  const std::string typo = error_of("[output]\nderivd = \"all\"\n");
+  EXPECT_NE(typo.find("unknown key output.derivd"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("did you mean output.derived"), std::string::npos) << typo;
+  const std::string value = error_of("[output]\nderived = \"yes\"\n");
+  EXPECT_NE(value.find("output.derived"), std::string::npos) << value;
+  EXPECT_NE(value.find("\"none\" | \"all\""), std::string::npos) << value;
+  EXPECT_EQ(Config{}.output.deflate_level, 1);
+  EXPECT_EQ(parse_config("[output]\ndeflate_level = 0\n", "case.toml").output.deflate_level, 0);
+  const std::string level = error_of("[output]\ndeflate_level = 12\n");
+  EXPECT_NE(level.find("output.deflate_level"), std::string::npos) << level;
+  EXPECT_NE(level.find("<= 9"), std::string::npos) << level;
+  const std::string section = error_of("[outptu]\nderived = \"all\"\n");
+  EXPECT_NE(section.find("did you mean [output]"), std::string::npos) << section;
+}
+
 TEST(Config, WrongTypeNamesTheKeyAndTheExpectedType) {
   const std::string m = error_of("[packing]\nlayers = \"many\"\n");
   EXPECT_NE(m.find("packing.layers"), std::string::npos) << m;
@@ -135,6 +157,87 @@ TEST(Config, MissingFileIsNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/case.toml"), std::string::npos);
   }
+}
+
+TEST(Config, TheResolvedCaseWritesEveryNumberInItsShortestFormAndReadsItBackExactly) {
+  // 1e-9 as 1e-09, not 1.0000000000000001e-09 (17 digits); and a value with no short form
+  // (0.1 + 0.2) keeps every digit it needs: the file still reads back bit for bit.
+  Config c = parse_config("[relaxation]\nforce_tolerance = 1e-9\n[wave]\nvelocity = 2e-3\n", "a.toml");
+  c.wave.velocity = 0.1 + 0.2;
+  const std::string text = to_toml(c);
+  EXPECT_NE(text.find("force_tolerance = 1e-09\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("velocity = 0.30000000000000004\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("stiffness = 100000.0\n"), std::string::npos) << text;  // a float to TOML, not an integer
+  EXPECT_EQ(text.find("0000000001"), std::string::npos) << text;
+  const Config back = parse_config(text, "resolved.toml");
+  EXPECT_EQ(back.relaxation.force_tolerance, 1e-9);
+  EXPECT_EQ(back.wave.velocity, 0.1 + 0.2);
+  EXPECT_EQ(to_toml(back), text);
+  const std::string ref = config_reference();
+  EXPECT_EQ(ref.find("0000000001"), std::string::npos) << ref;
+  EXPECT_EQ(ref.find("9999999999"), std::string::npos) << ref;
+}
+
+TEST(Config, TheReferenceTableHasSevenCellsInEveryRowWhateverItsTextsHold) {
+  // Texts such as "max |F|" or the choices "linear" | "hertz" hold bars: escaped (\|), so
+  // that a Markdown table keeps its columns.
+  const std::string ref = config_reference();
+  std::istringstream in(ref);
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    int bars = 0;
+    for (std::size_t i = 0; i < line.size(); ++i) bars += line[i] == '|' && (i == 0 || line[i - 1] != '\\');
+    EXPECT_EQ(bars, 8) << line;
+    ++rows;
+  }
+  EXPECT_EQ(static_cast<std::size_t>(rows), schema_keys().size() + 2);  // the header and its rule
+  EXPECT_NE(ref.find("\"linear\" \\| \"hertz\""), std::string::npos) << ref;
+  EXPECT_NE(ref.find("max \\|F\\|"), std::string::npos) << ref;
+}
+
+TEST(Config, AnUnknownKeyIsMatchedAgainstTheKeysOfItsOwnSectionFirst) {
+  // wave.time_stpe: wave.time_step, not relaxation.time_step (the same key of another section)
+  const std::string wave = error_of("[wave]\ntime_stpe = 1e-7\n");
+  EXPECT_NE(wave.find("did you mean wave.time_step?"), std::string::npos) << wave;
+  EXPECT_EQ(wave.find("relaxation."), std::string::npos) << wave;
+  const std::string relaxation = error_of("[relaxation]\ntime_stpe = 1e-7\n");
+  EXPECT_NE(relaxation.find("did you mean relaxation.time_step?"), std::string::npos) << relaxation;
+  // the contact law under the names users give it: contact.model, never the top-level name
+  for (const char* alias : {"law", "normal", "contact_model", "type"}) {
+    const std::string m = error_of(fmt::format("[contact]\n{} = \"hertz\"\nyoungs_modulus = 7e10\n", alias));
+    EXPECT_NE(m.find(fmt::format("contact.{}", alias)), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean contact.model?"), std::string::npos) << m;
+    EXPECT_EQ(m.find("did you mean name"), std::string::npos) << m;
+  }
+  // the law written at the top level, or under [packing]: the key and its section
+  const std::string top = error_of("model = \"hertz\"\n");
+  EXPECT_NE(top.find("did you mean contact.model? (a key of [contact], not of the top level)"), std::string::npos) << top;
+  const std::string packing = error_of("[packing]\nstiffness = 1e5\n");
+  EXPECT_NE(packing.find("did you mean contact.stiffness? (a key of [contact], not of [packing])"), std::string::npos) << packing;
+  // near nothing: the section's keys
+  const std::string none = error_of("[wave]\nqqqqqqqq = 1\n");
+  EXPECT_NE(none.find("wave.qqqqqqqq"), std::string::npos) << none;
+  EXPECT_NE(none.find("the keys of [wave] are velocity, duration, time_step, sample_interval, excited_layer"), std::string::npos) << none;
+  // --set of `granwave analyse` suggests the same way
+  try {
+    with_assignments(Config{}, {"fit_lst_layer=120"}, "analysis", "--set");
+    ADD_FAILURE() << "a --set of an unknown key was taken";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean analysis.fit_last_layer?"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, TheReferenceCasesPointOnlyToDocumentsThatExist) {
+  const std::filesystem::path source(GRANWAVE_SOURCE_DIR);
+  const std::regex document(R"(([A-Za-z0-9_./-]+)\.md\b)");
+  int named = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(source / "configs")) {
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    for (std::sregex_iterator it(text.begin(), text.end(), document), end; it != end; ++it, ++named)
+      EXPECT_TRUE(std::filesystem::exists(source / ((*it)[1].str() + ".md"))) << entry.path() << " names " << (*it)[0];
+  }
+  EXPECT_GT(named, 0);
 }
 
 TEST(Config, ReferenceListsEveryKey) {

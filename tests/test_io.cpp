@@ -1,16 +1,27 @@
-// Packing and results files: round trips, and refusal of files that are not ours.
+// Packing and results files: round trips, and refusal of files that are not ours; the
+// conventions of format version 2 (units, long_name, dimension scales, compression, derived
+// datasets on request) and the reading of version 1 files (tests/reference/format-v1/).
 #include <gtest/gtest.h>
 
 #include <H5Cpp.h>
+#include <hdf5_hl.h>
 
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "granwave/core/error.hpp"
+#include "granwave/io/analysis_file.hpp"
 #include "granwave/io/atomic_file.hpp"
+#include "granwave/io/file_info.hpp"
+#include "granwave/io/file_schema.hpp"
 #include "granwave/io/hdf5_util.hpp"
+#include "granwave/io/results_file.hpp"
 #include "granwave/packing/packing_file.hpp"
+#include "granwave/study/analyse_case.hpp"
 #include "granwave/study/relax_case.hpp"
+#include "granwave/study/wave_experiment.hpp"
 #include "test_support.hpp"
 
 using namespace granwave;
@@ -33,7 +44,290 @@ std::string error_loading(const fs::path& p) {
   return "";
 }
 
+// A short wave run of a small polydisperse case, once per process: its config and result.
+struct SmallRun {
+  Config config;
+  WaveResult result;
+};
+const SmallRun& small_run() {
+  static const SmallRun run = [] {
+    SmallRun r;
+    r.config = test::small_case(12, 1.0);
+    r.config.wave.duration = 3e-5;
+    Progress quiet(true);
+    r.result = run_wave(relax_case(r.config, quiet).packing, r.config, quiet);
+    return r;
+  }();
+  return run;
+}
+
+// Writes the small run's results.h5 with `derived` and the deflate level given; returns its path.
+fs::path small_results(const std::string& name, const std::string& derived = "none", int level = Config{}.output.deflate_level) {
+  Config c = small_run().config;
+  c.output.derived = derived;
+  c.output.deflate_level = level;
+  const fs::path p = scratch(name);
+  write_results(p, c, small_run().result, "packing.h5");
+  return p;
+}
+
+// Every dataset of an open file, by path.
+std::vector<std::string> dataset_paths(const H5::Group& g, const std::string& path = "/") {
+  std::vector<std::string> out;
+  for (hsize_t k = 0; k < g.getNumObjs(); ++k) {
+    const std::string name = g.getObjnameByIdx(k), child = path + name;
+    if (g.childObjType(name) == H5O_TYPE_DATASET) out.push_back(child);
+    if (g.childObjType(name) == H5O_TYPE_GROUP) {
+      const auto sub = dataset_paths(g.openGroup(name), child + "/");
+      out.insert(out.end(), sub.begin(), sub.end());
+    }
+  }
+  return out;
+}
+
+const fs::path kVersion1 = fs::path(GRANWAVE_SOURCE_DIR) / "tests" / "reference" / "format-v1";
+
+bool have_h5py() { return std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") == 0; }
+
+// Runs a Python script with h5py on `file`: its exit status (0: every assert held).
+int python_on(const std::string& script, const fs::path& file) {
+  const fs::path py = scratch("check.py");
+  std::ofstream(py) << script;
+  return std::system(("/usr/bin/python3 " + py.string() + " " + file.string()).c_str());
+}
+
 }  // namespace
+
+TEST(IoFiles, EveryDatasetOfEveryFormatHasUnitsAndALongNameInTheSchema) {
+  for (const char* format : {"granwave-packing", "granwave-results", "granwave-analysis", "granwave-checkpoint"}) {
+    int datasets = 0;
+    for (const auto& e : schema::entries(format)) {
+      if (e.kind != schema::Kind::Dataset) continue;
+      ++datasets;
+      EXPECT_FALSE(e.units.empty()) << format << " " << e.path << ": no units (\"1\" for dimensionless)";
+      EXPECT_FALSE(e.long_name.empty()) << format << " " << e.path << ": no long_name";
+      for (const auto& d : e.dims)
+        if (!d.empty()) {
+          const schema::Entry* scale = schema::find(format, d);
+          EXPECT_TRUE(scale && scale->scale) << e.path << " is attached to " << d << ", which is no dimension scale";
+        }
+    }
+    EXPECT_GT(datasets, 0) << format;
+  }
+}
+
+TEST(IoFiles, EveryDatasetOfAResultsFileCarriesTheUnitsAndLongNameOfTheSchema) {
+  const fs::path p = small_results("units.h5");
+  H5::H5File f = h5::open_checked(p.string(), "granwave-results");
+  EXPECT_EQ(h5::read_int_attribute(f, "format_version", p.string()), 2);
+  const auto paths = dataset_paths(f.openGroup("/"));
+  EXPECT_GE(paths.size(), 18u);
+  for (const auto& path : paths) {
+    const schema::Entry* e = schema::find("granwave-results", path);
+    ASSERT_TRUE(e) << path;
+    H5::DataSet set = f.openDataSet(path);
+    EXPECT_EQ(h5::read_string_attribute(set, "units", p.string()), e->units) << path;
+    EXPECT_EQ(h5::read_string_attribute(set, "long_name", p.string()), e->long_name) << path;
+  }
+  EXPECT_EQ(h5::read_string_attribute(f.openDataSet("stress"), "units", p.string()), "Pa");
+  EXPECT_EQ(h5::read_string_attribute(f.openDataSet("time"), "units", p.string()), "s");
+  EXPECT_EQ(h5::read_string_attribute(f.openDataSet("layer_velocity"), "units", p.string()), "m/s");
+}
+
+TEST(IoFiles, PackingAndAnalysisDatasetsCarryUnitsToo) {
+  Progress quiet(true);
+  const RelaxedCase relaxed = relax_case(small_run().config, quiet);
+  const fs::path packing = scratch("units-packing.h5");
+  save_packing(packing, relaxed.packing, relaxed.info);
+  const fs::path results = small_results("units-results.h5");
+  const fs::path analysis = scratch("units-analysis.h5");
+  write_analysis(analysis, analyse(read_case_data(results)));
+  for (const auto& [file, format] : {std::pair{packing, "granwave-packing"}, {analysis, "granwave-analysis"}}) {
+    H5::H5File f = h5::open_checked(file.string(), format);
+    for (const auto& path : dataset_paths(f.openGroup("/"))) {
+      H5::DataSet set = f.openDataSet(path);
+      EXPECT_TRUE(set.attrExists("units") && set.attrExists("long_name")) << file << " " << path;
+    }
+  }
+  H5::H5File f = h5::open_checked(analysis.string(), "granwave-analysis");
+  EXPECT_EQ(h5::read_string_attribute(f.openDataSet("theory/christoffel/speed"), "units", analysis.string()), "m/s");
+  EXPECT_EQ(h5::read_string_attribute(f.openDataSet("spectra/power"), "units", analysis.string()), "Pa^2/Hz");
+}
+
+TEST(IoFiles, TheSignalsOfAResultsFileHaveTimeAndLayerZAsDimensionScales) {
+  const fs::path p = small_results("scales.h5");
+  {
+    H5::H5File f(p.string(), H5F_ACC_RDONLY);
+    const H5::DataSet time = f.openDataSet("time"), z = f.openDataSet("layer_z");
+    EXPECT_GT(H5DSis_scale(time.getId()), 0);
+    EXPECT_GT(H5DSis_scale(z.getId()), 0);
+    for (const char* signal : {"sigma_zz", "stress", "layer_velocity", "layer_contacts"}) {
+      const H5::DataSet set = f.openDataSet(signal);
+      EXPECT_GT(H5DSis_attached(set.getId(), time.getId(), 0), 0) << signal << ": time on dimension 0";
+      EXPECT_GT(H5DSis_attached(set.getId(), z.getId(), 1), 0) << signal << ": layer_z on dimension 1";
+      EXPECT_EQ(H5DSis_attached(set.getId(), z.getId(), 0), 0) << signal;
+    }
+    EXPECT_GT(H5DSis_attached(f.openDataSet("energy/kinetic").getId(), time.getId(), 0), 0);
+    EXPECT_GT(H5DSis_attached(f.openDataSet("equilibrium/layer_stress").getId(), z.getId(), 0), 0);
+  }
+  if (!have_h5py()) GTEST_SKIP() << "no python3-h5py";
+  EXPECT_EQ(python_on("import h5py, sys\n"
+                      "f = h5py.File(sys.argv[1], 'r')\n"
+                      "assert f['sigma_zz'].dims[0][0].name == '/time', f['sigma_zz'].dims[0][0].name\n"
+                      "assert f['sigma_zz'].dims[1][0].name == '/layer_z'\n"
+                      "assert f['stress'].dims[1][0].name == '/layer_z' and f['stress'].dims[3][0].name == '/component'\n"
+                      "assert list(f['component'][:]) == [0, 1, 2]\n"
+                      "assert f['energy/elastic'].dims[0][0].name == '/time'\n"
+                      "assert f['time'].attrs['units'] == 's' and f['sigma_zz'].attrs['units'] == 'Pa'\n",
+                      p),
+            0);
+}
+
+TEST(IoFiles, NetcdfReadersSeeTheSignalsDimensionsByName) {
+  // h5netcdf (xarray's engine="h5netcdf") and netCDF-C refuse a dataset with some dimensions
+  // labelled and others not: every dimension of a signal has its scale
+  if (std::system("/usr/bin/python3 -c 'import h5netcdf' > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3-h5netcdf";
+  const fs::path p = small_results("netcdf.h5");
+  EXPECT_EQ(python_on("import h5netcdf, sys\n"
+                      "f = h5netcdf.File(sys.argv[1], 'r', phony_dims='sort')\n"
+                      "assert f['sigma_zz'].dimensions == ('time', 'layer_z'), f['sigma_zz'].dimensions\n"
+                      "assert f['stress'].dimensions == ('time', 'layer_z', 'component', 'component')\n"
+                      "assert f['layer_velocity'].dimensions == ('time', 'layer_z', 'component')\n"
+                      "assert f['energy/kinetic'].dimensions == ('time',)\n"
+                      "assert f['equilibrium/layer_stress'].dimensions == ('layer_z', 'component', 'component')\n"
+                      "assert f['sigma_zz'].attrs['units'] == 'Pa'\n",
+                      p),
+            0);
+  if (std::system("command -v ncdump > /dev/null 2>&1") != 0) return;  // no netcdf-bin
+  EXPECT_EQ(std::system(("ncdump -h " + p.string() + " | grep -q 'double stress(time, layer_z, component, component)'").c_str()), 0)
+      << "netCDF-C reads the file with its dimensions";
+}
+
+TEST(IoFiles, LargeDatasetsAreShuffledAndDeflatedButSmallAndNoiseLikeOnesOnlyChecksummed) {
+  const fs::path p = small_results("filters.h5");
+  H5::H5File f(p.string(), H5F_ACC_RDONLY);
+  auto filters = [&](const char* name) {
+    const hid_t plist = H5Dget_create_plist(f.openDataSet(name).getId());
+    std::vector<H5Z_filter_t> out;
+    for (int k = 0; k < H5Pget_nfilters(plist); ++k) {
+      unsigned flags = 0;
+      std::size_t n = 0;
+      unsigned filter_config = 0;
+      out.push_back(H5Pget_filter2(plist, static_cast<unsigned>(k), &flags, &n, nullptr, 0, nullptr, &filter_config));
+    }
+    H5Pclose(plist);
+    return out;
+  };
+  ASSERT_GE(f.openDataSet("contacts/branch").getStorageSize(), 1u);
+  EXPECT_EQ(filters("contacts/branch"), (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32}))
+      << "shuffle, deflate, then fletcher32 over the stored chunk";
+  EXPECT_EQ(filters("contacts/weight"), (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32}));
+  EXPECT_EQ(filters("sigma_zz"), (std::vector<H5Z_filter_t>{H5Z_FILTER_FLETCHER32})) << "31 x 12 values, under 4 KiB";
+  EXPECT_EQ(filters("stress"), (std::vector<H5Z_filter_t>{H5Z_FILTER_FLETCHER32})) << "noise-like: not deflated (schema)";
+  EXPECT_EQ(filters("equilibrium/stress"), (std::vector<H5Z_filter_t>{H5Z_FILTER_FLETCHER32})) << "9 values: not compressed";
+}
+
+TEST(IoFiles, CompressionChangesNeitherTheValuesNorTheChecksum) {
+  const fs::path plain = small_results("level0.h5", "none", 0), packed = small_results("level6.h5", "none", 6);
+  EXPECT_LT(fs::file_size(packed), fs::file_size(plain));
+  EXPECT_EQ(h5::deflate_level(), h5::kDefaultDeflateLevel) << "a results file's level is its own, the others' stay";
+  H5::H5File a = h5::open_checked(plain.string(), "granwave-results"), b = h5::open_checked(packed.string(), "granwave-results");
+  // the same content at two levels (the results files above differ in their config's deflate_level)
+  std::string sums[2];
+  for (int level : {0, 6}) {
+    const int before = h5::deflate_level();
+    h5::set_deflate_level(level);
+    const fs::path p = scratch("same-content.h5");
+    h5::write_file_atomically(p, "granwave-results", [&](H5::H5File& f) {
+      h5::write(f, "sigma_zz", small_run().result.recording.stress, {small_run().result.recording.samples(), 12 * 9});
+    });
+    h5::set_deflate_level(before);
+    H5::H5File f(p.string(), H5F_ACC_RDONLY);
+    sums[level ? 1 : 0] = h5::read_string_attribute(f, "checksum", p.string());
+  }
+  EXPECT_EQ(sums[0], sums[1]) << "the checksum is over the values, which deflate keeps bit for bit";
+  for (const auto& path : dataset_paths(a.openGroup("/"))) {
+    if (a.openDataSet(path).getDataType().getClass() != H5T_FLOAT) continue;
+    const auto x = h5::read_doubles(a, path, "a"), y = h5::read_doubles(b, path, "b");
+    ASSERT_EQ(x.data.size(), y.data.size()) << path;
+    EXPECT_EQ(0, std::memcmp(x.data.data(), y.data.data(), x.data.size() * sizeof(double))) << path;
+  }
+}
+
+TEST(IoFiles, SigmaZzScaledIsStoredOnlyWhenTheDerivedDatasetsAreRequested) {
+  const fs::path lean = small_results("lean.h5", "none"), full = small_results("full.h5", "all");
+  H5::H5File a = h5::open_checked(lean.string(), "granwave-results"), b = h5::open_checked(full.string(), "granwave-results");
+  EXPECT_FALSE(a.nameExists("sigma_zz_scaled"));
+  ASSERT_TRUE(b.nameExists("sigma_zz_scaled"));
+  EXPECT_TRUE(a.nameExists("sigma_zz") && a.nameExists("stress"));
+  const auto szz = h5::read_doubles(b, "sigma_zz", "b").data, scaled = h5::read_doubles(b, "sigma_zz_scaled", "b").data;
+  const double szz0 = h5::read_double_attribute(b, "sigma_zz0", "b");
+  ASSERT_EQ(szz.size(), scaled.size());
+  for (std::size_t k = 0; k < szz.size(); ++k) ASSERT_EQ(scaled[k], szz[k] / szz0) << k;
+  EXPECT_EQ(read_case_data(lean).signal, read_case_data(full).signal) << "the analysis reads the same signal from both";
+}
+
+TEST(IoFiles, AResultsFileWithoutSigmaZzIsReadFromTheZzComponentOfItsStressTensors) {
+  const fs::path full = small_results("with-szz.h5"), bare = scratch("without-szz.h5");
+  fs::copy_file(full, bare, fs::copy_options::overwrite_existing);
+  {
+    H5::H5File f(bare.string(), H5F_ACC_RDWR);
+    f.unlink("sigma_zz");
+    f.removeAttr("checksum");
+  }
+  h5::accept_files_without_checksum(true);
+  const CaseData without = read_case_data(bare);
+  h5::accept_files_without_checksum(false);
+  EXPECT_EQ(without.signal, read_case_data(full).signal);
+}
+
+TEST(IoFiles, VersionOneFilesOfAnEarlierGranwaveAreStillRead) {
+  // written by granwave 0.1.0 (commit 457db32) from tests/reference/format-v1/tiny-v1.toml
+  const fs::path results = kVersion1 / "results.h5", packing = kVersion1 / "packing.h5", analysis = kVersion1 / "analysis.h5";
+  {
+    H5::H5File f = h5::open_checked(results.string(), "granwave-results");
+    EXPECT_EQ(h5::read_int_attribute(f, "format_version", results.string()), 1);
+    EXPECT_TRUE(f.nameExists("sigma_zz_scaled")) << "version 1 stored the derived datasets";
+    EXPECT_FALSE(f.openDataSet("sigma_zz").attrExists("units")) << "and no units";
+  }
+  const CaseData d = read_case_data(results);
+  EXPECT_EQ(d.layers, 12u);
+  EXPECT_EQ(d.samples, 21u);
+  const AnalysisResult r = analyse(d);
+  EXPECT_EQ(r.picks.size(), 12u);
+  const Packing p = load_packing(packing);
+  EXPECT_EQ(p.particles.size(), 9u * 14u) << "3 x 3 spheres in 12 layers and the two frozen ones";
+  H5::H5File a = h5::open_checked(analysis.string(), "granwave-analysis");
+  EXPECT_EQ(h5::read_int_attribute(a, "format_version", analysis.string()), 1);
+  EXPECT_NE(describe_file(analysis).find("format version 1"), std::string::npos);
+}
+
+TEST(IoFiles, InfoOfAnAnalysisShowsTheAttributesOfItsSpeedFitsAndTheUnitsOfItsDatasets) {
+  const fs::path analysis = scratch("info-analysis.h5");
+  write_analysis(analysis, analyse(read_case_data(small_results("info-results.h5"))));
+  const std::string info = describe_file(analysis);
+  EXPECT_NE(info.find("/speed/main_lobe/  group"), std::string::npos) << info;
+  EXPECT_NE(info.find("@speed_error = "), std::string::npos) << info;
+  EXPECT_NE(info.find("/speed/main_lobe/residual_time"), std::string::npos) << info;
+  EXPECT_NE(info.find("/theory/christoffel/speed  [3][3] float64 [m/s]"), std::string::npos) << info;
+  EXPECT_NE(info.find("/dispersion/ridge/  group"), std::string::npos) << info;
+  EXPECT_NE(info.find("@q_at_max = "), std::string::npos) << info;
+  EXPECT_NE(info.find("@results_checksum = \"fnv1a64-native:"), std::string::npos) << info;
+}
+
+TEST(IoFiles, InfoShowsTheDimensionScalesAndCutsTheConfigToOneLine) {
+  const fs::path results = small_results("info-scales.h5");
+  const std::string info = describe_file(results);
+  EXPECT_NE(info.find("/sigma_zz  [31][12] float64 [Pa]"), std::string::npos) << info;
+  EXPECT_NE(info.find("dims (/time, /layer_z)"), std::string::npos) << info;
+  EXPECT_NE(info.find("/time  [31] float64 [s]  sample time after the kick  (dimension scale)"), std::string::npos) << info;
+  const auto config = info.find("@config = \"");
+  ASSERT_NE(config, std::string::npos) << info;
+  const std::string line = info.substr(config, info.find('\n', config) - config);
+  EXPECT_NE(line.find("\u2026("), std::string::npos) << line;
+  EXPECT_NE(line.find(" chars)\""), std::string::npos) << line;
+  EXPECT_EQ(info.find("[packing]"), std::string::npos) << "the config is not printed whole";
+}
 
 TEST(PackingFile, RoundTripKeepsEveryBit) {
   Progress quiet(true);

@@ -26,6 +26,9 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "granwave/io/hdf5_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -144,4 +147,118 @@ TEST(Lammps, APolydisperse2DeltaPackingAgreesWithLammpsWithin1e4OfTheSignal) {
   EXPECT_LE(json_number(numbers, "definition_check_rel"), 1e-9) << numbers;
   // and the radii do differ enough for the virial split to fail: the case tests what it claims
   EXPECT_GT(json_number(numbers, "virial_stress_rel_diff"), 1e-2) << numbers;
+}
+
+// granwave export-lammps: the input it writes for a run (packing.data + in.granwave), run as it is
+// in LAMMPS, gives the run's per-layer sigma_zz (layer_sigma_zz.dat, chunk = layer + 2) within
+// 1e-4 of the signal. Tiny monodisperse cases (4 x 4 x 10, 1,000 steps): equal radii, so LAMMPS's
+// virial split is granwave's Love-Weber sum. Returns max |LAMMPS - granwave| / signal.
+static double exported_run_difference(const std::string& name, const std::string& contact) {
+  const fs::path work = fs::temp_directory_path() / ("granwave-lammps-export-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path config = work / "case.toml";
+  std::ofstream(config) << "name = \"" << name << "\"\n[packing]\nlayers = 10\n[wave]\nduration = 1e-4\n" << contact;
+  const std::string gw = GRANWAVE_BINARY;
+  const fs::path run = work / "run";
+  EXPECT_EQ(shell(gw + " run " + config.string() + " --out " + run.string() + " --quiet --threads 1 > " +
+                  (work / "run.log").string() + " 2>&1"), 0) << slurp(work / "run.log");
+  EXPECT_EQ(shell(gw + " export-lammps " + run.string() + " > " + (work / "export.log").string() + " 2>&1"), 0)
+      << slurp(work / "export.log");
+  EXPECT_EQ(shell("cd " + run.string() + " && OMP_NUM_THREADS=1 " + kLammps + " -in in.granwave -log log.lammps -screen none > " +
+                  (work / "lmp.log").string() + " 2>&1"), 0)
+      << slurp(work / "lmp.log") << slurp(run / "log.lammps");
+  if (::testing::Test::HasFailure()) return std::nan("");
+
+  // results.h5 sigma_zz [sample][layer]
+  H5::H5File file = granwave::h5::open_checked((run / "results.h5").string(), "granwave-results");
+  const auto szz = granwave::h5::read_doubles(file, "sigma_zz", "results.h5");
+  const double sigma0 = granwave::h5::read_double_attribute(file, "sigma_zz0", "results.h5");
+  const std::size_t samples = szz.dims[0], layers = szz.dims[1];
+  EXPECT_EQ(layers, 10u);
+  // fix ave/time mode vector: "# comments", then per sample "step rows" and rows "chunk value"
+  std::ifstream in(run / "layer_sigma_zz.dat");
+  std::string line;
+  std::vector<std::vector<double>> lammps;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream head(line);
+    long step = 0, rows = 0;
+    head >> step >> rows;
+    std::vector<double> values(rows);
+    for (long r = 0; r < rows && std::getline(in, line); ++r) {
+      std::istringstream row(line);
+      long chunk = 0;
+      row >> chunk >> values[r];
+    }
+    lammps.push_back(values);
+  }
+  EXPECT_EQ(lammps.size(), samples);
+  if (lammps.size() != samples) return std::nan("");
+  double signal = 0.0, diff = 0.0;
+  for (std::size_t t = 0; t < samples; ++t) {
+    EXPECT_EQ(lammps[t].size(), layers + 2);
+    if (lammps[t].size() != layers + 2) return std::nan("");
+    for (std::size_t l = 0; l < layers; ++l) {
+      const double g = szz.data[t * layers + l];
+      signal = std::max(signal, std::abs(g - sigma0));
+      diff = std::max(diff, std::abs(lammps[t][l + 1] - g));  // chunk l + 2 is row l + 1
+    }
+  }
+  EXPECT_GT(signal, 0.0);
+  std::cout << "export-lammps (" << name << "): max |LAMMPS - granwave| = " << diff << " Pa, signal " << signal
+            << " Pa, relative " << diff / signal << "\n";
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+  return diff / signal;
+}
+
+TEST(Lammps, TheExportedInputOfARunReproducesItsLayerStressWithin1e4OfTheSignal) {
+  const std::string missing = missing_tools("gran/hooke");
+  if (!missing.empty()) GTEST_SKIP() << missing;
+  EXPECT_LE(exported_run_difference("linear", ""), kTolerance);
+}
+
+TEST(Lammps, TheExportedInputOfAHertzMindlinRunReproducesItsLayerStressWithin1e4OfTheSignal) {
+  const std::string missing = missing_tools("granular");
+  if (!missing.empty()) GTEST_SKIP() << missing;
+  EXPECT_LE(exported_run_difference("hertz-mindlin", "[contact]\nmodel = \"hertz\"\nyoungs_modulus = 4.1926274578121e9\n"
+                                                     "tangential = \"mindlin\"\nfriction = 0.5\n"),
+            kTolerance);
+}
+
+// A data file as LAMMPS itself writes it (read_data of the exported packing.data, then
+// write_data: its own header, density recomputed from the mass, image flags, a Velocities section
+// of zeros) is read by `granwave run --packing` and runs to the same signal, bit for bit, as the
+// run it was exported from (a monodisperse packing: every atom inside the box, so LAMMPS remaps
+// none and the positions come back as written).
+TEST(Lammps, ADataFileWrittenByLammpsRunsToTheSameSignalAsTheRunItCameFrom) {
+  const std::string missing = missing_tools("gran/hooke");
+  if (!missing.empty()) GTEST_SKIP() << missing;
+  const fs::path work = fs::temp_directory_path() / ("granwave-lammps-write-data-" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path config = work / "case.toml";
+  std::ofstream(config) << "name = \"write-data\"\n[packing]\nlayers = 6\n[wave]\nduration = 5e-5\n";
+  const std::string gw = GRANWAVE_BINARY;
+  const fs::path run = work / "run", log = work / "log";
+  ASSERT_EQ(shell(gw + " run " + config.string() + " --out " + run.string() + " --quiet --threads 1 > " + log.string() + " 2>&1"), 0)
+      << slurp(log);
+  ASSERT_EQ(shell(gw + " export-lammps " + run.string() + " > " + log.string() + " 2>&1"), 0) << slurp(log);
+  std::ofstream(run / "in.write_data") << "units si\natom_style sphere\natom_modify map array\nboundary p p f\n"
+                                          "fix layerprop all property/atom mol ghost yes\n"
+                                          "read_data packing.data fix layerprop NULL Molecules\nwrite_data written.data\n";
+  ASSERT_EQ(shell("cd " + run.string() + " && " + kLammps + " -in in.write_data -log none -screen none > " + log.string() + " 2>&1"), 0)
+      << slurp(log);
+  const std::string written = slurp(run / "written.data");
+  ASSERT_NE(written.find("Velocities"), std::string::npos) << written.substr(0, 2000);
+  const fs::path again = work / "again";
+  ASSERT_EQ(shell(gw + " run " + config.string() + " --packing " + (run / "written.data").string() + " --out " + again.string() +
+                  " --quiet --threads 1 > " + log.string() + " 2>&1"), 0)
+      << slurp(log);
+  auto sigma_zz = [](const fs::path& results) {
+    H5::H5File f = granwave::h5::open_checked(results.string(), "granwave-results");
+    return granwave::h5::read_doubles(f, "sigma_zz", results.string()).data;
+  };
+  EXPECT_EQ(sigma_zz(run / "results.h5"), sigma_zz(again / "results.h5"));
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
 }

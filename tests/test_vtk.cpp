@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
+#include <map>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -17,6 +19,7 @@
 #include "granwave/probe/particle_stress.hpp"
 #include "granwave/study/case_setup.hpp"
 #include "test_support.hpp"
+#include "vtk_reader.hpp"
 
 using namespace granwave;
 namespace fs = std::filesystem;
@@ -30,7 +33,7 @@ constexpr const char* kPython = "/usr/bin/python3";
 //   contacts FILE NPOINTS NCELLS MAX_LINE_LENGTH
 //   pvd FILE NFRAMES
 constexpr const char* kChecker = R"PY(
-import math, os, sys
+import math, os, struct, sys
 import xml.etree.ElementTree as ET
 
 errors = []
@@ -42,16 +45,43 @@ def need(cond, msg):
 def arrays(parent):
     return {} if parent is None else {da.get("Name"): da for da in parent.findall("DataArray")}
 
+# A .vtu with raw appended data is not XML past <AppendedData>: the header is parsed as XML and
+# each appended array read at its offset (a UInt64 byte count, then the values).
+FORMATS = {"Float64": "d", "Int64": "q", "Int32": "i", "UInt8": "B"}
+APPENDED = {}
+def parse(path):
+    raw = open(path, "rb").read()
+    at = raw.find(b"<AppendedData")
+    if at < 0:
+        APPENDED[path] = None
+        return ET.fromstring(raw)
+    head = raw[:at] + b"</VTKFile>\n"
+    tag_end = raw.index(b">", at)
+    need(b'encoding="raw"' in raw[at:tag_end], f"{path}: AppendedData is not raw")
+    APPENDED[path] = (raw, raw.index(b"_", tag_end) + 1)
+    return ET.fromstring(head)
+
 def values(path, da, count, conv=float):
     comps = int(da.get("NumberOfComponents", "1"))
-    vals = (da.text or "").split()
-    need(da.get("format") == "ascii", f"{path}: {da.get('Name')} is not ascii")
+    if da.get("format") == "appended":
+        raw, start = APPENDED[path]
+        off = start + int(da.get("offset"))
+        nbytes = struct.unpack_from("<Q", raw, off)[0]
+        code = FORMATS[da.get("type")]
+        n = nbytes // struct.calcsize(code)
+        need(n * struct.calcsize(code) == nbytes, f"{path}: {da.get('Name')}: {nbytes} bytes is not whole values")
+        vals = list(struct.unpack_from("<%d%s" % (n, code), raw, off + 8))
+    else:
+        need(da.get("format") == "ascii", f"{path}: {da.get('Name')} is neither ascii nor appended")
+        vals = (da.text or "").split()
     need(len(vals) == comps * count,
          f"{path}: {da.get('Name')} has {len(vals)} values, expected {comps} x {count}")
     return [conv(v) for v in vals], comps
 
 def check_vtu(path, npoints, ncells, cell_type, per_cell, point_arrays, cell_arrays):
-    root = ET.parse(path).getroot()
+    root = parse(path)
+    need(root.get("header_type") == "UInt64" and root.get("byte_order") == "LittleEndian",
+         f"{path}: header_type {root.get('header_type')}, byte_order {root.get('byte_order')}")
     need(root.tag == "VTKFile" and root.get("type") == "UnstructuredGrid", f"{path}: not an UnstructuredGrid")
     piece = root.find("UnstructuredGrid/Piece")
     if not need(piece is not None, f"{path}: no Piece"):
@@ -96,7 +126,7 @@ def main(argv):
     if kind == "particles":
         n = int(argv[3])
         check_vtu(path, n, n, 1, 1,
-                  {"radius": 1, "velocity": 3, "stress": 9, "layer": 1, "frozen": 1}, {})
+                  {"id": 1, "radius": 1, "velocity": 3, "stress": 9, "layer": 1, "frozen": 1}, {})
     elif kind == "contacts":
         npoints, ncells, max_len = int(argv[3]), int(argv[4]), float(argv[5])
         r = check_vtu(path, npoints, ncells, 3, 2, {"radius": 1, "particle": 1, "image": 1},
@@ -120,7 +150,7 @@ def main(argv):
             f = os.path.join(os.path.dirname(path), d.get("file"))
             need(os.path.isfile(f), f"{path}: DataSet file {f} missing")
             if os.path.isfile(f):
-                ET.parse(f)
+                parse(f)
     else:
         errors.append(f"unknown kind {kind}")
     for e in errors:
@@ -304,24 +334,21 @@ TEST(Vtk, FilesParseWithPythonsXmlParserWithConsistentSizes) {
   for (const auto& e : fs::directory_iterator(dir.path()))
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary file left: " << e.path();
 
-  // C++ side: sizes in the headers, and the doubles come back exactly (17 digits).
-  const std::string ptext = read_file(particles), ctext = read_file(contacts);
-  EXPECT_EQ(attribute(ptext, "NumberOfPoints"), static_cast<long>(p.size()));
-  EXPECT_EQ(attribute(ptext, "NumberOfCells"), static_cast<long>(p.size()));
+  // C++ side: sizes in the headers, and the doubles come back exactly (binary Float64).
+  const test::VtkFile pfile = test::read_vtk(particles.string()), cfile = test::read_vtk(contacts.string());
+  EXPECT_EQ(pfile.points, static_cast<long>(p.size()));
+  EXPECT_EQ(pfile.cells, static_cast<long>(p.size()));
   const std::size_t lines = touching(l.system.contacts), images = periodic(l.system.contacts);
   EXPECT_GT(images, 0u);
-  EXPECT_EQ(attribute(ctext, "NumberOfCells"), static_cast<long>(lines)) << "one line per contact";
-  EXPECT_EQ(attribute(ctext, "NumberOfPoints"), static_cast<long>(p.size() + images)) << "one image point per periodic pair";
+  EXPECT_EQ(cfile.cells, static_cast<long>(lines)) << "one line per contact";
+  EXPECT_EQ(cfile.points, static_cast<long>(p.size() + images)) << "one image point per periodic pair";
   {
-    const auto at = ptext.find("Name=\"Points\"");
-    ASSERT_NE(at, std::string::npos);
-    std::istringstream in(ptext.substr(ptext.find('>', at) + 1));
+    const std::vector<double> xyz = pfile.at("Points/Points").doubles();
+    ASSERT_EQ(xyz.size(), 3 * p.size());
     for (std::size_t q = 0; q < 5; ++q) {
-      double x, y, z;
-      in >> x >> y >> z;
-      EXPECT_EQ(x, p.position[q].x);
-      EXPECT_EQ(y, p.position[q].y);
-      EXPECT_EQ(z, p.position[q].z);
+      EXPECT_EQ(xyz[3 * q], p.position[q].x);
+      EXPECT_EQ(xyz[3 * q + 1], p.position[q].y);
+      EXPECT_EQ(xyz[3 * q + 2], p.position[q].z);
     }
   }
 
@@ -362,7 +389,8 @@ TEST(Vtk, RecorderWritesTheFramesOfAWaveRunAndAPvdOfThem) {
   EXPECT_EQ(recorder.frames()[2].second, "particles_0002.vtu");
   for (const char* f : {"particles_0000.vtu", "particles_0001.vtu", "particles_0002.vtu", "particles.pvd", "contacts.vtu"})
     EXPECT_TRUE(fs::exists(options.dir / f)) << f;
-  EXPECT_EQ(attribute(read_file(options.dir / "contacts.vtu"), "NumberOfCells"), static_cast<long>(touching(s.contacts)));
+  EXPECT_EQ(test::read_vtk((options.dir / "contacts.vtu").string()).cells, static_cast<long>(touching(s.contacts)));
+  EXPECT_FALSE(fs::exists(options.dir / "particles_0000.pvtu")) << "one process writes plain .vtu files";
 
   // A resumed run (a new recorder from step 15 on) lists the frames written before it.
   fs::remove(options.dir / "particles.pvd");
@@ -375,4 +403,112 @@ TEST(Vtk, RecorderWritesTheFramesOfAWaveRunAndAPvdOfThem) {
   EXPECT_EQ(run_checker(dir.path(), "particles " + (options.dir / "particles_0001.vtu").string() + " " +
                                         std::to_string(s.particles.size())),
             "");
+}
+
+// Bit for bit: each Float64 array is the double in memory, and the ids number the particles.
+TEST(Vtk, ABinaryFrameHoldsEveryParticlePositionBitForBitAndIdsZeroToNMinusOne) {
+  Lattice l = lattice(6, 2.0);
+  Particles& p = l.system.particles;
+  for (std::size_t q = 0; q < p.size(); ++q) p.velocity[q] = {1e-3 * std::sin(q + 1.0), -1e-4 / (q + 1.0), std::exp(-1.0 * q)};
+  const auto stress = particle_stress(p, l.system.contacts, l.volume_per_particle);
+  TempDir dir("binary");
+  const fs::path file = dir.path() / "particles_0000.vtu";
+  write_particles_vtu(file, p, stress, 2.5e-5);
+  const test::VtkFile f = test::read_vtk(file.string());
+  EXPECT_EQ(f.root.at("byte_order"), "LittleEndian");
+  EXPECT_EQ(f.root.at("header_type"), "UInt64");
+  EXPECT_EQ(f.encoding, "raw");
+  const std::size_t n = p.size();
+  ASSERT_EQ(f.points, static_cast<long>(n));
+  for (const auto& [key, a] : f.arrays)
+    if (a.section != "FieldData") EXPECT_EQ(a.format, "appended") << key;
+  const auto xyz = f.at("Points/Points").doubles();
+  const auto v = f.at("PointData/velocity").doubles();
+  const auto r = f.at("PointData/radius").doubles();
+  const auto sigma = f.at("PointData/stress").doubles();
+  const auto id = f.at("PointData/id").integers();
+  const auto layer = f.at("PointData/layer").integers();
+  const auto frozen = f.at("PointData/frozen").integers();
+  ASSERT_EQ(xyz.size(), 3 * n);
+  ASSERT_EQ(v.size(), 3 * n);
+  ASSERT_EQ(r.size(), n);
+  ASSERT_EQ(sigma.size(), 9 * n);
+  ASSERT_EQ(id.size(), n);
+  std::size_t differing = 0;
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (std::size_t q = 0; q < n; ++q) {
+    for (int c = 0; c < 3; ++c) differing += !same(xyz[3 * q + c], p.position[q][c]) + !same(v[3 * q + c], p.velocity[q][c]);
+    for (int c = 0; c < 9; ++c) differing += !same(sigma[9 * q + c], stress[q][c]);
+    differing += !same(r[q], p.radius[q]);
+    differing += id[q] != static_cast<std::int64_t>(q);
+    differing += layer[q] != p.layer[q];
+    differing += frozen[q] != p.frozen[q];
+  }
+  EXPECT_EQ(differing, 0u);
+  const auto conn = f.at("Cells/connectivity").integers(), offsets = f.at("Cells/offsets").integers();
+  const auto types = f.at("Cells/types").integers();
+  ASSERT_EQ(conn.size(), n);
+  for (std::size_t q = 0; q < n; ++q) {
+    EXPECT_EQ(conn[q], static_cast<std::int64_t>(q));
+    EXPECT_EQ(offsets[q], static_cast<std::int64_t>(q + 1));
+    EXPECT_EQ(types[q], 1);  // VTK_VERTEX
+  }
+  // id 8 + position 24 + radius 8 + velocity 24 + stress 72 + layer 4 + frozen 1 + cell 8 + 8 + 1
+  // = 158 bytes a particle, and a header of a few kB
+  const double per_particle = static_cast<double>(fs::file_size(file)) / static_cast<double>(n);
+  EXPECT_LT(per_particle, 158.0 + 4000.0 / n) << "bytes per particle";
+}
+
+TEST(Vtk, APieceHoldsTheFirstCountParticlesUnderTheirGlobalIds) {
+  Lattice l = lattice(6, 0.0);
+  const Particles& p = l.system.particles;
+  const std::size_t count = p.size() / 3;
+  std::vector<std::uint32_t> ids(p.size());
+  for (std::size_t q = 0; q < ids.size(); ++q) ids[q] = static_cast<std::uint32_t>(1000 + 7 * q);
+  TempDir dir("piece");
+  const fs::path file = dir.path() / "particles_0000_r1.vtu";
+  const auto stress = particle_stress(p, l.system.contacts, l.volume_per_particle);
+  write_particles_vtu(file, p, stress, 0.0, VtkPiece{count, ids});
+  const test::VtkFile f = test::read_vtk(file.string());
+  ASSERT_EQ(f.points, static_cast<long>(count));
+  const auto id = f.at("PointData/id").integers();
+  const auto xyz = f.at("Points/Points").doubles();
+  ASSERT_EQ(id.size(), count);
+  ASSERT_EQ(xyz.size(), 3 * count);
+  for (std::size_t q = 0; q < count; ++q) {
+    EXPECT_EQ(id[q], 1000 + 7 * static_cast<std::int64_t>(q));
+    EXPECT_EQ(xyz[3 * q + 2], p.position[q].z);
+  }
+  // the ids must fit the particles
+  std::vector<std::uint32_t> short_ids(3);
+  EXPECT_THROW(write_particles_vtu(dir.path() / "bad.vtu", p, stress, 0.0, VtkPiece{count, short_ids}), Error);
+  EXPECT_FALSE(fs::exists(dir.path() / "bad.vtu"));
+}
+
+TEST(Vtk, APvtuDeclaresTheArraysOfItsPiecesAndListsThem) {
+  Lattice l = lattice(6, 2.0);
+  const Particles& p = l.system.particles;
+  TempDir dir("pvtu");
+  const auto stress = particle_stress(p, l.system.contacts, l.volume_per_particle);
+  write_particles_vtu(dir.path() / "particles_0000_r0.vtu", p, stress, 0.0);
+  write_particles_pvtu(dir.path() / "particles_0000.pvtu", {"particles_0000_r0.vtu", "particles_0000_r1.vtu"}, true);
+  write_contacts_vtu(dir.path() / "contacts_r0.vtu", p, l.system.contacts, l.system.box, 0.0);
+  write_contacts_pvtu(dir.path() / "contacts.pvtu", {"contacts_r0.vtu"});
+  for (const auto& [pvtu, piece] : {std::pair{"particles_0000.pvtu", "particles_0000_r0.vtu"}, std::pair{"contacts.pvtu", "contacts_r0.vtu"}}) {
+    const test::VtkFile list = test::read_vtk((dir.path() / pvtu).string());
+    const test::VtkFile one = test::read_vtk((dir.path() / piece).string());
+    EXPECT_EQ(list.root.at("type"), "PUnstructuredGrid") << pvtu;
+    EXPECT_EQ(list.sources.front(), piece) << pvtu;
+    std::map<std::string, std::pair<std::string, int>> declared, held;
+    for (const auto& [key, a] : list.declared) declared[key.substr(1)] = {a.type, a.components};  // PPointData -> PointData
+    for (const auto& [key, a] : one.arrays)
+      if (a.section == "PointData" || a.section == "CellData" || a.section == "Points") held[key] = {a.type, a.components};
+    EXPECT_EQ(declared, held) << pvtu << ": its PDataArrays are not the arrays of its pieces";
+  }
+  EXPECT_EQ(test::read_vtk((dir.path() / "particles_0000.pvtu").string()).sources.size(), 2u);
+  EXPECT_NE(read_file(dir.path() / "particles_0000.pvtu").find("<PPointData Scalars=\"radius\" Vectors=\"velocity\" Tensors=\"stress\">"),
+            std::string::npos)
+      << "the active arrays of the pieces";
+  EXPECT_NE(read_file(dir.path() / "particles_0000.pvtu").find("<!-- written by granwave"), std::string::npos)
+      << "the .pvtu carries granwave's comment (study/output_folder.hpp recognises its own files by it)";
 }

@@ -25,11 +25,15 @@
 #include "granwave/io/results_file.hpp"
 #include "granwave/io/vtk_writer.hpp"
 #include "granwave/packing/packing_file.hpp"
+#include "granwave/packing/packing_import.hpp"
 #include "granwave/parallel/communicator.hpp"
 #include "granwave/io/analysis_file.hpp"
 #include "granwave/study/analyse_case.hpp"
+#include "granwave/study/export_lammps.hpp"
+#include "granwave/study/figure_scripts.hpp"
 #include "granwave/study/output_folder.hpp"
 #include "granwave/study/paper.hpp"
+#include "granwave/study/summary.hpp"
 #include "granwave/study/sweep.hpp"
 #include "granwave/study/relax_case.hpp"
 #include "granwave/study/wave_experiment.hpp"
@@ -79,7 +83,7 @@ void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("case", c.case_file, "case file (TOML), e.g. configs/monodisperse.toml")->required();
   cmd->add_option("--out,-o", c.out, "output folder")->capture_default_str();
   cmd->add_flag("--force", c.force, "replace results already in the output folder");
-  cmd->add_flag("--quiet,-q", c.quiet, "one line per phase, no progress bar");
+  cmd->add_flag("--quiet,-q", c.quiet, "no progress lines: the results and errors only");
   cmd->add_option("--threads", c.threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
 }
 
@@ -92,6 +96,40 @@ RelaxedCase relax_and_stage(const Config& config, OutputFolder* folder, Progress
                               relaxed.stress[8]));
   });
   return relaxed;
+}
+
+// Where the studies take a figure script from, for --help (study/figure_scripts.hpp).
+std::string default_figure_script(const std::string& name) {
+  try {
+    return figure_script_path(name).string();
+  } catch (const Error& e) {
+    return fmt::format("none found: {}", e.what());
+  }
+}
+
+// An imported packing (run --packing FILE.data|table): relaxed from its positions (FIRE, the
+// case's tolerances; one already at equilibrium is not moved) unless `relax` is false, then staged
+// as the run's packing.h5 (relaxed = 0 when it was not relaxed).
+Packing import_and_stage(Packing packing, const Config& config, const std::string& file, bool relax, OutputFolder* folder,
+                         Progress& progress, const Communicator& comm, std::string* summary) {
+  RelaxedCase relaxed;
+  if (relax) {
+    relaxed = relax_packing(std::move(packing), config, progress);
+  } else {
+    relaxed.packing = std::move(packing);
+    relaxed.info.config_toml = to_toml(config);
+    relaxed.info.stiffness = lattice_normal_stiffness(config);
+    relaxed.info.relaxed = false;
+  }
+  *summary = fmt::format("packing imported from {} ({}), {}", file, packing_format_name(detect_packing_format(file)),
+                         relax ? fmt::format("relaxed in {} FIRE steps (residual {:.3g} x mean contact force)", relaxed.report.steps,
+                                             relaxed.report.residual_ratio)
+                               : std::string("not relaxed (--no-relax)"));
+  on_root(comm, [&] {
+    save_packing(folder->stage("packing.h5"), relaxed.packing, relaxed.info);
+    progress.note(*summary);
+  });
+  return std::move(relaxed.packing);
 }
 
 OutputFolder::Settings folder_settings(const std::string& command, bool force) {
@@ -133,20 +171,49 @@ struct VtkRequest {
   double contacts = -1.0;
 };
 
+// The highest rank + 1 of the VTK pieces (NAME_r<rank>.vtu) in `dir`: those an interrupted run
+// on more ranks left staged for a resumed one. 0 when there are none.
+int staged_vtk_ranks(const fs::path& dir) {
+  int ranks = 0;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return 0;
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const std::size_t at = name.rfind("_r");
+    if (at == std::string::npos || name.size() < at + 7 || name.substr(name.size() - 4) != ".vtu") continue;
+    const std::string digits = name.substr(at + 2, name.size() - 4 - (at + 2));
+    if (digits.empty() || digits.size() > 6 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    ranks = std::max(ranks, std::stoi(digits) + 1);
+  }
+  return ranks;
+}
+
 // What `granwave run` writes into its folder: the packing when it relaxes one, the results, the
-// resolved case and the VTK frames asked for (an upper bound of their names).
-std::vector<OutputFile> run_outputs(bool relaxes, const VtkOptions& vtk) {
+// resolved case and the VTK frames asked for (an upper bound of their names). One process writes
+// a .vtu per frame; `ranks` > 1 ranks write a .pvtu per frame and a piece of it per rank. A
+// resumed run may finish the frames of the interrupted one, written on another number of ranks:
+// with `resume`, both kinds, and pieces of up to max(ranks, staged_ranks) ranks.
+std::vector<OutputFile> run_outputs(bool relaxes, const VtkOptions& vtk, int ranks, bool resume, int staged_ranks) {
   std::vector<OutputFile> outputs = {hdf5_output("results.h5", "granwave-results")};
-  for (std::size_t k = 0; k < vtk.times.size(); ++k) outputs.push_back(vtk_output(fmt::format("vtk/particles_{:04d}.vtu", k)));
+  const bool plain = ranks == 1 || resume;
+  const int pieces = std::max(ranks > 1 ? ranks : 0, resume ? staged_ranks : 0);
+  auto frame = [&](const std::string& base) {
+    if (plain) outputs.push_back(vtk_output(fmt::format("vtk/{}.vtu", base)));
+    if (pieces > 0) {
+      outputs.push_back(vtk_output(fmt::format("vtk/{}.pvtu", base)));
+      for (int r = 0; r < pieces; ++r) outputs.push_back(vtk_output(fmt::format("vtk/{}_r{}.vtu", base, r)));
+    }
+  };
+  for (std::size_t k = 0; k < vtk.times.size(); ++k) frame(fmt::format("particles_{:04d}", k));
   if (!vtk.times.empty()) outputs.push_back(vtk_output("vtk/particles.pvd"));
-  if (vtk.contacts_time >= 0.0) outputs.push_back(vtk_output("vtk/contacts.vtu"));
+  if (vtk.contacts_time >= 0.0) frame("contacts");
   if (relaxes) outputs.push_back(hdf5_output("packing.h5", "granwave-packing"));
   outputs.push_back(text_output(kResolvedCaseFile, kResolvedCaseHeader));
   return outputs;
 }
 
 int cmd_run(const Common& c, const Communicator& comm, std::string packing_file, bool resume, double checkpoint_interval,
-            const VtkRequest& vtk) {
+            const VtkRequest& vtk, bool no_relax) {
   set_threads(c.threads);
   install_stop_handlers();
   const Config config = load_config(c.case_file);
@@ -155,10 +222,6 @@ int cmd_run(const Common& c, const Communicator& comm, std::string packing_file,
   vtk_options.times = vtk_frame_times(vtk.times, vtk.every, wave_duration(config));
   vtk_options.contacts_time = vtk.contacts;
   check_vtk_options(vtk_options, wave_duration(config));
-  if (comm.distributed() && (!vtk_options.times.empty() || vtk_options.contacts_time >= 0.0)) {
-    throw Error("--vtk-times/--vtk-every/--vtk-contacts: VTK frames are written by single-process runs only; run "
-                "without mpirun, or without the VTK options");
-  }
   const fs::path out(c.out);
   std::error_code ec;
   if (fs::exists(out / kResolvedCaseFile, ec) && fs::equivalent(out / kResolvedCaseFile, c.case_file, ec)) {
@@ -168,18 +231,40 @@ int cmd_run(const Common& c, const Communicator& comm, std::string packing_file,
   // The interrupted run's state lives in the folder's staging area (study/output_folder.hpp).
   const fs::path partial = out / kPartialFolder / "run";
   const fs::path checkpoint = partial / "checkpoint.h5";
-  // A resumed run continues from the packing the interrupted one relaxed (staged with its
-  // checkpoint), or from the one it was given.
-  const bool relaxes = packing_file.empty() && (!resume || fs::exists(partial / "packing.h5", ec));
+  // --packing FILE: a granwave packing.h5 (relaxed, used as it is), or a LAMMPS data file or a
+  // table (packing/packing_import.hpp), imported as the case's packing, relaxed (unless
+  // --no-relax) and saved as the run's packing.h5 like a packing the run built.
+  const bool imports = !packing_file.empty() && detect_packing_format(packing_file) != PackingFormat::Granwave;
+  if (no_relax && !imports) {
+    throw Error(fmt::format("--no-relax: applies to a packing imported from a LAMMPS data file or a table (--packing FILE); {}",
+                            packing_file.empty() ? "a run without --packing relaxes the packing it builds"
+                                                 : "a granwave packing file is used as it was relaxed"));
+  }
+  // A resumed run continues from the packing the interrupted one relaxed or imported (staged with
+  // its checkpoint), or from the one it was given.
+  const bool makes_packing = packing_file.empty() || imports;
+  const bool relaxes = makes_packing && (!resume || fs::exists(partial / "packing.h5", ec));
   Packing packing;
   std::string packing_path;  // the file the packing is read from
-  auto load_input_packing = [&](const std::string& file) {
+  auto load_input_packing = [&](const std::string& file, bool own) {
     PackingInfo info;
     packing = load_packing(file, &info);
-    check_packing_matches(info, config, file);
+    if (!own || info.relaxed) check_packing_matches(info, config, file);
     packing_path = file;
   };
-  if (!packing_file.empty()) load_input_packing(packing_file);  // inputs first: a bad packing leaves the folder alone
+  // inputs first: a bad packing leaves the folder alone
+  if (imports && !resume) packing = import_packing(packing_file, config);
+  else if (!packing_file.empty() && !imports) {
+    try {
+      load_input_packing(packing_file, false);
+    } catch (const Error& e) {
+      const std::string ext = fs::path(packing_file).extension().string();
+      std::error_code ec;
+      if (ext == ".h5" || ext == ".hdf5" || !fs::is_regular_file(packing_file, ec) || has_hdf5_signature(packing_file)) throw;
+      throw Error(fmt::format("{}; granwave also reads LAMMPS data files (atom_style sphere, with an 'N atoms' header line) and "
+                              "tables of x y z r [frozen] (a row of numbers a line), and this is neither", e.what()));
+    }
+  }
 
   OutputFolder::Settings settings = folder_settings("run", c.force);
   settings.resume = resume;
@@ -187,18 +272,31 @@ int cmd_run(const Common& c, const Communicator& comm, std::string packing_file,
   settings.resumable = {"packing.h5", "vtk/"};
   settings.stale = {hdf5_output("analysis.h5", "granwave-analysis")};  // of the results replaced
   std::optional<OutputFolder> folder;
-  on_root(comm, [&] { folder.emplace(out, run_outputs(relaxes, vtk_options), settings); });
-  if (resume && packing_file.empty()) {
+  on_root(comm, [&] {
+    // a resumed run: the frames written before may be of another number of ranks
+    const int staged = resume ? staged_vtk_ranks(partial / "vtk") : 0;
+    folder.emplace(out, run_outputs(relaxes, vtk_options, comm.size(), resume, staged), settings);
+  });
+  if (resume && makes_packing) {
     if (relaxes) {
-      load_input_packing((partial / "packing.h5").string());
+      load_input_packing((partial / "packing.h5").string(), true);
+    } else if (imports) {
+      packing = import_packing(packing_file, config);  // an interrupted run that had not staged it (none)
+      packing_path = packing_file;
     } else {
       const H5::H5File file = h5::open_checked(checkpoint.string(), "granwave-checkpoint");
-      load_input_packing(h5::read_string_attribute(file, "packing_file", checkpoint.string()));
+      load_input_packing(h5::read_string_attribute(file, "packing_file", checkpoint.string()), false);
     }
   }
   Progress progress(c.quiet || !comm.root());
+  std::string import_summary;  // what was imported, printed with the results
   if (relaxes && !resume) {
-    packing = relax_and_stage(config, folder ? &*folder : nullptr, progress, comm).packing;
+    if (imports) {
+      packing = import_and_stage(std::move(packing), config, packing_file, !no_relax, folder ? &*folder : nullptr, progress, comm,
+                                 &import_summary);
+    } else {
+      packing = relax_and_stage(config, folder ? &*folder : nullptr, progress, comm).packing;
+    }
     packing_path = (partial / "packing.h5").string();
   }
   on_root(comm, [&] { folder->stage("checkpoint.h5"); });  // its folder, before the first checkpoint
@@ -233,6 +331,7 @@ int cmd_run(const Common& c, const Communicator& comm, std::string packing_file,
   fmt::print("wave energy at the end: {:.6g} J (injected {:.6g} J); results -> {}\n",
              result.recording.kinetic.back() + result.recording.elastic.back() - result.elastic_energy0,
              result.injected_energy, file.string());
+  if (!import_summary.empty()) fmt::print("{} -> {}\n", import_summary, (out / "packing.h5").string());
   return 0;
 }
 
@@ -261,7 +360,7 @@ int cmd_analyse(const std::string& folder_name, bool force, const std::vector<st
     H5::H5File file = h5::open_checked(results.string(), "granwave-results");
     const Config recorded = parse_config(h5::read_string_attribute(file, "config", results.string()),
                                          results.string() + " (config attribute)");
-    analysis = analysis_settings(with_assignments(recorded, set, "analysis", "--set").analysis);
+    analysis = analysis_settings(recorded, set, "--set");
   }
   OutputFolder folder(folder_name, {hdf5_output("analysis.h5", "granwave-analysis")}, settings);
   {
@@ -280,15 +379,73 @@ int cmd_analyse(const std::string& folder_name, bool force, const std::vector<st
   write_analysis(folder.stage("analysis.h5"), a);
   folder.commit();
   auto speed = [](const analysis::SpeedFit& f) { return f.ok ? fmt::format("{:.2f} +- {:.2f} m/s", f.speed, f.speed_error) : std::string("n/a"); };
-  const std::string relaxed = a.theory.relaxed.computed ? fmt::format("{:.2f} m/s", a.theory.p_speed_z_relaxed)
+  const bool shear = a.data.mode == "s";
+  const double relaxed_speed = a.theory.mode_speed_relaxed;
+  const std::string relaxed = a.theory.relaxed.computed ? fmt::format("{:.2f} m/s", relaxed_speed)
                                                        : fmt::format("n/a ({})", a.theory.relaxed.why_not);
-  fmt::print("case {}: theory: affine sqrt(C_zzzz/rho) = {:.2f} m/s, relaxed (non-affine) {}\n"
-             "  layers {}-{} from the source: main lobe {}, front {}, 10 % of the main lobe {}; {} layers not reached\n"
+  fmt::print("case {}: theory: affine {} = {:.2f} m/s, relaxed (non-affine) {}\n"
+             "  layers {}-{} from the source: {}main lobe {}, front {}, 10 % of the main lobe {}; {} layers not reached\n"
              "  first peak (diagnostic) {}{}\n",
-             a.data.name, a.theory.p_speed_z, relaxed, a.settings.lobe_fit.first, a.settings.lobe_fit.last - 1, speed(a.lobe_fit),
+             a.data.name, shear ? "S speed sqrt(C_xzxz/rho)" : "sqrt(C_zzzz/rho)", a.theory.mode_speed, relaxed, a.settings.lobe_fit.first, a.settings.lobe_fit.last - 1, shear ? "S wave on sigma_xz, " : "", speed(a.lobe_fit),
              speed(a.front_fit), speed(a.lobe_threshold_fit), a.tracked.not_reached, speed(a.peak_fit),
              a.peak_fit.step_detected ? " (its picks jump lobes)" : "");
   fmt::print("analysis -> {}\n", (fs::path(folder_name) / "analysis.h5").string());
+  return 0;
+}
+
+// export-lammps DIR: the packing of a run (or of `granwave relax`) as a LAMMPS data file, and the
+// LAMMPS input of the same wave run (study/export_lammps.hpp), into DIR or --out.
+int cmd_export_lammps(const std::string& dir, const std::string& out_option, bool force) {
+  install_stop_handlers();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw Error(fmt::format("{}: no such folder; give the output folder of `granwave run CASE --out DIR` (or of `granwave relax`)",
+                            dir));
+  }
+  const fs::path folder_path(dir);
+  fs::path packing_file = folder_path / "packing.h5";
+  if (!fs::exists(packing_file, ec)) {
+    const fs::path results = folder_path / "results.h5";
+    if (!fs::exists(results, ec)) {
+      throw Error(fmt::format("{}: no packing.h5 and no results.h5 there; give the output folder of `granwave run CASE --out DIR` "
+                              "or of `granwave relax CASE --out DIR`", dir));
+    }
+    const H5::H5File file = h5::open_checked(results.string(), "granwave-results");
+    packing_file = h5::read_string_attribute(file, "packing_file", results.string());
+    if (!fs::exists(packing_file, ec)) {
+      throw Error(fmt::format("{}: the run started from {} (results.h5 packing_file), which is not there any more; export that "
+                              "packing's folder, or run the case again", dir, packing_file.string()));
+    }
+  }
+  PackingInfo info;
+  const Packing packing = load_packing(packing_file, &info);
+  const fs::path resolved = folder_path / kResolvedCaseFile;
+  const bool has_case = fs::exists(resolved, ec);
+  const Config config = has_case ? load_config(resolved) : parse_config(info.config_toml, packing_file.string() + " (config attribute)");
+  try {
+    if (info.relaxed) check_packing_matches(info, config, packing_file.string());
+  } catch (const Error& e) {
+    throw Error(fmt::format("export-lammps {}: the packing does not belong to the case in {} ({}); export the folder of one run",
+                            dir, resolved.string(), e.what()));
+  }
+  LammpsExport files = lammps_export(packing, config,
+                                     fmt::format("{}, {}", packing_file.string(), info.relaxed ? "relaxed by granwave" : "NOT relaxed (run --no-relax)"));
+  OutputFolder::Settings settings = folder_settings("export-lammps", force);
+  if (out_option.empty()) {
+    settings.option = "";
+    settings.create = false;
+  }
+  OutputFolder folder(out_option.empty() ? folder_path : fs::path(out_option),
+                      {text_output(kLammpsDataFile, kLammpsDataHeader), text_output(kLammpsScriptFile, kLammpsScriptHeader)}, settings);
+  write_text_atomically(folder.stage(kLammpsDataFile), files.data);
+  write_text_atomically(folder.stage(kLammpsScriptFile), files.script);
+  folder.commit();
+  fmt::print("case {}: {} spheres of {}{} -> {} and {}\n  run it: cd {} && lmp -in {}\n", config.name, packing.particles.size(),
+             packing_file.string(), has_case ? "" : " (case: its config attribute, no resolved.toml there)",
+             (folder.folder() / kLammpsDataFile).string(), (folder.folder() / kLammpsScriptFile).string(), folder.folder().string(),
+             kLammpsScriptFile);
+  if (!info.relaxed) fmt::print("  note: this packing was not relaxed (run --no-relax); LAMMPS starts from it as it is\n");
+  throw_if_stop_requested("granwave export-lammps");
   return 0;
 }
 
@@ -313,9 +470,10 @@ int cmd_paper(const PaperSettings& settings, bool quiet, int threads, const Comm
   fmt::print("\n{}", paper_table_markdown(rows));
   double seconds = 0.0;
   for (const auto& r : rows) seconds += r.seconds;
-  fmt::print("\ntable -> {} and {}; figures -> {}; {:.1f} s of simulation and analysis\n",
-             (settings.out / "table.md").string(), (settings.out / "table.csv").string(),
-             (settings.out / "figures").string(), seconds);
+  fmt::print("\ntable -> {} and {}{}; {:.1f} s of simulation and analysis\n", (settings.out / "table.md").string(),
+             (settings.out / "table.csv").string(),
+             settings.figures ? fmt::format("; figures -> {}", (settings.out / "figures").string()) : std::string(" (no figures)"),
+             seconds);
   return 0;
 }
 
@@ -325,6 +483,12 @@ int cmd_config(const std::string& case_file) {
   } else {
     fmt::print("{}", to_toml(load_config(case_file)));
   }
+  return 0;
+}
+
+int cmd_summary(const std::string& folder) {
+  fmt::print("{}", format_case_summary(read_case_summary(folder)));
+  throw_if_stop_requested("granwave summary");  // (it writes nothing)
   return 0;
 }
 
@@ -356,17 +520,28 @@ int main(int argc, char** argv) {
   run->add_flag("--resume", resume, "continue an interrupted run from OUT/checkpoint.h5 (same case, same --out)");
   run->add_option("--checkpoint-every", checkpoint_interval,
                   "simulated time between checkpoints [s] (default: a quarter of the run; negative: none)");
-  run->add_option("--packing", packing_file, "start from this relaxed packing file instead of relaxing");
+  run->add_option("--packing", packing_file,
+                  "start from this packing instead of building one: a granwave packing.h5 (relaxed; used as it is), a LAMMPS "
+                  "data file (atom_style sphere: 'N atoms' header, 'Atoms # sphere' id type diameter density x y z [ix iy iz]; "
+                  "the case's box; no velocities) or a table 'x y z r [frozen]' (# comments). The format is told by content. "
+                  "LAMMPS data and tables are read as SI (m, kg/m^3), each sphere put in the case's layer nearest its z "
+                  "(k at (k + 1/2) d), checked against the case, relaxed (FIRE; unless --no-relax) and saved as OUT/packing.h5");
+  bool no_relax = false;
+  run->add_flag("--no-relax", no_relax,
+                "with --packing FILE.data or a table: start the wave run from the imported positions as they are (no relaxation)");
   bool accept_unchecked = false;  // files without a checksum (h5::accept_files_without_checksum)
   run->add_flag("--accept-unchecked", accept_unchecked, "read input files that carry no checksum");
   VtkRequest vtk_request;
   run->add_option("--vtk-times", vtk_request.times,
                   "VTK particle frames for ParaView at these simulated times [s] (0: just after the kick), e.g. "
-                  "--vtk-times 0,2e-4,4e-4: OUT/vtk/particles_NNNN.vtu + particles.pvd")
+                  "--vtk-times 0,2e-4,4e-4: OUT/vtk/particles_NNNN.vtu (binary: positions, id, radius, velocity, "
+                  "stress, layer, frozen) + particles.pvd; under mpirun -np N: particles_NNNN.pvtu, and one piece "
+                  "particles_NNNN_rR.vtu per rank of the particles it owns")
       ->delimiter(',');
   run->add_option("--vtk-every", vtk_request.every, "a VTK particle frame every DT of simulated time [s], from t = 0");
   run->add_option("--vtk-contacts", vtk_request.contacts,
-                  "the contact network (forces as lines) at this simulated time [s] -> OUT/vtk/contacts.vtu");
+                  "the contact network (forces as lines) at this simulated time [s] -> OUT/vtk/contacts.vtu (under "
+                  "mpirun: contacts.pvtu + contacts_rR.vtu, each pair in the piece of the rank that owns its lower id)");
 
   std::string config_case;
   CLI::App* config = app.add_subcommand("config", "print every config key (unit, default, range), or a case file resolved");
@@ -395,7 +570,7 @@ int main(int argc, char** argv) {
   sweep->add_flag("--force", sweep_settings.force, "replace an earlier sweep in the output folder (granwave's own files only)");
   sweep->add_flag("--no-figures", sweep_no_figures, "skip the figure (python)");
   sweep->add_option("--python", sweep_settings.python, "python interpreter with numpy and matplotlib")->capture_default_str();
-  sweep->add_flag("--quiet,-q", sweep_quiet, "one line per phase, no progress bar");
+  sweep->add_flag("--quiet,-q", sweep_quiet, "no progress lines and no figure-script output: the results and errors only");
   sweep->add_option("--threads", sweep_threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
 
   PaperSettings paper_settings;
@@ -410,14 +585,31 @@ int main(int argc, char** argv) {
                   "continue an interrupted study: keep its complete, verified realisations, run the rest, then the table and figures");
   paper->add_flag("--no-figures", no_figures, "skip the figures (python)");
   paper->add_option("--python", paper_settings.python, "python interpreter with numpy, h5py, matplotlib")->capture_default_str();
-  paper->add_option("--figures-script", paper_settings.figures_script, "figure script (default: python/figures.py of the source tree)");
-  paper->add_flag("--quiet,-q", paper_quiet, "one line per phase, no progress bar");
+  paper->add_option("--figures-script", paper_settings.figures_script,
+                    fmt::format("figure script (default: {})", default_figure_script("figures.py")));
+  paper->add_flag("--quiet,-q", paper_quiet, "no progress lines and no figure-script output: the results and errors only");
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
+
+  std::string export_folder, export_out;
+  bool export_force = false;
+  CLI::App* export_lammps = app.add_subcommand(
+      "export-lammps",
+      "the packing of a run as a LAMMPS data file (atom_style sphere) and the LAMMPS input of the same wave run: "
+      "DIR/packing.h5 + resolved.toml -> packing.data, in.granwave");
+  export_lammps->add_option("folder", export_folder, "output folder of `granwave run` (or `granwave relax`)")->required();
+  export_lammps->add_option("--out,-o", export_out, "write the two files here instead of into the folder");
+  export_lammps->add_flag("--force", export_force, "replace packing.data and in.granwave written earlier by export-lammps");
+  export_lammps->add_flag("--accept-unchecked", accept_unchecked, "read a packing.h5 that carries no checksum");
 
   std::string info_file;
   CLI::App* info = app.add_subcommand("info", "print what a granwave file (results, packing, analysis) holds");
   info->add_option("file", info_file, "an HDF5 file written by granwave")->required();
   info->add_flag("--accept-unchecked", accept_unchecked, "read a file that carries no checksum");
+
+  std::string summary_folder;
+  CLI::App* summary = app.add_subcommand("summary", "a case's headline numbers: particles, coordination, speeds measured and theory");
+  summary->add_option("folder", summary_folder, "output folder of `granwave run` (analysed by `granwave analyse` for the speeds)")->required();
+  summary->add_flag("--accept-unchecked", accept_unchecked, "read files that carry no checksum");
 
   H5::Exception::dontPrint();  // HDF5 problems become granwave errors, never an error stack
   try {
@@ -437,7 +629,8 @@ int main(int argc, char** argv) {
   try {
     throw_if_stop_requested("the start-up");
     if (*relax) return cmd_relax(relax_opts);
-    if (*run) return cmd_run(run_opts, world, packing_file, resume, checkpoint_interval, vtk_request);
+    if (*run) return cmd_run(run_opts, world, packing_file, resume, checkpoint_interval, vtk_request, no_relax);
+    if (*export_lammps) return cmd_export_lammps(export_folder, export_out, export_force);
     if (*config) {
       const int code = cmd_config(config_case);
       throw_if_stop_requested("granwave config");  // (it writes nothing: a request just ends it with 130)
@@ -454,6 +647,7 @@ int main(int argc, char** argv) {
       paper_settings.figures = !no_figures;
       return cmd_paper(paper_settings, paper_quiet, paper_threads, world);
     }
+    if (*summary) return cmd_summary(summary_folder);
     if (*info) {
       fmt::print("{}", describe_file(info_file));
       throw_if_stop_requested("granwave info");

@@ -4,10 +4,12 @@
 #include "granwave/engine/force_pass.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 #include <type_traits>
 #include <variant>
 
+#include "granwave/core/error.hpp"
 #include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_blocks.hpp"
 #include "granwave/engine/kernels.hpp"
@@ -160,47 +162,103 @@ void motion_sums(const System& s, int layers, std::span<double> out) {
   }
 }
 
+namespace {
+
+// The contact of a and b seen from a (d = x_a - (x_b + image)), and its normal force (spring and
+// dashpot): the one formula of the contact snapshot, whichever end a pair is taken from.
+struct PairState {
+  Vec3 image, normal, force;
+  double distance = 0.0, overlap = 0.0;
+  ContactPair pair;  // overlap, effective radius and mass (when touching)
+};
+
+PairState pair_state(const System& s, std::uint32_t a, std::uint32_t b) {
+  const Particles& p = s.particles;
+  PairState out;
+  out.image = s.box.image_offset(p.position[a], p.position[b]);
+  const Vec3 d = p.position[a] - (p.position[b] + out.image);
+  out.distance = norm(d);
+  out.overlap = p.radius[a] + p.radius[b] - out.distance;
+  out.normal = (1.0 / out.distance) * d;
+  if (out.overlap > 0.0) {
+    ContactPair& pair = out.pair;
+    pair.overlap = out.overlap;
+    pair.effective_radius = reduced(p.radius[a], p.radius[b]);
+    pair.effective_mass = reduced(p.mass[a], p.mass[b]);
+    double fn = s.law.normal_force(pair);
+    if (s.law.damped()) fn += dashpot_force(s.law.damping_coefficient(pair), dot(p.velocity[a] - p.velocity[b], out.normal));
+    out.force = fn * out.normal;
+  }
+  return out;
+}
+
+}  // namespace
+
 void collect_contacts(System& s) {
   auto& c = s.contacts;
-  const auto& p = s.particles;
   c = ContactList{};
   const auto& nbr = s.neighbours.indices();
   const std::size_t stride = s.neighbours.stride();
   const bool tangential = s.law.has_tangential() && s.tangential_history.size() == s.neighbours.entries();
   const bool rolling = s.law.has_rolling() && s.rolling_history.size() == s.neighbours.entries();
-  const ContactLaw& law = s.law;
   for (std::uint32_t a = 0; a < s.neighbours.counts().size(); ++a) {
     for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
       const std::size_t e = slot * stride + a;
       const std::uint32_t b = nbr[e];
       if (b < a) continue;
-      const Vec3 image = s.box.image_offset(p.position[a], p.position[b]);
-      const Vec3 d = p.position[a] - (p.position[b] + image);
-      const double r = norm(d);
-      const double overlap = p.radius[a] + p.radius[b] - r;
-      const Vec3 n = (1.0 / r) * d;
-      Vec3 f{};
-      if (overlap > 0.0) {
-        ContactPair pair;
-        pair.overlap = overlap;
-        pair.effective_radius = reduced(p.radius[a], p.radius[b]);
-        pair.effective_mass = reduced(p.mass[a], p.mass[b]);
-        double fn = law.normal_force(pair);
-        if (law.damped()) fn += dashpot_force(law.damping_coefficient(pair), dot(p.velocity[a] - p.velocity[b], n));
-        f = fn * n;
-        if (tangential) f += -law.tangential_stiffness(pair) * s.tangential_history[e];
-      }
+      const PairState q = pair_state(s, a, b);
+      Vec3 f = q.force;
+      if (tangential && q.overlap > 0.0) f += -s.law.tangential_stiffness(q.pair) * s.tangential_history[e];
       c.i.push_back(a);
       c.j.push_back(b);
-      c.image.push_back(image);
-      c.overlap.push_back(overlap);
-      c.distance.push_back(r);
-      c.normal.push_back(n);
+      c.image.push_back(q.image);
+      c.overlap.push_back(q.overlap);
+      c.distance.push_back(q.distance);
+      c.normal.push_back(q.normal);
       c.force.push_back(f);
       if (tangential) c.history.push_back(s.tangential_history[e]);
       if (rolling) c.rolling_history.push_back(s.rolling_history[e]);
     }
   }
+}
+
+void collect_contacts_by_global_id(System& system) {
+  collect_contacts(system);
+  const bool slab = !system.global_id.empty();
+  auto gid = [&](std::uint32_t q) { return slab ? system.global_id[q] : q; };
+  ContactList& c = system.contacts;
+  if (slab && (!c.history.empty() || !c.rolling_history.empty())) {
+    throw Error("VTK contacts of a slab: spring histories are not carried across ranks (the tangential and rolling "
+                "laws run on one rank)");
+  }
+  // One process sees a pair from its lower index, which is the lower global id: turn the pairs
+  // seen from the other end (an owned particle with a ghost of a lower id) round.
+  for (std::size_t k = 0; slab && k < c.size(); ++k) {
+    if (gid(c.i[k]) < gid(c.j[k])) continue;
+    const std::uint32_t a = c.j[k], b = c.i[k];
+    c.i[k] = a, c.j[k] = b;
+    // from this end, as collect_contacts does: negating the other end's numbers is not the same
+    // (x_b - x_a is +0 where x_a - x_b is; x_a - (x_b + image) rounds otherwise than
+    // x_b - (x_a - image))
+    const PairState q = pair_state(system, a, b);
+    c.image[k] = q.image, c.overlap[k] = q.overlap, c.distance[k] = q.distance, c.normal[k] = q.normal, c.force[k] = q.force;
+  }
+  // by i, then j (one process's order whatever the neighbour lists' order): the stress of a
+  // particle adds its pairs up in this order
+  std::vector<std::size_t> order(c.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return std::pair(gid(c.i[x]), gid(c.j[x])) < std::pair(gid(c.i[y]), gid(c.j[y]));
+  });
+  ContactList sorted;
+  for (std::size_t k : order) {
+    sorted.i.push_back(c.i[k]), sorted.j.push_back(c.j[k]), sorted.image.push_back(c.image[k]);
+    sorted.overlap.push_back(c.overlap[k]), sorted.distance.push_back(c.distance[k]);
+    sorted.normal.push_back(c.normal[k]), sorted.force.push_back(c.force[k]);
+    if (!c.history.empty()) sorted.history.push_back(c.history[k]);
+    if (!c.rolling_history.empty()) sorted.rolling_history.push_back(c.rolling_history[k]);
+  }
+  c = std::move(sorted);
 }
 
 }  // namespace granwave

@@ -64,4 +64,12 @@ bool compute_forces_kicking_twice(System& system, double half_kick, ForceSample*
 // Fills system.contacts from the present positions and neighbour list (serial; for probes).
 void collect_contacts(System& system);
 
+// The contact snapshot of a rank's slab (system: owned particles, then ghosts, with global ids)
+// as one process would take it: every pair with an owned particle, each oriented from the lower
+// global id to the higher and in the order of one process's snapshot (i, then j, by global id),
+// with the same numbers bit for bit (a pair that one process sees from its other end is
+// computed from that end). Replaces system.contacts. With ghosts, their velocities must be
+// current (SlabDomain::share_ghost_velocities). Without ghosts: collect_contacts.
+void collect_contacts_by_global_id(System& system);
+
 }  // namespace granwave

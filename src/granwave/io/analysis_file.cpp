@@ -52,6 +52,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(file, "name", d.name);
     h5::attribute(file, "results_file", d.source);
     h5::attribute(file, "results_checksum", d.checksum);  // the results analysed: a stale analysis shows
+    h5::attribute(file, "mode", d.mode);  // "p": the picks are on sigma_zz, "s": on sigma_xz
     h5::attribute(file, "layers", static_cast<i64>(d.layers));
     h5::attribute(file, "samples", static_cast<i64>(d.samples));
     h5::attribute(file, "excited_layer", static_cast<i64>(d.excited_layer));
@@ -149,6 +150,8 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(th, "mass", t.tensor.mass);
     h5::attribute(th, "contacts", static_cast<i64>(t.tensor.contacts));
     h5::attribute(th, "p_speed_z", t.p_speed_z);
+    h5::attribute(th, "s_speed_zx", t.s_speed_zx);
+    h5::attribute(th, "mode_speed", t.mode_speed);  // the analysed mode's: p_speed_z or s_speed_zx
     h5::attribute(th, "lattice_spacing", t.lattice_spacing);
     h5::attribute(th, "particle_mass", t.particle_mass);
     h5::attribute(th, "lattice_speed", t.lattice_speed);
@@ -178,6 +181,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(rel, "residual", t.relaxed.residual);
     h5::attribute(rel, "p_speed_z", t.p_speed_z_relaxed);
     h5::attribute(rel, "p_speed_z_born", t.p_speed_z_born);
+    h5::attribute(rel, "s_speed_zx", t.s_speed_zx_relaxed);
     h5::attribute(rel, "stress_term_share", t.stress_term_share);
     h5::write(rel, "stiffness", std::vector<double>(t.relaxed.relaxed.begin(), t.relaxed.relaxed.end()), {3, 3, 3, 3});
     h5::write(rel, "born_stiffness", std::vector<double>(t.relaxed.affine.begin(), t.relaxed.affine.end()), {3, 3, 3, 3});

@@ -44,8 +44,9 @@ struct CaseData {
   std::size_t layers = 0;          // nl
   std::vector<double> time;        // [nt] [s]
   std::vector<double> layer_z;     // [nl] [m]
-  std::vector<double> signal;      // [nt][nl] s = sigma_zz - rest sigma_zz of the layer [Pa]
-  std::vector<double> rest_sigma_zz;  // [nl] [Pa]
+  std::string mode = "p";          // the wave mode: "p" analyses sigma_zz, "s" sigma_xz (results@mode; absent: "p")
+  std::vector<double> signal;      // [nt][nl] s = sigma - rest sigma of the layer, the mode's component [Pa]
+  std::vector<double> rest_sigma_zz;  // [nl] the rest value of that component (sigma_zz, or sigma_xz) [Pa]
   std::vector<double> layer_contacts;  // [nt][nl] contact ends of each layer (empty: a file of an earlier release)
   double sigma_zz0 = 0.0;          // mean rest sigma_zz [Pa]
   double sample_interval = 0.0;    // dt [s], from the time axis (checked uniform)
@@ -61,6 +62,8 @@ struct TheoryResult {
   analysis::StiffnessTensor tensor;
   analysis::VoigtMatrix voigt{};
   double p_speed_z = 0.0;        // sqrt(C_zzzz / rho) [m/s]
+  double s_speed_zx = 0.0;       // sqrt(C_xzxz / rho): the S wave along z polarised along x [m/s]
+  double mode_speed = 0.0;       // the analysed mode's: p_speed_z, or s_speed_zx [m/s]
   std::array<analysis::WaveSpeeds, 3> christoffel{};  // along x, y, z
   double major_asymmetry = 0.0, minor_asymmetry = 0.0;
   double lattice_spacing = 0.0;  // l = 2 a0 - delta [m]
@@ -68,11 +71,14 @@ struct TheoryResult {
   double lattice_speed = 0.0;    // l sqrt(k/m) [m/s]
   double reflection_speed = 0.0; // v_bound [m/s]
   double fastest_speed = 0.0;    // v_max = max(l sqrt(k/m), v_P,z): nothing arrives earlier [m/s]
+                                 // (mode s: max(l sqrt(k/m) / sqrt 2, v_S,zx), the lattice's S wave)
   // The relaxed (non-affine) moduli (analysis/relaxed_moduli.hpp) and their speeds; NaN where
   // not computed (relaxed.why_not says why).
   analysis::RelaxedModuli relaxed;
   double p_speed_z_born = std::numeric_limits<double>::quiet_NaN();     // sqrt(C_zzzz / rho), affine with the stress term
   double p_speed_z_relaxed = std::numeric_limits<double>::quiet_NaN();  // sqrt(C_zzzz,relaxed / rho)
+  double s_speed_zx_relaxed = std::numeric_limits<double>::quiet_NaN(); // sqrt(C_xzxz,relaxed / rho)
+  double mode_speed_relaxed = std::numeric_limits<double>::quiet_NaN(); // the analysed mode's: one of the two above
   double stress_term_share = std::numeric_limits<double>::quiet_NaN();  // stress term / affine C_zzzz with it
   std::array<analysis::WaveSpeeds, 3> christoffel_relaxed{};            // along x, y, z
 };

@@ -3,6 +3,8 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -150,11 +152,15 @@ const std::vector<KeySpec>& schema() {
     k.push_back(plausible(real_key("relaxation", "kinetic_tolerance", "1", "and kinetic energy per particle <= this x elastic energy of a mean contact", [](Config& c) -> double& { return c.relaxation.kinetic_tolerance; }, 0.0, true), 1e-30, 1.0));
     k.push_back(integer_key<std::int64_t>("relaxation", "max_steps", "give up after this many FIRE steps", [](Config& c) -> std::int64_t& { return c.relaxation.max_steps; }, 1, 1'000'000'000));
     k.push_back(plausible(real_key("relaxation", "time_step", "s", "initial FIRE step (0: auto, 0.03 sqrt(m_min/k), less with strong damping); grows up to 10x", [](Config& c) -> double& { return c.relaxation.time_step; }, 0.0, false), 1e-15, 1.0));
-    k.push_back(plausible(real_key("wave", "velocity", "m/s", "v_z given to every sphere of the excited layer at t = 0 (0: no kick)", [](Config& c) -> double& { return c.wave.velocity; }, std::nullopt, false), 1e-15, 1e3));
+    k.push_back(plausible(real_key("wave", "velocity", "m/s", "v_z (mode = s: v_x) given to every sphere of the excited layer at t = 0 (0: no kick); for a ricker or burst pulse, its peak velocity", [](Config& c) -> double& { return c.wave.velocity; }, std::nullopt, false), 1e-15, 1e3));
     k.push_back(plausible(real_key("wave", "duration", "s", "simulated time (0: auto, 1.15 x the travel time over the packing at the theory speed)", [](Config& c) -> double& { return c.wave.duration; }, 0.0, false), 1e-12, 1e3));
     k.push_back(plausible(real_key("wave", "time_step", "s", "velocity-Verlet step", [](Config& c) -> double& { return c.wave.time_step; }, 0.0, true), 1e-15, 1.0));
     k.push_back(plausible(real_key("wave", "sample_interval", "s", "interval between recorded samples (a whole multiple of time_step, at most the duration)", [](Config& c) -> double& { return c.wave.sample_interval; }, 0.0, true), 1e-15, 1e3));
-    k.push_back(integer_key<int>("wave", "excited_layer", "index of the layer that is kicked (0: the first mobile layer; below packing.layers)", [](Config& c) -> int& { return c.wave.excited_layer; }, 0, 999'999));
+    k.push_back(integer_key<int>("wave", "excited_layer", "index of the layer that is kicked or driven (0: the first mobile layer; below packing.layers)", [](Config& c) -> int& { return c.wave.excited_layer; }, 0, 999'999));
+    k.push_back(text_key("wave", "mode", "wave mode: p (the excited layer moves along z: a compressional wave, picked on sigma_zz) or s (along x: a shear wave, picked on sigma_xz)", [](Config& c) -> std::string& { return c.wave.mode; }, {"p", "s"}));
+    k.push_back(text_key("wave", "pulse", "source history: kick (v_z = velocity at t = 0, then free), ricker (the layer driven as a Ricker wavelet of peak frequency `frequency`) or burst (a Hann-windowed tone burst of `cycles` periods at `frequency`)", [](Config& c) -> std::string& { return c.wave.pulse; }, {"kick", "ricker", "burst"}));
+    k.push_back(plausible(real_key("wave", "frequency", "Hz", "peak frequency of a ricker pulse, carrier of a burst (pulse = ricker or burst; 0 for a kick)", [](Config& c) -> double& { return c.wave.frequency; }, 0.0, false), 1e-3, 1e12));
+    k.push_back(integer_key<int>("wave", "cycles", "periods of a burst (pulse = burst)", [](Config& c) -> int& { return c.wave.cycles; }, 1, 10'000));
     k.push_back(plausible(real_key("neighbours", "skin", "a0", "neighbour-list skin, in units of a0", [](Config& c) -> double& { return c.neighbours.skin; }, 0.0, true, 0.5), 1e-6, 0.5));
     k.push_back(integer_key<int>("analysis", "reference_layer", "layer (from the source) where the main lobe is taken: the largest compressive lobe there is tracked to the others", [](Config& c) -> int& { return c.analysis.reference_layer; }, 0, 999'999));
     k.push_back(integer_key<int>("analysis", "fit_first_layer", "first layer (from the source) of the speed fits and the attenuation", [](Config& c) -> int& { return c.analysis.fit_first_layer; }, 0, 999'999));
@@ -166,6 +172,8 @@ const std::vector<KeySpec>& schema() {
     k.push_back(real_key("analysis", "track_tolerance", "1", "the tracker takes the lobe top within this many travel times between layers of the predicted time", [](Config& c) -> double& { return c.analysis.track_tolerance; }, 0.0, true, 100.0));
     k.push_back(plausible(real_key("analysis", "attenuation_window", "s", "window of the main pulse's spectra (attenuation, cut-off, band peaks)", [](Config& c) -> double& { return c.analysis.attenuation_window; }, 0.0, true), 1e-12, 1e3));
     k.push_back(real_key("analysis", "cutoff_db", "dB", "cut-off frequency: where the pulse spectrum falls this far below its low-frequency level", [](Config& c) -> double& { return c.analysis.cutoff_db; }, 0.0, true, 200.0));
+    k.push_back(text_key("output", "derived", "derived datasets in results.h5: none (the stress tensors and sigma_zz) or all (also sigma_zz_scaled = sigma_zz / sigma_zz0; readers derive it where absent)", [](Config& c) -> std::string& { return c.output.derived; }, {"none", "all"}));
+    k.push_back(integer_key<int>("output", "deflate_level", "deflate (gzip) level of results.h5's datasets of 4 KiB and more, with byte shuffle (0: none; values are lossless at any level; the noise-like stress and layer_velocity are never deflated)", [](Config& c) -> int& { return c.output.deflate_level; }, 0, 9));
     return k;
   }();
   return keys;
@@ -183,19 +191,80 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
-std::string nearest_key(const std::string& wanted) {
-  std::string best;
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const auto& s : schema()) {
-    for (const std::string& candidate : {s.name(), s.key}) {
-      const std::size_t d = edit_distance(wanted, candidate);
-      if (d < best_d) {
-        best_d = d;
-        best = s.name();
-      }
+// Names users reach for, per section, and the key they mean (a contact "law" or "normal" is
+// contact.model; k_n is contact.stiffness; v0 is wave.velocity).
+const std::vector<std::array<const char*, 3>>& key_aliases() {
+  static const std::vector<std::array<const char*, 3>> aliases = {
+      {"contact", "law", "model"}, {"contact", "normal", "model"}, {"contact", "normal_model", "model"},
+      {"contact", "normal_law", "model"}, {"contact", "contact_model", "model"}, {"contact", "contact_law", "model"},
+      {"contact", "type", "model"}, {"contact", "force_model", "model"}, {"contact", "tangential_model", "tangential"},
+      {"contact", "tangential_law", "tangential"}, {"contact", "friction_model", "tangential"}, {"contact", "k", "stiffness"},
+      {"contact", "k_n", "stiffness"}, {"contact", "kn", "stiffness"}, {"contact", "normal_stiffness", "stiffness"},
+      {"contact", "k_t", "tangential_stiffness"}, {"contact", "kt", "tangential_stiffness"}, {"contact", "mu", "friction"},
+      {"contact", "friction_coefficient", "friction"}, {"contact", "e", "restitution"},
+      {"contact", "coefficient_of_restitution", "restitution"}, {"contact", "cor", "restitution"},
+      {"contact", "young", "youngs_modulus"}, {"contact", "young_modulus", "youngs_modulus"}, {"contact", "E", "youngs_modulus"},
+      {"contact", "nu", "poisson_ratio"}, {"contact", "poisson", "poisson_ratio"}, {"contact", "gamma_n", "damping"},
+      {"contact", "k_r", "rolling_stiffness"}, {"contact", "mu_r", "rolling_friction"}, {"contact", "gamma_r", "rolling_damping"},
+      {"packing", "da", "polydispersity"}, {"packing", "a0", "radius"}, {"packing", "rho", "density"},
+      {"packing", "delta", "overlap_ratio"}, {"packing", "overlap", "overlap_ratio"}, {"packing", "nz", "layers"},
+      {"packing", "boundary", "boundary_z"}, {"wave", "v0", "velocity"}, {"wave", "kick", "velocity"},
+      {"wave", "dt", "time_step"}, {"wave", "t_end", "duration"}, {"wave", "dt_sample", "sample_interval"},
+      {"wave", "output_interval", "sample_interval"}, {"relaxation", "steps", "max_steps"},
+      {"relaxation", "max_iterations", "max_steps"}, {"relaxation", "tolerance", "force_tolerance"},
+      {"relaxation", "dt", "time_step"}};
+  return aliases;
+}
+
+// A candidate is near a wanted name: a few edits away (a third of its length, at least 2), or
+// one holds the other (youngs -> youngs_modulus).
+bool near(const std::string& wanted, const std::string& candidate, std::size_t* distance) {
+  *distance = edit_distance(wanted, candidate);
+  if (*distance <= std::max<std::size_t>(2, wanted.size() / 3)) return true;
+  return wanted.size() >= 4 && (candidate.find(wanted) != std::string::npos || wanted.find(candidate) != std::string::npos);
+}
+
+// What to suggest for an unknown key `wanted` of `section` ("" for the top level), as the end of
+// "unknown key ...; " : "did you mean contact.model?". The keys of the same section first, then
+// the names users reach for (key_aliases), then a key of another section written in the wrong
+// place; for a name near nothing, the section's valid keys.
+std::string key_suggestion(const std::string& section, const std::string& wanted) {
+  auto best_of = [&](bool same_section) -> const KeySpec* {
+    const KeySpec* best = nullptr;
+    std::size_t best_d = std::numeric_limits<std::size_t>::max();
+    for (const auto& s : schema()) {
+      if ((s.section == section) != same_section) continue;
+      std::size_t d = 0;
+      if (near(wanted, s.key, &d) && d < best_d) best_d = d, best = &s;
+    }
+    return best;
+  };
+  auto lower = [](std::string t) {
+    for (char& ch : t) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return t;
+  };
+  for (const auto& [alias_section, alias, key] : key_aliases()) {
+    if (alias_section == section && (wanted == alias || lower(wanted) == lower(alias))) {
+      return fmt::format("did you mean {}.{}?", section, key);
     }
   }
-  return best;
+  if (const KeySpec* s = best_of(true)) return fmt::format("did you mean {}?", s->name());
+  for (const auto& s : schema()) {  // the right key in the wrong section
+    if (s.key == wanted && s.section != section) {
+      return fmt::format("did you mean {}? (a key of {}, not of {})", s.name(), s.section.empty() ? "the top level" : "[" + s.section + "]",
+                         section.empty() ? "the top level" : "[" + section + "]");
+    }
+  }
+  for (const auto& [alias_section, alias, key] : key_aliases()) {
+    if (alias_section != section && wanted == alias) return fmt::format("did you mean {}.{}? (a key of [{}])", alias_section, key, alias_section);
+  }
+  if (const KeySpec* s = best_of(false)) {
+    return fmt::format("did you mean {}? (a key of {})", s->name(), s->section.empty() ? "the top level" : "[" + s->section + "]");
+  }
+  std::string keys;
+  for (const auto& s : schema())
+    if (s.section == section) keys += (keys.empty() ? "" : ", ") + s.key;
+  return fmt::format("the keys of {} are {}", section.empty() ? "the top level" : "[" + section + "]", keys);
 }
 
 std::string nearest_section(const std::string& wanted) {
@@ -218,8 +287,11 @@ std::string where(const std::string& origin, const toml::node& node) {
   return origin;
 }
 
+// A TOML float that reads back as exactly `v`, in its shortest form (1e-09, not
+// 1.0000000000000001e-09; fmt's {} is the shortest round-trip form), with ".0" where it would
+// read as an integer.
 std::string format_real(double v) {
-  std::string s = fmt::format("{:.17g}", v);
+  std::string s = fmt::format("{}", v);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }
@@ -357,15 +429,20 @@ Config parse_config(const std::string& text, const std::string& origin) {
     const std::string key(key_view.str());
     if (const auto* section = node.as_table()) {
       if (!is_section(key)) {
-        throw Error(fmt::format("{}: unknown section [{}]; did you mean [{}]? Valid sections: packing, contact, relaxation, wave, neighbours, analysis",
+        throw Error(fmt::format("{}: unknown section [{}]; did you mean [{}]? Valid sections: packing, contact, relaxation, wave, neighbours, analysis, output",
                                 where(origin, node), key, nearest_section(key)));
       }
       for (const auto& [sub_view, sub] : *section) {
         const std::string sub_key(sub_view.str());
         const KeySpec* spec = find_spec(key, sub_key);
+        if (!spec && sub.is_table() && is_section(sub_key)) {  // `contact.model = ...` under [wave]
+          throw Error(fmt::format("{}: {}.{} is not a key: [{}] is a section of its own; write its keys under a [{}] line, "
+                                  "or before the first [section] line as {}.KEY = VALUE",
+                                  where(origin, sub), key, sub_key, sub_key, sub_key, sub_key));
+        }
         if (!spec) {
-          throw Error(fmt::format("{}: unknown key {}.{}; did you mean {}? (granwave config lists every key)",
-                                  where(origin, sub), key, sub_key, nearest_key(sub_key)));
+          throw Error(fmt::format("{}: unknown key {}.{}; {} (granwave config lists every key)",
+                                  where(origin, sub), key, sub_key, key_suggestion(key, sub_key)));
         }
         assign(config, *spec, sub, origin);
       }
@@ -376,8 +453,8 @@ Config parse_config(const std::string& text, const std::string& origin) {
                                 where(origin, node), key, key));
       }
       if (!spec) {
-        throw Error(fmt::format("{}: unknown key {}; did you mean {}? (granwave config lists every key)",
-                                where(origin, node), key, nearest_key(key)));
+        throw Error(fmt::format("{}: unknown key {}; {} (granwave config lists every key)",
+                                where(origin, node), key, key_suggestion("", key)));
       }
       assign(config, *spec, node, origin);
     }
@@ -506,10 +583,34 @@ double theory_speed_monodisperse(const Config& c) {
   return l * std::sqrt((lattice_normal_stiffness(c) + lattice_tangential_stiffness(c)) / m);
 }
 
+Pulse wave_pulse(const Config& c) {
+  Pulse pulse;
+  pulse.shape = Pulse::shape_of(c.wave.pulse);
+  pulse.amplitude = c.wave.velocity;
+  pulse.frequency = c.wave.frequency;
+  pulse.cycles = c.wave.cycles;
+  return pulse;
+}
+
+int source_axis(const Config& c) { return c.wave.mode == "s" ? 0 : 2; }
+
+double mode_speed_monodisperse(const Config& c) {
+  // S along z, polarised x: C_xzxz = (l^2 / V) (k_n + k_t) / 2 per sphere (the 8 inclined
+  // contacts: sum n_x^2 n_z^2 = 1 and k_t sum ((n_x^2 + n_z^2) / 4 - n_x^2 n_z^2) = k_t / 2, the 2
+  // in-layer ones along x: k_t / 2), half of C_zzzz
+  return c.wave.mode == "s" ? theory_speed_monodisperse(c) / std::numbers::sqrt2 : theory_speed_monodisperse(c);
+}
+
 double wave_duration(const Config& c) {
   if (c.wave.duration > 0) return c.wave.duration;
   const double d = lattice_layer_spacing(c.packing.radius, c.packing.overlap());
-  return 1.15 * c.packing.layers * d / theory_speed_monodisperse(c);
+  // a driven pulse: its length on top (it leaves the source over that time)
+  const double pulse = wave_pulse(c).duration();
+  return 1.15 * c.packing.layers * d / mode_speed_monodisperse(c) + pulse;
+}
+
+double lattice_cutoff_frequency(const Config& c) {
+  return mode_speed_monodisperse(c) / (std::numbers::pi * lattice_layer_spacing(c.packing.radius, c.packing.overlap()));
 }
 
 namespace {
@@ -596,7 +697,9 @@ double minimum_analysed_duration(const Config& c) {
   const long last = std::clamp(fit.last < 0 ? entries + fit.last : fit.last, 0L, entries);
   if (last <= first) return 0.0;
   const double d = lattice_layer_spacing(c.packing.radius, c.packing.overlap());
-  return static_cast<double>(last - 1) * d / theory_speed_monodisperse(c);
+  // a driven pulse's main lobe leaves the source at its centre (the Ricker's peak, the burst's middle)
+  const double delay = wave_pulse(c).centre();
+  return static_cast<double>(last - 1) * d / mode_speed_monodisperse(c) + delay;
 }
 
 std::string analysis_duration_problem(const Config& c) {
@@ -613,10 +716,11 @@ std::string analysis_duration_problem(const Config& c) {
   Config automatic = c;
   automatic.wave.duration = 0.0;
   return fmt::format("wave.duration = {:.4g} s is too short for the analysis: the wave front, at the theory speed "
-                     "l sqrt(k/m) = {:.4g} m/s, needs {:.4g} s to reach layer {}, the last of the layers {} .. {} that the "
+                     "{} = {:.4g} m/s, needs {:.4g} s to reach layer {}, the last of the layers {} .. {} that the "
                      "speed fit uses ({} layer spacings from the excited layer {}); use wave.duration >= {:.4g} s, "
                      "or wave.duration = 0 (automatic: {:.4g} s)",
-                     c.wave.duration, theory_speed_monodisperse(c), needed, last_layer, first_layer, last_layer, last, e,
+                     c.wave.duration, c.wave.mode == "s" ? "l sqrt((k_n + k_t) / (2 m)) of the S wave" : "l sqrt(k/m)",
+                     mode_speed_monodisperse(c), needed, last_layer, first_layer, last_layer, last, e,
                      needed, wave_duration(automatic));
 }
 
@@ -670,6 +774,41 @@ void validate_contact_law(const Config& c) {
 
 }  // namespace
 
+// wave.pulse, wave.frequency, wave.cycles: a kick has no frequency; a driven pulse needs one that
+// the time step resolves (50 steps a period: the midpoint rule of the drive then errs by 1e-3 of
+// the displacement) and the samples resolve (4 a period).
+void validate_pulse(const Config& c) {
+  const WaveConfig& w = c.wave;
+  const double cutoff = lattice_cutoff_frequency(c);
+  if (w.pulse == "kick") {
+    if (w.frequency != 0.0) {
+      throw Error(fmt::format("wave.frequency = {} Hz is for a driven pulse, but wave.pulse = \"kick\" (an impulse has no "
+                              "frequency); set wave.pulse = \"ricker\" or \"burst\", or remove wave.frequency",
+                              shortest(w.frequency)));
+    }
+    return;
+  }
+  if (!(w.frequency > 0.0)) {
+    throw Error(fmt::format("wave.pulse = \"{}\" needs wave.frequency [Hz] > 0 ({}); e.g. wave.frequency = {:.3g} "
+                            "(a quarter of the lattice's cut-off frequency v / (pi d) = {:.4g} Hz)",
+                            w.pulse, w.pulse == "ricker" ? "its peak frequency" : "its carrier", 0.25 * cutoff, cutoff));
+  }
+  if (w.frequency * w.time_step > 0.02) {
+    throw Error(fmt::format("wave.frequency = {:.4g} Hz has a period of {:.4g} wave.time_step = {:.4g} s: the drive needs "
+                            "at least 50 steps a period; use wave.frequency <= {:.4g} Hz or wave.time_step <= {:.4g} s",
+                            w.frequency, 1.0 / (w.frequency * w.time_step), w.time_step, 0.02 / w.time_step, 0.02 / w.frequency));
+  }
+  if (w.frequency * w.sample_interval > 0.25) {
+    throw Error(fmt::format("wave.frequency = {:.4g} Hz is not resolved by wave.sample_interval = {:.4g} s (4 samples a "
+                            "period at least); use wave.sample_interval <= {:.4g} s or wave.frequency <= {:.4g} Hz",
+                            w.frequency, w.sample_interval, 0.25 / w.frequency, 0.25 / w.sample_interval));
+  }
+  if (w.duration > 0.0 && w.duration < wave_pulse(c).duration()) {
+    throw Error(fmt::format("wave.duration = {:.4g} s ends before the {} pulse does ({:.4g} s); use wave.duration >= {:.4g} s, "
+                            "or 0 (automatic)", w.duration, w.pulse, wave_pulse(c).duration(), wave_pulse(c).duration()));
+  }
+}
+
 void validate(const Config& c, Purpose purpose) {
   const auto& p = c.packing;
   if (c.analysis.fit_last_layer < c.analysis.fit_first_layer + 2) {
@@ -690,6 +829,7 @@ void validate(const Config& c, Purpose purpose) {
     throw Error(fmt::format("wave.excited_layer = {}: must be below packing.layers = {}; use a layer 0 .. {} (0: the first mobile layer)",
                             c.wave.excited_layer, p.layers, p.layers - 1));
   }
+  validate_pulse(c);
   validate_contact_law(c);
   // Damping: above the critical damping of a contact, 2 sqrt(k m_red) of the lightest pair, the
   // contacts are overdamped (no wave crosses them) and the explicit step turns unstable.
@@ -845,8 +985,8 @@ Config with_assignments(const Config& config, const std::vector<std::string>& as
     const std::string section = dot == std::string::npos ? default_section : key.substr(0, dot);
     const std::string name = dot == std::string::npos ? key : key.substr(dot + 1);
     if (!find_spec(section, name)) {
-      throw Error(fmt::format("{} \"{}\": unknown key {}.{}; did you mean {}? (granwave config lists every key)", origin, a,
-                              section, name, nearest_key(name)));
+      throw Error(fmt::format("{} \"{}\": unknown key {}{}{}; {} (granwave config lists every key)", origin, a,
+                              section, section.empty() ? "" : ".", name, key_suggestion(section, name)));
     }
     toml::table value;
     try {
@@ -892,7 +1032,7 @@ std::string config_reference() {
     }
     std::string plausible = s.plausible().empty() ? "-" : s.plausible();
     if (s.kind == Kind::Integer) plausible = "(allowed)";
-    out += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", s.name(), type, s.unit.empty() ? "-" : s.unit, value,
+    out += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", s.name(), type, s.unit.empty() ? "-" : markdown_cell(s.unit), markdown_cell(value),
                        s.range().empty() ? "any" : markdown_cell(s.range()), markdown_cell(plausible), markdown_cell(s.meaning));
   }
   return out;

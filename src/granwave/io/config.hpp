@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "granwave/contact/contact_law.hpp"
+#include "granwave/excite/pulse.hpp"
 
 namespace granwave {
 
@@ -50,7 +51,11 @@ struct RelaxationConfig {
 };
 
 struct WaveConfig {
-  double velocity = 1e-3;             // v0 given to the excited layer [m/s]
+  double velocity = 1e-3;             // v0 given to the excited layer [m/s] (a driven pulse: its peak)
+  std::string mode = "p";             // "p": the source moves along z (a P wave), "s": along x (an S wave)
+  std::string pulse = "kick";         // "kick" | "ricker" | "burst" (excite/pulse.hpp)
+  double frequency = 0.0;             // [Hz] of a ricker or burst pulse (0: none, a kick)
+  int cycles = 3;                     // periods of a burst
   double duration = 0.0;              // [s]; 0: auto, 1.15 x travel time at the theory speed
   double time_step = 1e-7;            // [s]
   double sample_interval = 1e-6;      // [s]
@@ -76,6 +81,12 @@ struct AnalysisConfig {
   double cutoff_db = 20.0;            // [dB] cut-off: the drop below the low-frequency level
 };
 
+// What results.h5 stores beyond its primary record (docs/hdf5-layout.md, "Derived datasets").
+struct OutputConfig {
+  std::string derived = "none";       // "none": stress and sigma_zz; "all": also sigma_zz_scaled
+  int deflate_level = 1;              // results.h5's datasets of >= 4 KiB (0: no compression)
+};
+
 struct Config {
   std::string name = "case";
   PackingConfig packing;
@@ -84,6 +95,7 @@ struct Config {
   WaveConfig wave;
   NeighbourConfig neighbours;
   AnalysisConfig analysis;
+  OutputConfig output;
 };
 
 // Parses and validates TOML text; `origin` names the source in messages. Throws Error.
@@ -132,7 +144,18 @@ std::string stiffness_summary(const Config& config);
 double stability_limit(const Config& config);   // largest stable velocity-Verlet step [s]
 double relaxation_time_step(const Config& config);
 double theory_speed_monodisperse(const Config& config);  // l sqrt((k_n + k_t)/m) [m/s]
+// The speed of wave.mode's wave on the monodisperse lattice: the P speed above, or the S speed
+// along z, l sqrt((k_n + k_t) / (2 m)) = v_P / sqrt 2 [m/s].
+double mode_speed_monodisperse(const Config& config);
 double wave_duration(const Config& config);     // the configured or automatic duration [s]
+// The source's history from wave.pulse, velocity, frequency and cycles (excite/pulse.hpp).
+Pulse wave_pulse(const Config& config);
+// The axis the excited layer moves along: z (2) for wave.mode = "p", x (0) for "s".
+int source_axis(const Config& config);
+// The highest frequency of the monodisperse lattice's branch of wave.mode along z, v / (pi d) [Hz]
+// (the 1D chain's omega_max = 2 v / d, v the mode's long-wave speed and d the layer spacing; for
+// S with tangential springs the spins' coupling bends the branch below this).
+double lattice_cutoff_frequency(const Config& config);
 // Critical damping of the lightest pair's contact, 2 sqrt(k_n m_red) with m_red = m_min / 2 [kg/s].
 double critical_damping(const Config& config);
 

@@ -26,7 +26,31 @@ Entry attr(const std::string& path, Type type) {
   }
   return {full, Kind::Attribute, type, 0};
 }
-Entry data(const std::string& path, Type type, int rank) { return {"/" + path, Kind::Dataset, type, rank}; }
+// The same, not deflated (a noise-like signal: see Entry::deflate).
+Entry raw(Entry e) {
+  e.deflate = false;
+  return e;
+}
+// A dataset with its units (SI; "1": dimensionless, a count, an index or a flag) and long_name.
+Entry data(const std::string& path, Type type, int rank, std::string units, std::string long_name) {
+  Entry e{"/" + path, Kind::Dataset, type, rank};
+  e.units = std::move(units);
+  e.long_name = std::move(long_name);
+  return e;
+}
+// The same, a dimension scale named after its dataset (results.h5: time, layer_z).
+Entry scale(const std::string& path, Type type, std::string units, std::string long_name) {
+  Entry e = data(path, type, 1, std::move(units), std::move(long_name));
+  e.scale = true;
+  return e;
+}
+// The same, with the scales attached to its leading dimensions ("" for none).
+Entry data(const std::string& path, Type type, int rank, std::string units, std::string long_name,
+           std::vector<std::string> dims) {
+  Entry e = data(path, type, rank, std::move(units), std::move(long_name));
+  e.dims = std::move(dims);
+  return e;
+}
 Entry group(const std::string& path) { return {"/" + path, Kind::Group}; }
 
 // Root attributes of every format.
@@ -42,33 +66,62 @@ std::vector<Entry> packing() {
       attr("density", T::Float64), attr("stiffness", T::Float64), attr("relaxed", T::Int64),
       attr("relaxation_steps", T::Int64), attr("residual_ratio", T::Float64), attr("kinetic_ratio", T::Float64),
       attr("coordination_number", T::Float64),
-      data("position", T::Float64, 2), data("radius", T::Float64, 1), data("layer", T::Int32, 1),
-      data("frozen", T::UInt8, 1),
-      group("box"), data("box/lo", T::Float64, 1), data("box/hi", T::Float64, 1), data("box/periodic", T::UInt8, 1),
+      data("position", T::Float64, 2, "m", "particle centre [N][x, y, z]"),
+      data("radius", T::Float64, 1, "m", "particle radius"),
+      data("layer", T::Int32, 1, "1", "layer index (-1 and `layers`: the frozen boundary layers)"),
+      data("frozen", T::UInt8, 1, "1", "immobile particle (1) or mobile (0)"),
+      group("box"), data("box/lo", T::Float64, 1, "m", "lower box corner"),
+      data("box/hi", T::Float64, 1, "m", "upper box corner"),
+      data("box/periodic", T::UInt8, 1, "1", "periodic along x, y, z (1) or not (0)"),
   });
   return e;
 }
 
+// The dimensions of results.h5's signals: time, layer_z, and component for the x, y, z axes of
+// vectors and tensors (netCDF readers refuse a dataset with some dimensions labelled and others
+// not, so every dimension of a signal has its scale).
+const std::vector<std::string> kTimeLayer = {"/time", "/layer_z"};
+const std::vector<std::string> kTimeLayerVector = {"/time", "/layer_z", "/component"};
+const std::vector<std::string> kTimeLayerTensor = {"/time", "/layer_z", "/component", "/component"};
+
 std::vector<Entry> results() {
   auto e = common();
-  for (const char* s : {"name", "config", "packing_file"}) e.push_back(attr(s, T::String));
+  for (const char* s : {"name", "config", "packing_file", "mode", "pulse"}) e.push_back(attr(s, T::String));
   for (const char* s : {"seed", "excited_layer", "steps", "layers", "mpi_ranks"}) e.push_back(attr(s, T::Int64));
-  for (const char* s : {"polydispersity", "radius", "overlap", "density", "stiffness", "tangential_stiffness", "velocity", "time_step",
+  for (const char* s : {"polydispersity", "radius", "overlap", "density", "stiffness", "tangential_stiffness", "velocity", "frequency", "time_step",
                         "sample_interval", "layer_spacing", "sigma_zz0", "coordination_number", "elastic_energy0",
                         "injected_energy", "stepping_seconds", "output_seconds", "communication_seconds"})
     e.push_back(attr(s, T::Float64));
   e.insert(e.end(), {
-      data("time", T::Float64, 1), data("layer_z", T::Float64, 1), data("sigma_zz", T::Float64, 2),
-      data("sigma_zz_scaled", T::Float64, 2), data("stress", T::Float64, 4), data("layer_velocity", T::Float64, 3),
-      data("layer_contacts", T::Float64, 2),
-      group("energy"), data("energy/kinetic", T::Float64, 1), data("energy/elastic", T::Float64, 1),
-      group("equilibrium"), data("equilibrium/stress", T::Float64, 2), data("equilibrium/layer_stress", T::Float64, 3),
-      group("contacts"), data("contacts/branch", T::Float64, 2), data("contacts/weight", T::Float64, 1),
+      scale("time", T::Float64, "s", "sample time after the kick"),
+      scale("layer_z", T::Float64, "m", "mean z of each mobile layer at rest"),
+      scale("component", T::Int32, "1", "Cartesian component: 0 x, 1 y, 2 z"),
+      data("sigma_zz", T::Float64, 2, "Pa", "layer stress sigma_zz (compression positive)", kTimeLayer),
+      // derived, only with [output] derived = "all" (readers divide sigma_zz by sigma_zz0)
+      data("sigma_zz_scaled", T::Float64, 2, "1", "sigma_zz / sigma_zz0", kTimeLayer),
+      raw(data("stress", T::Float64, 4, "Pa", "layer stress tensor (Love-Weber, compression positive)", kTimeLayerTensor)),
+      raw(data("layer_velocity", T::Float64, 3, "m/s", "mean velocity of each layer", kTimeLayerVector)),
+      data("layer_contacts", T::Float64, 2, "1", "contact ends of each layer's mobile particles", kTimeLayer),
+      group("energy"),
+      data("energy/kinetic", T::Float64, 1, "J", "total kinetic energy", {"/time"}),
+      data("energy/elastic", T::Float64, 1, "J", "total elastic energy", {"/time"}),
+      group("equilibrium"),
+      data("equilibrium/stress", T::Float64, 2, "Pa", "mean equilibrium stress tensor of the mobile layers",
+           {"/component", "/component"}),
+      data("equilibrium/layer_stress", T::Float64, 3, "Pa", "equilibrium stress tensor of each layer",
+           {"/layer_z", "/component", "/component"}),
+      group("contacts"),
+      data("contacts/branch", T::Float64, 2, "m", "branch vector of each relaxed contact touching a mobile particle"),
+      data("contacts/weight", T::Float64, 1, "1", "contact weight (1: both mobile, 0.5: with a frozen particle)"),
       attr("contacts/stiffness", T::Float64), attr("contacts/volume", T::Float64), attr("contacts/mass", T::Float64),
-      data("contacts/normal_stiffness", T::Float64, 1), data("contacts/tangential_stiffness", T::Float64, 1),
-      data("contacts/first", T::Int32, 1), data("contacts/second", T::Int32, 1), data("contacts/force", T::Float64, 1),
-      data("contacts/arm_first", T::Float64, 1), data("contacts/arm_second", T::Float64, 1),
-      data("contacts/frozen", T::UInt8, 1),
+      data("contacts/normal_stiffness", T::Float64, 1, "N/m", "normal tangent stiffness dF/ddelta of each contact"),
+      data("contacts/tangential_stiffness", T::Float64, 1, "N/m", "tangential stiffness of each contact"),
+      data("contacts/first", T::Int32, 1, "1", "first particle of each contact (index into packing.h5)"),
+      data("contacts/second", T::Int32, 1, "1", "second particle of each contact (index into packing.h5)"),
+      data("contacts/force", T::Float64, 1, "N", "normal force of each contact at rest"),
+      data("contacts/arm_first", T::Float64, 1, "m", "distance from the first centre to the contact point"),
+      data("contacts/arm_second", T::Float64, 1, "m", "distance from the second centre to the contact point"),
+      data("contacts/frozen", T::UInt8, 1, "1", "frozen boundary particle (1) or not (0), per particle"),
       attr("contact_law", T::String),
   });
   return e;
@@ -76,7 +129,7 @@ std::vector<Entry> results() {
 
 std::vector<Entry> analysis() {
   auto e = common();
-  for (const char* s : {"name", "results_file", "results_checksum"}) e.push_back(attr(s, T::String));
+  for (const char* s : {"name", "results_file", "results_checksum", "mode"}) e.push_back(attr(s, T::String));
   for (const char* s : {"layers", "samples", "excited_layer"}) e.push_back(attr(s, T::Int64));
   for (const char* s : {"sample_interval", "layer_spacing"}) e.push_back(attr(s, T::Float64));
   e.push_back(group("settings"));
@@ -88,17 +141,32 @@ std::vector<Entry> analysis() {
                         "time_padding", "space_window", "reference_layer", "track_max_gap", "lobe_fit_first",
                         "lobe_fit_last"})
     e.push_back(attr(std::string("settings/") + s, T::Int64));
-  for (const char* s : {"layer_z", "rest_sigma_zz", "distance", "t_reflect"}) e.push_back(data(s, T::Float64, 1));
+  e.insert(e.end(), {
+      data("layer_z", T::Float64, 1, "m", "mean z of each layer at rest"),
+      data("rest_sigma_zz", T::Float64, 1, "Pa", "rest sigma_zz of each layer, subtracted from the signal"),
+      data("distance", T::Float64, 1, "m", "distance of each layer from the excited layer"),
+      data("t_reflect", T::Float64, 1, "s", "earliest return of a reflection at each layer"),
+  });
   e.insert(e.end(), {group("picks"), attr("picks/noise_level", T::Float64), attr("picks/noise_floor", T::Float64)});
   for (const char* s : {"gated_picks", "reference_layer", "not_reached", "lost"})
     e.push_back(attr(std::string("picks/") + s, T::Int64));
-  for (const char* s : {"peak_time", "peak_height", "threshold_time", "precursor_time", "precursor_height",
-                        "max_compression", "noise_floor", "earliest", "main_lobe_time", "main_lobe_height",
-                        "lobe_threshold_time", "front_time"})
-    e.push_back(data(std::string("picks/") + s, T::Float64, 1));
-  for (const char* s : {"peak_found", "threshold_found", "precursor_found", "main_lobe_status"})
-    e.push_back(data(std::string("picks/") + s, T::UInt8, 1));
-  e.insert(e.end(), {group("speed"), data("speed/fit_layers", T::Int32, 1)});
+  const std::pair<const char*, const char*> pick_times[] = {
+      {"peak_time", "first-peak pick time"}, {"threshold_time", "threshold pick time"},
+      {"precursor_time", "precursor (front lobe) pick time"}, {"earliest", "earliest time a pick may have (the gate)"},
+      {"main_lobe_time", "tracked main-lobe time"}, {"lobe_threshold_time", "main lobe's threshold crossing time"},
+      {"front_time", "front onset time"}};
+  for (const auto& [s, what] : pick_times) e.push_back(data(std::string("picks/") + s, T::Float64, 1, "s", what));
+  const std::pair<const char*, const char*> pick_heights[] = {
+      {"peak_height", "first-peak height"}, {"precursor_height", "precursor height"},
+      {"max_compression", "largest compression before t_reflect"}, {"noise_floor", "noise floor used"},
+      {"main_lobe_height", "tracked main-lobe height"}};
+  for (const auto& [s, what] : pick_heights) e.push_back(data(std::string("picks/") + s, T::Float64, 1, "Pa", what));
+  const std::pair<const char*, const char*> pick_flags[] = {
+      {"peak_found", "first-peak pick made (1) or not (0)"}, {"threshold_found", "threshold pick made (1) or not (0)"},
+      {"precursor_found", "precursor pick made (1) or not (0)"},
+      {"main_lobe_status", "main lobe: 0 found, 1 not reached, 2 lost, 3 not on the fit path"}};
+  for (const auto& [s, what] : pick_flags) e.push_back(data(std::string("picks/") + s, T::UInt8, 1, "1", what));
+  e.insert(e.end(), {group("speed"), data("speed/fit_layers", T::Int32, 1, "1", "layer of each fit entry")});
   for (const std::string fit : {"peak", "threshold", "precursor", "main_lobe", "front", "lobe_threshold"}) {
     const std::string g = "speed/" + fit + "/";
     e.push_back(group("speed/" + fit));
@@ -107,44 +175,60 @@ std::vector<Entry> analysis() {
     for (const char* s : {"speed", "speed_error", "intercept", "rms_residual_position", "max_residual_position",
                           "max_residual_time", "median_step", "step_size"})
       e.push_back(attr(g + s, T::Float64));
-    e.insert(e.end(), {data(g + "residual_time", T::Float64, 1), group(g + "steps"), data(g + "steps/layer", T::Int32, 1),
-                       data(g + "steps/size", T::Float64, 1)});
+    e.insert(e.end(), {data(g + "residual_time", T::Float64, 1, "s", "pick time minus the fitted line, per entry"),
+                       group(g + "steps"), data(g + "steps/layer", T::Int32, 1, "1", "first layer after each step"),
+                       data(g + "steps/size", T::Float64, 1, "s", "excess arrival time of each step")});
   }
   e.push_back(group("theory"));
-  for (const char* s : {"density", "volume", "mass", "p_speed_z", "lattice_spacing", "particle_mass", "lattice_speed",
+  for (const char* s : {"density", "volume", "mass", "p_speed_z", "s_speed_zx", "mode_speed", "lattice_spacing", "particle_mass", "lattice_speed",
                         "reflection_speed", "fastest_speed", "major_asymmetry", "minor_asymmetry"})
     e.push_back(attr(std::string("theory/") + s, T::Float64));
   e.insert(e.end(), {
-      attr("theory/contacts", T::Int64), data("theory/stiffness", T::Float64, 4), data("theory/voigt", T::Float64, 2),
-      group("theory/christoffel"), data("theory/christoffel/direction", T::Float64, 2),
+      attr("theory/contacts", T::Int64),
+      data("theory/stiffness", T::Float64, 4, "Pa", "affine stiffness tensor C_abgf"),
+      data("theory/voigt", T::Float64, 2, "Pa", "affine stiffness in Voigt order xx, yy, zz, yz, xz, xy"),
+      group("theory/christoffel"),
+      data("theory/christoffel/direction", T::Float64, 2, "1", "unit propagation directions x, y, z"),
       group("contact_changes"), attr("contact_changes/rest_total", T::Float64),
       attr("contact_changes/opened_max_total", T::Float64), attr("contact_changes/reclosed_total", T::Float64),
-      data("contact_changes/rest", T::Float64, 1), data("contact_changes/opened_max", T::Float64, 1),
-      data("contact_changes/open_at_end", T::Float64, 1), data("contact_changes/open_total", T::Float64, 1),
+      data("contact_changes/rest", T::Float64, 1, "1", "contact ends of each layer at rest"),
+      data("contact_changes/opened_max", T::Float64, 1, "1", "largest loss of contact ends of each layer"),
+      data("contact_changes/open_at_end", T::Float64, 1, "1", "loss of contact ends of each layer at the last sample"),
+      data("contact_changes/open_total", T::Float64, 1, "1", "loss of contact ends over all layers, per sample"),
       group("attenuation"), attr("attenuation/window", T::Float64), attr("attenuation/why_not", T::String), attr("attenuation/speed", T::Float64),
       attr("attenuation/used", T::Int64), attr("attenuation/alpha_10khz", T::Float64),
       attr("attenuation/cutoff_db", T::Float64), attr("attenuation/reference_max_frequency", T::Float64),
-      data("attenuation/frequency", T::Float64, 1), data("attenuation/alpha", T::Float64, 1),
-      data("attenuation/alpha_error", T::Float64, 1), data("attenuation/q", T::Float64, 1),
-      data("attenuation/amplitude", T::Float64, 2), data("attenuation/cutoff_frequency", T::Float64, 1),
-      data("attenuation/bands", T::Float64, 2), data("attenuation/band_peak", T::Float64, 2),
+      data("attenuation/frequency", T::Float64, 1, "Hz", "frequency of the pulse spectra"),
+      data("attenuation/alpha", T::Float64, 1, "1/m", "attenuation alpha(f) = -d ln A / dz"),
+      data("attenuation/alpha_error", T::Float64, 1, "1/m", "standard error of alpha(f)"),
+      data("attenuation/q", T::Float64, 1, "1", "quality factor Q = pi f / (alpha v)"),
+      data("attenuation/amplitude", T::Float64, 2, "Pa", "main-pulse spectrum A of each fit entry"),
+      data("attenuation/cutoff_frequency", T::Float64, 1, "Hz", "cut-off frequency of each layer"),
+      data("attenuation/bands", T::Float64, 2, "Hz", "frequency bands [lo, hi]"),
+      data("attenuation/band_peak", T::Float64, 2, "Hz", "peak frequency of A inside each band, per layer"),
       group("theory/relaxed"), attr("theory/relaxed/computed", T::Int64), attr("theory/relaxed/why_not", T::String),
       attr("theory/relaxed/particles", T::Int64), attr("theory/relaxed/rattlers", T::Int64),
       attr("theory/relaxed/dofs", T::Int64), attr("theory/relaxed/residual", T::Float64),
       attr("theory/relaxed/p_speed_z", T::Float64), attr("theory/relaxed/p_speed_z_born", T::Float64),
-      attr("theory/relaxed/stress_term_share", T::Float64), data("theory/relaxed/stiffness", T::Float64, 4),
-      data("theory/relaxed/born_stiffness", T::Float64, 4), data("theory/relaxed/stress_term", T::Float64, 4),
-      data("theory/relaxed/christoffel_speed", T::Float64, 2),
-      data("theory/christoffel/speed", T::Float64, 2), data("theory/christoffel/p_polarisation", T::Float64, 2),
-      group("spectra"), data("spectra/frequency", T::Float64, 1), data("spectra/amplitude", T::Float64, 2),
-      data("spectra/power", T::Float64, 2),
+      attr("theory/relaxed/stress_term_share", T::Float64), attr("theory/relaxed/s_speed_zx", T::Float64),
+      data("theory/relaxed/stiffness", T::Float64, 4, "Pa", "relaxed (non-affine) stiffness tensor"),
+      data("theory/relaxed/born_stiffness", T::Float64, 4, "Pa", "affine stiffness tensor with the pre-stress term"),
+      data("theory/relaxed/stress_term", T::Float64, 4, "Pa", "pre-stress term of the stiffness tensor"),
+      data("theory/relaxed/christoffel_speed", T::Float64, 2, "m/s", "P, fast S, slow S speeds of the relaxed moduli along x, y, z"),
+      data("theory/christoffel/speed", T::Float64, 2, "m/s", "P, fast S, slow S speeds along x, y, z"),
+      data("theory/christoffel/p_polarisation", T::Float64, 2, "1", "unit P polarisation along x, y, z"),
+      group("spectra"), data("spectra/frequency", T::Float64, 1, "Hz", "frequency"),
+      data("spectra/amplitude", T::Float64, 2, "Pa", "one-sided amplitude spectrum of each layer's signal"),
+      data("spectra/power", T::Float64, 2, "Pa^2/Hz", "one-sided power spectral density of each layer's signal"),
       group("dispersion"), attr("dispersion/time_padding", T::Int64), attr("dispersion/samples", T::Int64),
-      attr("dispersion/end_time", T::Float64), data("dispersion/frequency", T::Float64, 1),
-      data("dispersion/wavenumber", T::Float64, 1), data("dispersion/amplitude", T::Float64, 2),
-      data("dispersion/analytic_frequency", T::Float64, 1),
-      group("dispersion/ridge"), data("dispersion/ridge/frequency", T::Float64, 1),
-      data("dispersion/ridge/amplitude", T::Float64, 1), data("dispersion/ridge/relative_deviation", T::Float64, 1),
-      data("dispersion/ridge/valid", T::UInt8, 1), attr("dispersion/ridge/q_min", T::Float64),
+      attr("dispersion/end_time", T::Float64), data("dispersion/frequency", T::Float64, 1, "Hz", "frequency"),
+      data("dispersion/wavenumber", T::Float64, 1, "rad/m", "wavenumber q (> 0: towards +z)"),
+      data("dispersion/amplitude", T::Float64, 2, "Pa", "2D Fourier amplitude in t and z"),
+      data("dispersion/analytic_frequency", T::Float64, 1, "Hz", "dispersion relation of the monodisperse lattice"),
+      group("dispersion/ridge"), data("dispersion/ridge/frequency", T::Float64, 1, "Hz", "frequency of the ridge at each wavenumber"),
+      data("dispersion/ridge/amplitude", T::Float64, 1, "Pa", "amplitude of the ridge at each wavenumber"),
+      data("dispersion/ridge/relative_deviation", T::Float64, 1, "1", "(ridge - analytic) / analytic"),
+      data("dispersion/ridge/valid", T::UInt8, 1, "1", "ridge point found (1) or not (0)"), attr("dispersion/ridge/q_min", T::Float64),
       attr("dispersion/ridge/q_max", T::Float64), attr("dispersion/ridge/points", T::Int64),
       attr("dispersion/ridge/mean_abs_deviation", T::Float64), attr("dispersion/ridge/max_abs_deviation", T::Float64),
       attr("dispersion/ridge/q_at_max", T::Float64),
@@ -156,14 +240,19 @@ std::vector<Entry> checkpoint() {
   auto e = common();
   e.insert(e.end(), {
       attr("config", T::String), attr("packing_file", T::String), attr("step", T::Int64),
-      data("position", T::Float64, 2), data("velocity", T::Float64, 2), data("angular_velocity", T::Float64, 2),
-      data("force", T::Float64, 2), data("torque", T::Float64, 2),
-      group("tangential"), data("tangential/first", T::Int32, 1), data("tangential/second", T::Int32, 1),
-      data("tangential/history", T::Float64, 2), data("tangential/rolling_history", T::Float64, 2),
-      group("recording"), attr("recording/layers", T::Int64), data("recording/time", T::Float64, 1),
-      data("recording/stress", T::Float64, 3), data("recording/layer_velocity", T::Float64, 3),
-      data("recording/kinetic", T::Float64, 1), data("recording/elastic", T::Float64, 1),
-      data("recording/contacts", T::Float64, 2),
+      data("position", T::Float64, 2, "m", "particle centre"), data("velocity", T::Float64, 2, "m/s", "particle velocity"),
+      data("angular_velocity", T::Float64, 2, "rad/s", "particle angular velocity"),
+      data("force", T::Float64, 2, "N", "force on each particle"), data("torque", T::Float64, 2, "N m", "torque on each particle"),
+      group("tangential"), data("tangential/first", T::Int32, 1, "1", "first particle of each pair with a history"),
+      data("tangential/second", T::Int32, 1, "1", "second particle of each pair with a history"),
+      data("tangential/history", T::Float64, 2, "m", "tangential spring displacement of each pair"),
+      data("tangential/rolling_history", T::Float64, 2, "m", "rolling displacement of each pair"),
+      group("recording"), attr("recording/layers", T::Int64), data("recording/time", T::Float64, 1, "s", "sample time"),
+      raw(data("recording/stress", T::Float64, 3, "Pa", "layer stress tensors so far [nt][nl][9]")),
+      raw(data("recording/layer_velocity", T::Float64, 3, "m/s", "mean velocity of each layer so far")),
+      data("recording/kinetic", T::Float64, 1, "J", "total kinetic energy so far"),
+      data("recording/elastic", T::Float64, 1, "J", "total elastic energy so far"),
+      data("recording/contacts", T::Float64, 2, "1", "contact ends of each layer so far"),
   });
   return e;
 }
@@ -246,17 +335,37 @@ class Checker {
                             "(corrupted); {}", file_, what, found, wanted, remedy_));
   }
 
-  void attributes(const H5::H5Object& o, const std::string& path) {
+  void attributes(const H5::H5Object& o, const std::string& path, bool dataset = false) {
     const int n = o.getNumAttrs();
     for (int a = 0; a < n; ++a) {
       H5::Attribute attr = o.openAttribute(static_cast<unsigned>(a));
       const std::string name = attr.getName();
       if (is_annotation_attribute(name)) continue;
-      const Entry* e = lookup(path + "@" + name);
       const std::string what = attribute_shown(path, name);
-      if (!e) unexpected("an " + what, name);
       const H5::DataType type = attr.getDataType();
+      if (dataset && is_dataset_convention_attribute(name)) {
+        // units, long_name, and the dimension-scale attributes HDF5's H5DS functions write: the
+        // references lists are a variable-length sequence (DIMENSION_LIST, one per dimension)
+        // and a compound (REFERENCE_LIST, one per attached dimension); the others one string.
+        const H5T_class_t cls = type.getClass();
+        if (name == "DIMENSION_LIST" || name == "REFERENCE_LIST") {
+          const H5T_class_t want = name == "DIMENSION_LIST" ? H5T_VLEN : H5T_COMPOUND;
+          if (cls != want) wrong(what, describe(type), want == H5T_VLEN ? "variable-length references" : "a compound of references");
+          continue;
+        }
+        if (cls != H5T_STRING) wrong(what, describe(type), type_name(Type::String));
+        single_value(attr, what);
+        continue;
+      }
+      const Entry* e = lookup(path + "@" + name);
+      if (!e) unexpected("an " + what, name);
       if (!matches(type, e->type)) wrong(what, describe(type), type_name(e->type));
+      single_value(attr, what);
+    }
+  }
+
+  void single_value(const H5::Attribute& attr, const std::string& what) const {
+    {
       const H5::DataSpace space = attr.getSpace();
       const H5S_class_t kind = space.getSimpleExtentType();
       if (!(kind == H5S_SCALAR || (kind == H5S_SIMPLE && space.getSimpleExtentNpoints() == 1))) {
@@ -281,7 +390,7 @@ class Checker {
                                                  : (kind == H5S_SCALAR ? "a scalar shape" : "no shape"),
                               e.rank, e.rank == 1 ? "" : "s", remedy_));
     }
-    attributes(set, e.path);
+    attributes(set, e.path, true);
   }
 
   std::string format_, file_, remedy_;
@@ -310,6 +419,18 @@ const Entry* find(const std::string& format, const std::string& path) {
 }
 
 bool is_annotation_attribute(const std::string& name) { return name.rfind("user_", 0) == 0; }
+
+bool is_dataset_convention_attribute(const std::string& name) {
+  return name == "units" || name == "long_name" || name == "CLASS" || name == "NAME" || name == "REFERENCE_LIST" ||
+         name == "DIMENSION_LIST";
+}
+
+// Version 2 (this build): units and long_name on every dataset, dimension scales in results.h5,
+// shuffle + deflate on the large datasets, results.h5 without sigma_zz_scaled by default.
+// Version 1: none of these. Every format is read in both.
+std::int64_t current_version(const std::string&) { return 2; }
+bool readable_version(const std::string&, std::int64_t version) { return version == 1 || version == 2; }
+std::string readable_versions(const std::string&) { return "1 and 2"; }
 bool is_annotation_group(const std::string& group_path, const std::string& child) {
   return group_path == "/" && child == "user";
 }

@@ -16,8 +16,17 @@
 // Adding an attribute or dataset to a format is one line in its table in file_schema.cpp (e.g.
 // `attr("results_checksum", Type::String),` in the analysis table); a file written before the
 // addition still reads (the schema checks what is there; the readers require what they read).
+//
+// The table is also where each dataset's `units` (SI, "1" for dimensionless numbers, counts,
+// indices and flags) and `long_name` live, and, for results.h5, which datasets are HDF5
+// dimension scales and which scale is attached to which dimension of the others:
+// write_file_atomically() (hdf5_util) writes them onto every dataset a writer made, from here,
+// so no writer repeats a unit. Besides the attributes of the tables, every dataset may carry
+// `units`, `long_name` (strings) and the dimension-scale attributes of the HDF5 high-level
+// library (CLASS, NAME, REFERENCE_LIST, DIMENSION_LIST); files of format version 1 carry none.
 #include <H5Cpp.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,7 +40,24 @@ struct Entry {
   Kind kind;
   Type type = Type::Float64;  // attributes and datasets
   int rank = 1;               // datasets
+  // datasets: SI units ("Pa", "m/s", "1" for dimensionless), a short description
+  std::string units, long_name;
+  bool scale = false;               // an HDF5 dimension scale (named after its dataset)
+  // deflated (with shuffle) when of 4 KiB and more; false for the noise-like signals, whose low
+  // mantissa bits do not compress (1.3 - 1.6x at many times the cost: bench/README.md)
+  bool deflate = true;
+  std::vector<std::string> dims;    // per dimension: the path of the scale attached ("" none)
 };
+
+// The format_version new files of `format` get, and the versions its readers accept (every
+// version of every format is read: version 1 files lack the units, scales and compression).
+std::int64_t current_version(const std::string& format);
+bool readable_version(const std::string& format, std::int64_t version);
+// "1 and 2", for messages.
+std::string readable_versions(const std::string& format);
+
+// The attributes every dataset may carry besides those of its format's table.
+bool is_dataset_convention_attribute(const std::string& name);
 
 // The formats with a schema: granwave-packing, granwave-results, granwave-analysis,
 // granwave-checkpoint.

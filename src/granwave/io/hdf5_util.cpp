@@ -1,5 +1,7 @@
 #include "granwave/io/hdf5_util.hpp"
 
+#include <H5Cpp.h>
+#include <hdf5_hl.h>  // H5DS: dimension scales (after hdf5.h)
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -25,6 +27,14 @@ namespace {
 std::atomic<bool> g_accept_unchecked{false};
 
 constexpr hsize_t kChunkBytes = hsize_t{1} << 20;  // at most 1 MiB a chunk
+// Datasets of at least this many bytes are compressed (shuffle + deflate): below it, the filter's
+// overhead is comparable to the saving, and granwave's small datasets are 3 x 3 tensors and
+// per-layer columns of a few KiB.
+constexpr hsize_t kCompressBytes = hsize_t{1} << 12;
+std::atomic<int> g_deflate_level{kDefaultDeflateLevel};
+// The format write_file_atomically() is writing on this thread ("" outside it): its schema says
+// which datasets are deflated.
+thread_local std::string g_writing_format;
 
 // Chunks of at most kChunkBytes: the whole dataset when it fits, else the leading dimensions
 // halved (rounded up) until it does. Never a zero dimension (empty datasets are not chunked).
@@ -51,6 +61,18 @@ void write_impl(H5::Group& group, const std::string& name, const T* data, std::s
   if (total != 0 && !dims.empty()) {
     const auto chunk = chunk_dims(dims, sizeof(T));
     create.setChunk(static_cast<int>(chunk.size()), chunk.data());
+    // Filters in the order they run on writing: byte shuffle and deflate (lossless: the values
+    // read back are the bits written), then fletcher32 over the stored (compressed) chunk, so a
+    // damaged chunk is detected before it is inflated.
+    const int level = g_deflate_level;
+    char where[1024] = {};
+    if (H5Iget_name(group.getId(), where, sizeof where) < 0) where[0] = 0;
+    const std::string path = (std::string(where) == "/" ? "" : std::string(where)) + "/" + name;
+    const schema::Entry* entry = g_writing_format.empty() ? nullptr : schema::find(g_writing_format, path);
+    if (level > 0 && total * sizeof(T) >= kCompressBytes && (!entry || entry->deflate)) {
+      create.setShuffle();
+      create.setDeflate(static_cast<unsigned>(level));
+    }
     create.setFletcher32();
   }
   // The C API, so that a failure is reported here and not swallowed by a destructor: a chunked
@@ -87,6 +109,29 @@ bool fits_storage(hsize_t count, std::size_t element, hsize_t stored) {
   return count == 0 || (element != 0 && count <= stored / element);
 }
 
+// The most bytes the `stored` bytes of a dataset can hold: as many, or for a deflated dataset
+// (format version 2) up to zlib's largest ratio, 1032:1 (deflate cannot do better), so that a
+// corrupted shape still cannot make a reader allocate more than the file can mean.
+hsize_t storage_capacity(const H5::DataSet& set) {
+  const hsize_t stored = set.getStorageSize();
+  const hid_t plist = H5Dget_create_plist(set.getId());
+  bool deflated = false;
+  if (plist >= 0) {
+    const int n = H5Pget_nfilters(plist);
+    for (int k = 0; k < n; ++k) {
+      unsigned flags = 0, filter_config = 0;
+      std::size_t values = 0;
+      if (H5Pget_filter2(plist, static_cast<unsigned>(k), &flags, &values, nullptr, 0, nullptr, &filter_config) == H5Z_FILTER_DEFLATE)
+        deflated = true;
+    }
+    H5Pclose(plist);
+  }
+  constexpr hsize_t kDeflateMaxRatio = 1032;
+  if (!deflated) return stored;
+  return stored > std::numeric_limits<hsize_t>::max() / kDeflateMaxRatio ? std::numeric_limits<hsize_t>::max()
+                                                                          : stored * kDeflateMaxRatio;
+}
+
 // Whether any message of the current HDF5 error stack contains `what`.
 bool stack_mentions(const char* what) {
   struct Search {
@@ -113,7 +158,8 @@ std::string fletcher32_message(const std::string& dataset) {
 
 std::string detail(const H5::Exception& e) {
   const std::string inner = hdf5_error_detail();
-  if (e.getFuncName() == "H5Dwrite" || e.getFuncName() == "H5Dcreate2" || e.getFuncName() == "H5Fflush") return e.getDetailMsg();  // ours, with HDF5's reason
+  if (e.getFuncName() == "H5Dwrite" || e.getFuncName() == "H5Dcreate2" || e.getFuncName() == "H5Fflush" ||
+      e.getFuncName() == "H5DSset_scale" || e.getFuncName() == "H5DSattach_scale") return e.getDetailMsg();  // ours, with HDF5's reason
   return inner.empty() ? e.getDetailMsg() : inner;
 }
 
@@ -145,10 +191,9 @@ Array<T> read_impl(const H5::Group& group, const std::string& name, const std::s
     if (!counted) throw Error(fmt::format("{}: dataset '{}' has a shape too large to exist; the file is corrupted", file, name));
     // A corrupted shape must not make us allocate more than the file holds.
     const std::size_t element = set.getDataType().getSize();
-    const hsize_t stored = set.getStorageSize();
-    if (!fits_storage(total, element, stored)) {
+    if (!fits_storage(total, element, storage_capacity(set))) {
       throw Error(fmt::format("{}: dataset '{}' claims {} values but the file stores only {} bytes of it; the file is "
-                              "truncated or corrupted", file, name, total, stored));
+                              "truncated or corrupted", file, name, total, set.getStorageSize()));
     }
     out.data.resize(total);
     if (total) set.read(out.data.data(), type);
@@ -239,6 +284,9 @@ void hash_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, boo
   std::sort(names.begin(), names.end());
   for (const auto& name : names) {
     if ((root && name == "checksum") || schema::is_annotation_attribute(name)) continue;
+    // The dimension-scale reference lists hold object addresses, which a repack of the file
+    // changes without changing its content: hash_scales() hashes what they mean instead.
+    if (!root && (name == "DIMENSION_LIST" || name == "REFERENCE_LIST")) continue;
     H5::Attribute attr = o.openAttribute(name);
     f.text("A" + path + name);
     const H5::DataType type = attr.getDataType();
@@ -296,6 +344,32 @@ void hash_dataset_values(Fnv& f, const H5::DataSet& set, const H5::DataType& dty
   f.bytes(buffer.data(), buffer.size());
 }
 
+// The dimension scales attached to each dimension of `set` (version 2 files: the signals of
+// results.h5), as the scales' paths: a scale detached, or attached to another dimension, changes
+// the digest. Nothing for a dataset without scales (every file of version 1).
+void hash_scales(Fnv& f, const H5::DataSet& set, std::size_t rank, const std::string& where) {
+  if (!set.attrExists("DIMENSION_LIST")) return;
+  for (std::size_t d = 0; d < rank; ++d) {
+    const int count = H5DSget_num_scales(set.getId(), static_cast<unsigned>(d));
+    if (count < 0) throw Error(fmt::format("the dimension scales of dataset '{}' cannot be read", where));
+    if (count == 0) continue;
+    std::vector<std::string> scales;
+    int index = 0;
+    const herr_t status = H5DSiterate_scales(
+        set.getId(), static_cast<unsigned>(d), &index,
+        [](hid_t, unsigned, hid_t scale, void* data) -> herr_t {
+          char name[512] = {};
+          if (H5Iget_name(scale, name, sizeof name) < 0) return -1;
+          static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+          return 0;
+        },
+        &scales);
+    if (status < 0) throw Error(fmt::format("the dimension scales of dataset '{}' cannot be read", where));
+    f.text("S" + std::to_string(d));
+    for (const auto& s : scales) f.text(s);
+  }
+}
+
 void hash_group(Fnv& f, const H5::Group& g, const std::string& path, bool root, Digest digest) {
   hash_attributes(f, g, path, root, digest);
   std::vector<std::string> names;
@@ -319,11 +393,12 @@ void hash_group(Fnv& f, const H5::Group& g, const std::string& path, bool root, 
       for (auto d : dims) f.number(d);
       bool counted = false;
       const hsize_t total = value_count(dims, counted);
-      if (!counted || !fits_storage(total, dtype.getSize(), set.getStorageSize())) {
+      if (!counted || !fits_storage(total, dtype.getSize(), storage_capacity(set))) {
         throw Error(fmt::format("dataset '{}{}' is larger than what the file stores", path, name));
       }
       hash_dataset_values(f, set, dtype, total, path + name, digest);
       hash_attributes(f, set, path + name + "/", false, digest);
+      if (digest == Digest::Native) hash_scales(f, set, dims.size(), path + name);
     } else if (digest == Digest::Native) {
       f.text("O" + path + name);  // granwave writes none; the schema check refuses them
     }
@@ -514,6 +589,52 @@ std::string write_bytes(const std::filesystem::path& path, const void* data, std
   return failure;
 }
 
+namespace {
+
+// Whether every component of an absolute `path` exists (H5Lexists fails on a missing parent).
+bool path_exists(const H5::H5File& file, const std::string& path) {
+  std::size_t at = 1;
+  while (at <= path.size()) {
+    const std::size_t slash = path.find('/', at);
+    const std::string prefix = path.substr(0, slash);
+    if (H5Lexists(file.getId(), prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (slash == std::string::npos) return true;
+    at = slash + 1;
+  }
+  return true;
+}
+
+// The conventions of the format's schema (io/file_schema.cpp), on every dataset the writer made:
+// its units and long_name, and in results.h5 the dimension scales (time, layer_z) and their
+// attachment to the signals' dimensions, so that netCDF readers and xarray see coordinates.
+void write_conventions(H5::H5File& file, const std::string& format) {
+  const auto& entries = schema::entries(format);
+  for (const auto& e : entries) {
+    if (e.kind != schema::Kind::Dataset || !path_exists(file, e.path)) continue;
+    H5::DataSet set = file.openDataSet(e.path);
+    attribute(set, "units", e.units);
+    attribute(set, "long_name", e.long_name);
+    if (e.scale && H5DSset_scale(set.getId(), e.path.substr(e.path.rfind('/') + 1).c_str()) < 0)
+      throw H5::DataSetIException("H5DSset_scale", fmt::format("making '{}' a dimension scale failed: {}", e.path, hdf5_error_detail()));
+  }
+  for (const auto& e : entries) {
+    if (e.kind != schema::Kind::Dataset || e.dims.empty() || !path_exists(file, e.path)) continue;
+    H5::DataSet set = file.openDataSet(e.path);
+    for (std::size_t d = 0; d < e.dims.size(); ++d) {
+      if (e.dims[d].empty() || !path_exists(file, e.dims[d])) continue;
+      H5::DataSet scale = file.openDataSet(e.dims[d]);
+      if (H5DSattach_scale(set.getId(), scale.getId(), static_cast<unsigned>(d)) < 0)
+        throw H5::DataSetIException("H5DSattach_scale", fmt::format("attaching '{}' to '{}' failed: {}", e.dims[d], e.path,
+                                                                      hdf5_error_detail()));
+    }
+  }
+}
+
+}  // namespace
+
+void set_deflate_level(int level) { g_deflate_level = std::clamp(level, 0, 9); }
+int deflate_level() { return g_deflate_level; }
+
 void write_file_atomically(const std::filesystem::path& path, const std::string& format,
                            const std::function<void(H5::H5File&)>& body) {
   H5::Exception::dontPrint();
@@ -540,11 +661,16 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   std::vector<char> image;
   try {
     {
+      struct Writing {  // the schema's deflate flags for this file's datasets
+        explicit Writing(const std::string& f) { g_writing_format = f; }
+        ~Writing() { g_writing_format.clear(); }
+      } writing(format);
       H5::H5File file(id);  // one more reference, given back when it goes out of scope
       attribute(file, "format", format);
-      attribute(file, "format_version", static_cast<std::int64_t>(kResultsFormatVersion));
+      attribute(file, "format_version", schema::current_version(format));
       attribute(file, "granwave_version", std::string(kVersion));
       body(file);
+      write_conventions(file, format);
       write_checksum(file);  // last: covers everything above
     }
     if (H5Fflush(id, H5F_SCOPE_LOCAL) < 0) throw H5::FileIException("H5Fflush", fmt::format("flushing failed: {}", hdf5_error_detail()));
@@ -644,7 +770,7 @@ H5::H5File open_granwave(const std::string& path, const std::vector<std::string>
   } catch (const Error& e) {
     throw Error(fmt::format("{}; {}", e.what(), own_fix));
   }
-  if (version != kResultsFormatVersion) {
+  if (!schema::readable_version(format, version)) {
     std::string writer = "?";
     try {
       if (has_attribute(file, "granwave_version")) writer = read_string_attribute(file, "granwave_version", path);
@@ -652,7 +778,7 @@ H5::H5File open_granwave(const std::string& path, const std::vector<std::string>
     }
     throw Error(fmt::format("{}: format version {} (written by granwave {}), but this granwave ({}) reads version {}; "
                             "it is from an incompatible granwave version: re-create it with this version ({}), or read it "
-                            "with the granwave that wrote it", path, version, writer, kVersion, kResultsFormatVersion, own_fix));
+                            "with the granwave that wrote it", path, version, writer, kVersion, schema::readable_versions(format), own_fix));
   }
   try {
     schema::check_file(file, format, path, own_fix);

@@ -14,7 +14,9 @@
 //
 // Datasets are written chunked (chunks of at most 1 MiB) with HDF5's fletcher32 filter, so that
 // HDF5 itself detects a damaged chunk on reading; the readers turn that into an Error saying the
-// file is corrupted.
+// file is corrupted. Datasets of 4 KiB and more are also byte-shuffled and deflated (lossless).
+// write_file_atomically() gives every dataset the `units` and `long_name` of its format's schema
+// and, in results.h5, the dimension scales (io/file_schema.hpp).
 #include <H5Cpp.h>
 
 #include <cstdint>
@@ -66,6 +68,15 @@ std::string content_checksum(const H5::H5File& file);
 // in the file's own datatypes. Still verified (with the schema checks) so those files load.
 std::string legacy_content_checksum(const H5::H5File& file);
 void write_checksum(H5::H5File& file);
+
+// Process-wide: the deflate level of the datasets of at least 4 KiB (with byte shuffle; 0: no
+// compression, fletcher32 only). The default is chosen in bench/README.md ("HDF5 write cost"):
+// level 1 saves nearly as much as 6 on granwave's signals and costs least time. The values read
+// back are the same bits at any level. write_results() uses the case's [output] deflate_level
+// for its file and puts the level back.
+inline constexpr int kDefaultDeflateLevel = 1;
+void set_deflate_level(int level);
+int deflate_level();
 
 // Process-wide: whether open_checked()/open_granwave() read files that carry no checksum (off by
 // default; `--accept-unchecked` of granwave run/analyse/info turns it on).

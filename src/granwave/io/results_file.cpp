@@ -9,8 +9,22 @@
 
 namespace granwave {
 
+namespace {
+
+// The deflate level of one write, put back afterwards (also when the write throws).
+struct DeflateLevel {
+  int before = h5::deflate_level();
+  explicit DeflateLevel(int level) { h5::set_deflate_level(level); }
+  ~DeflateLevel() { h5::set_deflate_level(before); }
+  DeflateLevel(const DeflateLevel&) = delete;
+  DeflateLevel& operator=(const DeflateLevel&) = delete;
+};
+
+}  // namespace
+
 void write_results(const std::filesystem::path& path, const Config& config, const WaveResult& r,
                    const std::string& packing_file) {
+  const DeflateLevel level(config.output.deflate_level);  // [output] deflate_level (default 1)
   h5::write_file_atomically(path, "granwave-results", [&](H5::H5File& file) {
     h5::attribute(file, "name", config.name);
     h5::attribute(file, "config", to_toml(config));
@@ -25,6 +39,9 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::attribute(file, "tangential_stiffness", lattice_tangential_stiffness(config));
     h5::attribute(file, "contact_law", contact_law(config).describe());
     h5::attribute(file, "velocity", config.wave.velocity);
+    h5::attribute(file, "mode", config.wave.mode);    // the source's axis: "p" along z, "s" along x
+    h5::attribute(file, "pulse", config.wave.pulse);  // kick | ricker | burst
+    h5::attribute(file, "frequency", config.wave.frequency);
     h5::attribute(file, "excited_layer", static_cast<std::int64_t>(config.wave.excited_layer));
     h5::attribute(file, "time_step", r.time_step);
     h5::attribute(file, "sample_interval", r.sample_interval);
@@ -44,14 +61,19 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);
     h5::write(file, "time", rec.time, {nt});
     h5::write(file, "layer_z", r.layer_z, {nl});
-    std::vector<double> szz(nt * nl), scaled(nt * nl);
+    h5::write(file, "component", std::vector<std::int32_t>{0, 1, 2}, {3});  // the x, y, z axis (a dimension scale)
+    // stress is the record; sigma_zz (its zz component, what most readers want) is kept too;
+    // sigma_zz_scaled = sigma_zz / sigma_zz0 only on request ([output] derived = "all"): every
+    // reader derives it where it is absent (docs/hdf5-layout.md, "Derived datasets").
+    std::vector<double> szz(nt * nl);
     for (hsize_t t = 0; t < nt; ++t)
-      for (hsize_t l = 0; l < nl; ++l) {
-        szz[t * nl + l] = rec.sigma_zz(t, static_cast<int>(l));
-        scaled[t * nl + l] = szz[t * nl + l] / r.sigma_zz0;
-      }
+      for (hsize_t l = 0; l < nl; ++l) szz[t * nl + l] = rec.sigma_zz(t, static_cast<int>(l));
     h5::write(file, "sigma_zz", szz, {nt, nl});
-    h5::write(file, "sigma_zz_scaled", scaled, {nt, nl});
+    if (config.output.derived == "all") {
+      std::vector<double> scaled(nt * nl);
+      for (std::size_t k = 0; k < szz.size(); ++k) scaled[k] = szz[k] / r.sigma_zz0;
+      h5::write(file, "sigma_zz_scaled", scaled, {nt, nl});
+    }
     h5::write(file, "stress", rec.stress, {nt, nl, 3, 3});
     h5::write(file, "layer_velocity", rec.layer_velocity, {nt, nl, 3});
     h5::write(file, "layer_contacts", rec.contacts, {nt, nl});

@@ -18,7 +18,7 @@ struct WaveResult {
   Tensor3 mean_equilibrium_stress{};       // of all mobile layers [Pa]
   double sigma_zz0 = 0.0;                  // zz of the above [Pa]
   double elastic_energy0 = 0.0;            // static elastic energy [J]
-  double injected_energy = 0.0;            // kinetic energy given by the kick [J]
+  double injected_energy = 0.0;            // kinetic energy given by the kick; a driven pulse: the excited layer's at its peak velocity [J]
   double coordination_number = 0.0;
   double layer_spacing = 0.0;
   double time_step = 0.0;

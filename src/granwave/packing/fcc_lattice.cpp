@@ -3,8 +3,31 @@
 #include <fmt/format.h>
 
 #include "granwave/core/error.hpp"
+#include "granwave/io/config.hpp"
 
 namespace granwave {
+
+LatticeSpec lattice_spec(const PackingConfig& c) {
+  LatticeSpec s;
+  s.nx = c.nx;
+  s.ny = c.ny;
+  s.nz = c.layers;
+  s.radius = c.radius;
+  s.overlap = c.overlap();
+  s.density = c.density;
+  s.periodic_z = c.boundary_z == "periodic";
+  s.frozen_ends = c.boundary_z == "frozen_layers";
+  return s;
+}
+
+Box fcc_square_layers_box(const LatticeSpec& spec) {
+  const double l = spec.spacing(), d = spec.layer_spacing();
+  Box box;
+  box.lo = {0.0, 0.0, spec.periodic_z ? 0.0 : (spec.first_layer() - 0.5) * d};
+  box.hi = {spec.nx * l, spec.ny * l, spec.periodic_z ? spec.nz * d : (spec.last_layer() + 1.5) * d};
+  box.periodic = {true, true, spec.periodic_z};
+  return box;
+}
 
 Packing build_fcc_square_layers(const LatticeSpec& spec) {
   if (spec.periodic_z && spec.nz % 2 != 0) {
@@ -18,9 +41,8 @@ Packing build_fcc_square_layers(const LatticeSpec& spec) {
   packing.layer_spacing = d;
   packing.density = spec.density;
 
-  const bool boundary = !spec.periodic_z && spec.frozen_ends;
-  const int first = boundary ? -1 : 0;
-  const int last = boundary ? spec.nz : spec.nz - 1;
+  const int first = spec.first_layer();
+  const int last = spec.last_layer();
   const std::size_t count = static_cast<std::size_t>(spec.nx) * spec.ny * (last - first + 1);
   auto& particles = packing.particles;
   particles.reserve(count);
@@ -29,16 +51,13 @@ Packing build_fcc_square_layers(const LatticeSpec& spec) {
     const bool frozen = k < 0 || k >= spec.nz;
     for (int iy = 0; iy < spec.ny; ++iy) {
       for (int ix = 0; ix < spec.nx; ++ix) {
-        const Vec3 p{(ix + 0.25) * l + shift, (iy + 0.25) * l + shift, (k + 0.5) * d};
+        const Vec3 p{(ix + 0.25) * l + shift, (iy + 0.25) * l + shift, spec.layer_height(k)};
         particles.add(p, spec.radius, spec.density, k, frozen);
       }
     }
   }
 
-  Box& box = packing.box;
-  box.lo = {0.0, 0.0, spec.periodic_z ? 0.0 : (first - 0.5) * d};
-  box.hi = {spec.nx * l, spec.ny * l, spec.periodic_z ? spec.nz * d : (last + 1.5) * d};
-  box.periodic = {true, true, spec.periodic_z};
+  packing.box = fcc_square_layers_box(spec);
   return packing;
 }
 

@@ -16,6 +16,8 @@
 
 namespace granwave {
 
+struct PackingConfig;
+
 struct LatticeSpec {
   int nx = 4, ny = 4, nz = 200;  // spheres per layer along x, y; number of layers
   double radius = 1e-3;          // a0 [m]
@@ -26,7 +28,19 @@ struct LatticeSpec {
 
   double spacing() const { return lattice_branch_length(radius, overlap); }        // l
   double layer_spacing() const { return lattice_layer_spacing(radius, overlap); }  // d = l / sqrt(2)
+  bool boundary_layers() const { return !periodic_z && frozen_ends; }  // layers -1 and nz, frozen
+  int first_layer() const { return boundary_layers() ? -1 : 0; }
+  int last_layer() const { return boundary_layers() ? nz : nz - 1; }
+  // The height of layer k's centres in the ideal lattice, (k + 1/2) d [m].
+  double layer_height(int k) const { return (k + 0.5) * layer_spacing(); }
 };
+
+// The lattice of a case's [packing] section (boundary_z: periodic, frozen_layers or free).
+LatticeSpec lattice_spec(const PackingConfig& packing);
+
+// The box of the lattice: periodic along x and y (nx l by ny l); along z half a layer spacing
+// beyond the first and last layer, or nz d and periodic with periodic_z.
+Box fcc_square_layers_box(const LatticeSpec& spec);
 
 // The lattice at its ideal positions, every sphere of radius a0, all at rest.
 Packing build_fcc_square_layers(const LatticeSpec& spec);

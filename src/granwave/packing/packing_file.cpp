@@ -39,17 +39,19 @@ std::string where(const Packing& p, std::size_t i) {
 //   - no two spheres overlap by more than 10 delta + 2 da (a lattice contact has at most
 //     delta + 2 da; relaxation reduces it) or have centres closer than half their radii's sum.
 void validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name) {
-  const std::string fix = h5::remedy(kPackingFormat);
-  auto refuse = [&](const std::string& what) {
-    throw Error(fmt::format("{}: {}; the packing was changed after granwave wrote it and would run with wrong physics; {}",
-                            name, what, fix));
-  };
+  const std::string advice =
+      fmt::format("the packing was changed after granwave wrote it and would run with wrong physics; {}", h5::remedy(kPackingFormat));
   Config config;
   try {
     config = parse_config(config_toml, name + " (its config attribute)");
   } catch (const Error& e) {
-    refuse(fmt::format("its config attribute is not a valid case ({})", e.what()));
+    throw Error(fmt::format("{}: its config attribute is not a valid case ({}); {}", name, e.what(), advice));
   }
+  validate_packing(packing, config, name, advice);
+}
+
+void validate_packing(const Packing& packing, const Config& config, const std::string& name, const std::string& advice) {
+  auto refuse = [&](const std::string& what) { throw Error(fmt::format("{}: {}; {}", name, what, advice)); };
   const PackingConfig& c = config.packing;
   const double a0 = c.radius, delta = c.overlap(), da = c.half_width();
   if (packing.layers != c.layers)

@@ -32,5 +32,8 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info = null
 // Throws Error (naming `name`, the particles and the fix) when `packing` cannot be a packing that
 // granwave made for the case `config_toml`: see packing_file.cpp for the checks and their limits.
 void validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name);
+// The same checks against a resolved case; a refusal reads "NAME: what is wrong; ADVICE".
+struct Config;
+void validate_packing(const Packing& packing, const Config& config, const std::string& name, const std::string& advice);
 
 }  // namespace granwave

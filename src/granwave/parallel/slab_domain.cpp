@@ -237,6 +237,20 @@ void SlabDomain::refresh_ghosts() {
   }
 }
 
+void SlabDomain::share_ghost_velocities() {
+  const Particles& p = local_.particles;
+  out_down_.clear(), out_up_.clear();
+  for (std::uint32_t i : send_down_) put(out_down_, p.velocity[i]);
+  for (std::uint32_t i : send_up_) put(out_up_, p.velocity[i]);
+  in_down_.resize(3 * from_down_);
+  in_up_.resize(3 * from_up_);
+  comm_.exchange_known(out_down_, out_up_, in_down_, in_up_);
+  Particles& q = local_.particles;
+  const std::size_t owned = local_.owned();
+  for (std::size_t k = 0; k < from_down_; ++k) q.velocity[owned + k] = take(in_down_.data() + 3 * k);
+  for (std::size_t k = 0; k < from_up_; ++k) q.velocity[owned + from_down_ + k] = take(in_up_.data() + 3 * k);
+}
+
 void SlabDomain::rebuild() {
   Particles& p = local_.particles;
   const std::size_t owned = local_.owned();

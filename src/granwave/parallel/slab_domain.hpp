@@ -31,6 +31,18 @@ class SlabDomain {
   SlabDomain(const Communicator& comm, const System& full);
 
   const System& system() const { return local_; }
+  // For output that takes a contact snapshot of the slab (VTK frames, io/vtk_writer.hpp): it
+  // may replace system.contacts, nothing else.
+  System& system_for_output() { return local_; }
+  // Between steps, for the drive of a pulse (excite/source.hpp): it may change the velocities and
+  // inverse masses of owned particles, nothing else.
+  System& system_between_steps() { return local_; }
+
+  // Copies the owners' velocities to the ghosts (every rank calls it). The steps send ghosts
+  // positions (and, for a damped law, the velocities after the drift) only: a contact snapshot
+  // between steps that reads velocities (the dashpot) needs this first. Changes nothing that
+  // the next step reads.
+  void share_ghost_velocities();
 
   // One velocity-Verlet step of the whole packing (every rank calls it). `stop`: this rank's
   // stop request; returns true when any rank asked to stop (all ranks then stop together).

@@ -29,6 +29,37 @@ AnalysisSettings analysis_settings(const AnalysisConfig& c) {
   return s;
 }
 
+AnalysisSettings analysis_settings(const Config& recorded, const std::vector<std::string>& assignments,
+                                   const std::string& origin) {
+  for (const std::string& a : assignments) {
+    const std::string key = a.substr(0, a.find('='));
+    const auto dot = key.find('.');
+    if (dot == std::string::npos) continue;
+    std::string section = key.substr(0, dot);
+    while (!section.empty() && section.front() == ' ') section.erase(section.begin());
+    if (section != "analysis") {
+      throw Error(fmt::format("{} \"{}\": the analysis reads a finished run and changes only [analysis] keys; to change "
+                              "[{}], edit the case and run it again (granwave run CASE --out DIR --force)",
+                              origin, a, section));
+    }
+  }
+  return analysis_settings(with_assignments(recorded, assignments, "analysis", origin).analysis);
+}
+
+namespace {
+
+// The [nt][nl] components (a, b) of the [nt][nl][3][3] dataset `stress`.
+h5::Array<double> stress_component(const H5::H5File& file, const std::string& name, int a, int b) {
+  const auto stress = h5::read_doubles(file, "stress", name);
+  if (stress.dims.size() != 4 || stress.dims[2] != 3 || stress.dims[3] != 3)
+    throw Error(fmt::format("{}: stress is not [nt][nl][3][3] and there is no sigma_zz; the file is inconsistent", name));
+  h5::Array<double> out{std::vector<double>(stress.data.size() / 9), {stress.dims[0], stress.dims[1]}};
+  for (std::size_t k = 0; k < out.data.size(); ++k) out.data[k] = stress.data[9 * k + 3 * a + b];
+  return out;
+}
+
+}  // namespace
+
 CaseData read_case_data(const std::filesystem::path& results_h5) {
   const std::string name = results_h5.string();
   H5::H5File file = h5::open_checked(name, "granwave-results");
@@ -46,13 +77,21 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
       d.tangential_stiffness = h5::read_double_attribute(file, "tangential_stiffness", name);
     d.polydispersity = h5::read_double_attribute(file, "polydispersity", name);
     d.velocity = h5::read_double_attribute(file, "velocity", name);
+    if (h5::has_attribute(file, "mode")) d.mode = h5::read_string_attribute(file, "mode", name);  // (earlier files: P)
+    if (d.mode != "p" && d.mode != "s")
+      throw Error(fmt::format("{}: mode = \"{}\" is not a wave mode granwave analyses (\"p\" or \"s\")", name, d.mode));
+    // the analysed component: sigma_zz (P), sigma_xz (S)
+    const int row = d.mode == "s" ? 0 : 2;
     d.sigma_zz0 = h5::read_double_attribute(file, "sigma_zz0", name);
     // what the analysis file records of the results it analysed (a stale analysis shows)
     if (h5::has_attribute(file, "checksum")) d.checksum = h5::read_string_attribute(file, "checksum", name);
 
     auto time = h5::read_doubles(file, "time", name);
     auto z = h5::read_doubles(file, "layer_z", name);
-    auto szz = h5::read_doubles(file, "sigma_zz", name);
+    // sigma_zz, or where a file stores only the primary record, the zz component of `stress`
+    // (the derived datasets are optional: docs/hdf5-layout.md, "Derived datasets")
+    auto szz = d.mode == "p" && file.nameExists("sigma_zz") ? h5::read_doubles(file, "sigma_zz", name)
+                                                            : stress_component(file, name, row, 2);
     H5::Group eq = file.openGroup("equilibrium");
     auto rest = h5::read_doubles(eq, "layer_stress", name);
     const std::size_t nt = time.data.size(), nl = z.data.size();
@@ -68,7 +107,7 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.time = std::move(time.data);
     d.layer_z = std::move(z.data);
     d.rest_sigma_zz.resize(nl);
-    for (std::size_t l = 0; l < nl; ++l) d.rest_sigma_zz[l] = rest.data[9 * l + 8];
+    for (std::size_t l = 0; l < nl; ++l) d.rest_sigma_zz[l] = rest.data[9 * l + 3 * row + 2];
     d.signal = std::move(szz.data);
     if (file.nameExists("layer_contacts")) {
       auto zc = h5::read_doubles(file, "layer_contacts", name);
@@ -163,7 +202,12 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   th.lattice_spacing = lattice_branch_length(data.radius, data.overlap);
   th.particle_mass = sphere_mass_by_pow(data.radius, data.density);
   th.lattice_speed = th.lattice_spacing * std::sqrt((data.stiffness + data.tangential_stiffness) / th.particle_mass);
-  th.fastest_speed = std::max(th.lattice_speed, th.p_speed_z);
+  th.s_speed_zx = std::sqrt(th.tensor(0, 2, 0, 2) / th.tensor.density);
+  const bool shear = data.mode == "s";
+  th.mode_speed = shear ? th.s_speed_zx : th.p_speed_z;
+  // the monodisperse lattice's S wave along z: C_xzxz = C_zzzz / 2 with or without k_t
+  th.fastest_speed = shear ? std::max(th.lattice_speed / std::numbers::sqrt2, th.s_speed_zx)
+                           : std::max(th.lattice_speed, th.p_speed_z);
   try {
     th.relaxed = analysis::relaxed_moduli(data.network);
   } catch (const Error& e) {
@@ -175,6 +219,8 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
     relaxed.c = th.relaxed.relaxed;
     th.p_speed_z_born = analysis::p_wave_speed_z(born);
     th.p_speed_z_relaxed = analysis::p_wave_speed_z(relaxed);
+    th.s_speed_zx_relaxed = std::sqrt(relaxed(0, 2, 0, 2) / relaxed.density);
+    th.mode_speed_relaxed = shear ? th.s_speed_zx_relaxed : th.p_speed_z_relaxed;
     th.stress_term_share = th.relaxed.stress_term[analysis::index4(2, 2, 2, 2)] / th.relaxed.affine[analysis::index4(2, 2, 2, 2)];
     th.christoffel_relaxed = analysis::christoffel_speeds_xyz(relaxed);
   }
@@ -253,7 +299,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   for (std::size_t i = 0; i < ne; ++i)
     for (std::size_t n = 0; n < nt; ++n) traces[i * nt + n] = data.signal[n * nl + r.fit_layers[i]];
   auto signal_of = [&](std::size_t i) { return std::span<const double>(traces).subspan(i * nt, nt); };
-  r.tracked = analysis::track_main_lobe(data.time, signal_of, pos, gate_start, cut, floor, th.p_speed_z, settings.track);
+  r.tracked = analysis::track_main_lobe(data.time, signal_of, pos, gate_start, cut, floor, th.mode_speed, settings.track);
   r.front_time.resize(ne);
   for (std::size_t i = 0; i < ne; ++i) {
     const auto& p = r.picks[r.fit_layers[i]];
@@ -268,7 +314,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   // The main pulse's spectra over distance: attenuation, cut-off, band peaks.
   throw_if_stop_requested(stopped);
   r.attenuation = analysis::attenuation(data.time, signal_of, pos, r.tracked.lobe_time, cut, r.lobe_fit.first, r.lobe_fit.last,
-                                        r.lobe_fit.ok ? r.lobe_fit.speed : th.p_speed_z, settings.attenuation);
+                                        r.lobe_fit.ok ? r.lobe_fit.speed : th.mode_speed, settings.attenuation);
   r.alpha_10khz = r.attenuation.alpha_at(10e3);
   if (r.attenuation.cutoff_frequency.size() > 150) r.cutoff_layer150 = r.attenuation.cutoff_frequency[150];
 
@@ -312,7 +358,10 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   r.dispersion_end_time = data.time[nd - 1];
   r.dispersion = analysis::dispersion_map(std::span<const double>(data.signal).first(nd * nl), nd, nl, data.sample_interval,
                                           d, settings.dispersion);
-  const analysis::LatticeDispersion lattice{data.stiffness, th.particle_mass, d};
+  // the lattice's branch of the mode: P with k_n; S with (k_n + k_t) / 2 (exact without k_t; with
+  // it, the branch the spins' coupling bends down at short wavelengths)
+  const analysis::LatticeDispersion lattice{shear ? 0.5 * (data.stiffness + data.tangential_stiffness) : data.stiffness,
+                                            th.particle_mass, d};
   r.analytic_frequency.resize(r.dispersion.wavenumbers);
   for (std::size_t m = 0; m < r.dispersion.wavenumbers; ++m) r.analytic_frequency[m] = lattice.frequency(r.dispersion.wavenumber[m]);
   throw_if_stop_requested(stopped);

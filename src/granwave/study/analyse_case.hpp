@@ -7,7 +7,11 @@
 // stress of each layer (equilibrium/layer_stress, zz). The per-layer rest stress is used instead of
 // the mean sigma_zz0: in a relaxed polydisperse packing the layers' rest stresses differ from the
 // mean by amounts comparable to the wave's amplitude. (At t = 0 the positions are those at rest, so
-// s[0][l] = 0.)
+// s[0][l] = 0.) An S wave (results@mode = "s", the source moved along x) is analysed the same way
+// on sigma_xz, compression-positive too (a source moving along +x sends a positive lobe), with the
+// theory's S speed sqrt(C_xzxz / rho) in place of v_P,z for the tracking, and v_bound and the
+// gate's v_max from the S waves: max(l sqrt(k/m) / sqrt 2, v_S,zx) (on the monodisperse lattice
+// C_xzxz = C_zzzz / 2, with or without tangential springs).
 //
 // Geometry: the source is the excited layer e at z_e. Entries of the speed fits are ordered by
 // distance from the source on its far side (towards the farther boundary), entry 0 = the source
@@ -47,6 +51,11 @@ namespace granwave {
 
 // The analysis settings of a case's [analysis] section (the others at their defaults).
 AnalysisSettings analysis_settings(const AnalysisConfig& config);
+// The analysis settings of a recorded case with `key=value` assignments on top (`granwave analyse
+// --set`, granwave.analyse(**settings)): bare keys and `analysis.` keys only, since the analysis
+// cannot change the run it reads. Throws Error naming the assignment (origin) and the fix.
+AnalysisSettings analysis_settings(const Config& recorded, const std::vector<std::string>& assignments,
+                                   const std::string& origin);
 
 // Reads a results file (format granwave-results). Throws Error for a missing, foreign, truncated or
 // inconsistent file, or a non-uniform time axis.

@@ -8,18 +8,7 @@
 
 namespace granwave {
 
-LatticeSpec lattice_spec(const Config& c) {
-  LatticeSpec s;
-  s.nx = c.packing.nx;
-  s.ny = c.packing.ny;
-  s.nz = c.packing.layers;
-  s.radius = c.packing.radius;
-  s.overlap = c.packing.overlap();
-  s.density = c.packing.density;
-  s.periodic_z = c.packing.boundary_z == "periodic";
-  s.frozen_ends = c.packing.boundary_z == "frozen_layers";
-  return s;
-}
+LatticeSpec lattice_spec(const Config& c) { return lattice_spec(c.packing); }
 
 Packing build_packing(const Config& c) {
   Packing packing = build_fcc_square_layers(lattice_spec(c));

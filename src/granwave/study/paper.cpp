@@ -23,12 +23,10 @@
 #include "granwave/study/child_process.hpp"
 #include "granwave/study/output_folder.hpp"
 #include "granwave/study/reference_study.hpp"
+#include "granwave/study/figure_scripts.hpp"
 #include "granwave/study/relax_case.hpp"
 #include "granwave/study/wave_experiment.hpp"
 
-#ifndef GRANWAVE_SOURCE_DIR
-#error "GRANWAVE_SOURCE_DIR (where python/ lies) must be defined by the build (CMakeLists.txt)"
-#endif
 
 namespace granwave {
 
@@ -70,8 +68,8 @@ constexpr std::size_t kRealisationValues = 12;  // as doubles, for the gather
 Realisation realisation_of(double coordination, const AnalysisResult& a) {
   Realisation r;
   r.coordination = coordination;
-  r.v_theory = a.theory.p_speed_z;
-  r.v_relaxed = a.theory.p_speed_z_relaxed;
+  r.v_theory = a.theory.mode_speed;  // (the reference study's P waves: p_speed_z; an S case's: s_speed_zx)
+  r.v_relaxed = a.theory.mode_speed_relaxed;
   r.v_main_lobe = a.lobe_fit.ok ? a.lobe_fit.speed : NAN;
   r.v_front = a.front_fit.ok ? a.front_fit.speed : NAN;
   r.v_threshold = a.lobe_threshold_fit.ok ? a.lobe_threshold_fit.speed : NAN;
@@ -327,7 +325,7 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
     throw Error(why);
   };
   if (settings.figures) {
-    const fs::path script = settings.figures_script.empty() ? fs::path(GRANWAVE_SOURCE_DIR) / "python" / "figures.py"
+    const fs::path script = settings.figures_script.empty() ? figure_script_path("figures.py")
                                                             : settings.figures_script;
     if (!fs::exists(script)) figures_failed(fmt::format("figures: {} not found; give --figures-script, or --no-figures", script.string()), {});
     const fs::path staged = folder.stage("figures/signals.png").parent_path();
@@ -335,9 +333,11 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
                                         "--table", folder.stage("table.csv").string(), "--cases"};
     for (const auto& c : figure_cases) command.push_back(c.string());
     progress.note("figures: " + shell_words(command));
-    const int status = run_child(command);
+    std::string output;  // --quiet: the script's lines only if it fails
+    const int status = run_child(command, progress.quiet() ? &output : nullptr);
     throw_if_stop_requested("the figures (the finished realisations are kept: `granwave paper --resume` makes the table and figures)");
     if (status != 0) {
+      show_captured_output("the figure script", output);
       figures_failed(fmt::format("figures: the figure script failed (exit {}; command: {}); the table and results are written. "
                                  "Is python3 with numpy, h5py and matplotlib installed (scripts/install-deps.sh)?",
                                  status, shell_words(command)), staged);
@@ -351,9 +351,11 @@ void write_outputs(const PaperSettings& settings, const std::vector<PaperRow>& r
           settings.python, packing_script.string(), "--packings", (figure_cases.front() / "packing.h5").string(),
           (figure_cases.back() / "packing.h5").string(), "--out", folder.stage("figures/packing.png").string()};
       progress.note("figures: " + shell_words(packing_command));
-      const int packing_status = run_child(packing_command);
+      std::string packing_output;
+      const int packing_status = run_child(packing_command, progress.quiet() ? &packing_output : nullptr);
       throw_if_stop_requested("the packing figure (the finished realisations are kept: `granwave paper --resume` makes the table and figures)");
       if (packing_status != 0) {
+        show_captured_output("the packing figure", packing_output);
         figures_failed(fmt::format("figures: the packing figure failed (exit {}; command: {}); the table, results and other "
                                    "figures are written", packing_status, shell_words(packing_command)),
                        folder.partial() / "figures" / "packing.png");

@@ -28,7 +28,7 @@ struct PaperSettings {
   bool resume = false;           // continue an interrupted study: keep its complete, verified realisations
   bool figures = true;
   std::string python = "/usr/bin/python3";
-  std::filesystem::path figures_script;  // python/figures.py of the source tree by default
+  std::filesystem::path figures_script;  // default: study/figure_scripts.hpp (installed, else the source tree's)
 };
 
 struct Statistic {

@@ -10,10 +10,12 @@
 
 namespace granwave {
 
-RelaxedCase relax_case(const Config& config, Progress& progress) {
+RelaxedCase relax_case(const Config& config, Progress& progress) { return relax_packing(build_packing(config), config, progress); }
+
+RelaxedCase relax_packing(Packing packing, const Config& config, Progress& progress) {
   RelaxedCase result;
   // The particles move into the system (one copy in memory) and back into the packing at the end.
-  result.packing = build_packing(config);
+  result.packing = std::move(packing);
   System system = make_system(std::move(result.packing), config);
 
   RelaxationSettings settings;
@@ -23,7 +25,7 @@ RelaxedCase relax_case(const Config& config, Progress& progress) {
   settings.time_step = relaxation_time_step(config);
 
   const bool already_static = config.packing.polydispersity == 0.0;
-  progress.begin(fmt::format("relax {}", config.name), settings.max_steps, "steps");
+  progress.begin(fmt::format("relax {}", config.name), settings.max_steps, "steps", Progress::Total::AtMost);
   // A stop request ends the relaxation at its next check (every few steps): nothing of it is kept.
   result.report = relax_fire(system, settings, [&](std::int64_t step, double) {
     throw_if_stop_requested(fmt::format("the relaxation of '{}' (FIRE step {}); nothing of it was kept", config.name, step));

@@ -17,5 +17,8 @@ struct RelaxedCase {
 
 // Throws Error if the relaxation does not meet its stop criterion within max_steps.
 RelaxedCase relax_case(const Config& config, Progress& progress);
+// The same from a given packing of the case (one imported from another program): FIRE from its
+// positions. A packing already at equilibrium (within the tolerances) is returned unmoved.
+RelaxedCase relax_packing(Packing packing, const Config& config, Progress& progress);
 
 }  // namespace granwave

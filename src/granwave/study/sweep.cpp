@@ -11,12 +11,10 @@
 #include "granwave/study/analyse_case.hpp"
 #include "granwave/study/child_process.hpp"
 #include "granwave/study/output_folder.hpp"
+#include "granwave/study/figure_scripts.hpp"
 #include "granwave/study/relax_case.hpp"
 #include "granwave/study/wave_experiment.hpp"
 
-#ifndef GRANWAVE_SOURCE_DIR
-#error "GRANWAVE_SOURCE_DIR (where python/ lies) must be defined by the build (CMakeLists.txt)"
-#endif
 
 namespace granwave {
 
@@ -31,8 +29,8 @@ double speed_of(const analysis::SpeedFit& f) { return f.ok ? f.speed : NAN; }
 SweepRow row_of(double v0, const AnalysisResult& a) {
   SweepRow r;
   r.velocity = v0;
-  r.v_theory = a.theory.p_speed_z;
-  r.v_relaxed = a.theory.p_speed_z_relaxed;
+  r.v_theory = a.theory.mode_speed;  // (the reference study's P waves: p_speed_z; an S case's: s_speed_zx)
+  r.v_relaxed = a.theory.mode_speed_relaxed;
   r.v_main_lobe = speed_of(a.lobe_fit);
   r.v_main_lobe_error = a.lobe_fit.ok ? a.lobe_fit.speed_error : NAN;
   r.v_front = speed_of(a.front_fit);
@@ -107,13 +105,15 @@ std::vector<SweepRow> run_sweep(const Config& config, const SweepSettings& setti
   write_text_atomically(folder.stage("sweep.csv"), sweep_table_csv(rows));
   write_text_atomically(folder.stage("sweep.md"), sweep_table_markdown(rows));
   if (settings.figures) {
-    const fs::path script = settings.figure_script.empty() ? fs::path(GRANWAVE_SOURCE_DIR) / "python" / "sweep_figure.py"
+    const fs::path script = settings.figure_script.empty() ? figure_script_path("sweep_figure.py")
                                                            : settings.figure_script;
     const std::vector<std::string> command = {settings.python, script.string(), "--table", folder.stage("sweep.csv").string(),
                                               "--out", folder.stage("sweep.png").string()};
     progress.note("figure: " + shell_words(command));
-    const int status = run_child(command);
+    std::string output;  // --quiet: the script's lines only if it fails
+    const int status = run_child(command, progress.quiet() ? &output : nullptr);
     if (status != 0) {
+      show_captured_output("the figure script", output);
       folder.commit();  // the table and the runs stay
       throw Error(fmt::format("sweep: the figure script failed (exit {}; command: {}); the table and runs are written",
                               status, shell_words(command)));

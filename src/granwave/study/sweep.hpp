@@ -21,7 +21,7 @@ struct SweepSettings {
   bool force = false;
   bool figures = true;
   std::string python = "/usr/bin/python3";
-  std::filesystem::path figure_script;  // python/sweep_figure.py of the source tree by default
+  std::filesystem::path figure_script;  // default: study/figure_scripts.hpp (installed, else the source tree's)
 };
 
 struct SweepRow {

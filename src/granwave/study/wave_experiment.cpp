@@ -10,6 +10,7 @@
 #include "granwave/core/error.hpp"
 #include "granwave/core/stop.hpp"
 #include "granwave/engine/integrator.hpp"
+#include "granwave/excite/source.hpp"
 #include "granwave/study/case_setup.hpp"
 #include "granwave/parallel/slab_domain.hpp"
 #include "granwave/study/checkpoint.hpp"
@@ -60,19 +61,6 @@ void record_equilibrium(const System& system, const ForceSample& sample, const L
   result.layer_z = mean_layer_heights(system.particles, geometry.layers);
 }
 
-// The excitation: every mobile particle of the excited layer gets v_z = v0. Returns the kinetic
-// energy given [J].
-double kick_excited_layer(Particles& p, const WaveConfig& wave) {
-  double injected = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!p.frozen[i] && p.layer[i] == wave.excited_layer) {
-      p.velocity[i].z = wave.velocity;
-      injected += 0.5 * p.mass[i] * wave.velocity * wave.velocity;
-    }
-  }
-  return injected;
-}
-
 // --resume: the state and the samples of the checkpoint, which must be of this case and run.
 // Returns the first step still to do.
 std::int64_t resume_from_checkpoint(const std::filesystem::path& path, const Config& config,
@@ -107,7 +95,7 @@ double runaway_energy(const Config& config, const WaveResult& result) {
   return result.elastic_energy0 + 1e3 * result.injected_energy + 1e-6 * energy_scale;
 }
 
-// The time stepping after the kick: in one process, or, with several MPI ranks, each rank its
+// The time stepping after the kick (or with the pulse's drive in its first steps): in one process, or, with several MPI ranks, each rank its
 // slab (the whole system is let go), with the samples, checkpoints, VTK frames and stop
 // requests that fall between the steps.
 class WaveStepping {
@@ -116,20 +104,18 @@ class WaveStepping {
                const Config& config, const WaveOptions& options, const std::string& config_toml)
       : system_(system), sample_(sample), recorder_(recorder), geometry_(geometry), config_(config),
         options_(options), config_toml_(config_toml), dt_(config.wave.time_step), every_(sample_every(config)),
+        drive_(wave_pulse(config), config.wave.excited_layer, source_axis(config), config.wave.time_step),
         // Checkpoints fall on sampling steps, right after the blow-up check: a checkpoint is a good state.
         checkpoint_every_(options.checkpoint_every > 0 ? ((options.checkpoint_every + every_ - 1) / every_) * every_ : 0),
         // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
-        vtk_(options.vtk, dt_, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny)),
+        vtk_(options.vtk, dt_, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny),
+             options.comm),
         comm_(options.comm ? *options.comm : single_process_) {
-    if (!options.resume) vtk_.at_step(system_, 0);  // the state just after the kick
     if (comm_.distributed()) {
-      if (vtk_.enabled()) {
-        throw Error("--vtk-times/--vtk-every/--vtk-contacts: VTK frames are written by single-process runs only; "
-                    "run without mpirun, or without the VTK options");
-      }
       domain_.emplace(comm_, system_);
       system_ = System{};
     }
+    if (!options.resume) write_vtk(0);  // the state just after the kick
   }
 
   int ranks() const { return comm_.size(); }
@@ -142,6 +128,7 @@ class WaveStepping {
     const auto start = std::chrono::steady_clock::now();
     const double communication_before = comm_.communication_seconds();
     for (std::int64_t step = first_step; step <= steps; ++step) {
+      if (drive_.acts_before(step)) drive_.before_step(domain_ ? domain_->system_between_steps() : system_, step);
       const bool sampling = step % every_ == 0;
       const bool stop_here = options_.stop && options_.stop->load(std::memory_order_relaxed);
       const bool checkpointing = !options_.checkpoint.empty() && checkpoint_every_ > 0;
@@ -149,13 +136,13 @@ class WaveStepping {
       // pass may do the next step's opening kick too (the same numbers, one pass fewer). A sample
       // takes the closed step's velocities from that pass, which sums them before the second kick.
       const bool next_step_follows = step < steps && !stop_here && !vtk_.due(step) &&
-                                     !(checkpointing && step % checkpoint_every_ == 0);
+                                     !(checkpointing && step % checkpoint_every_ == 0) && drive_.step_may_fuse(step);
       const bool stop = advance(sampling, stop_here, next_step_follows);
       if (sampling) {
         record_sample(step);
         check_energy(step, runaway, result);
       }
-      if (vtk_.enabled()) timed([&] { vtk_.at_step(system_, step); });
+      if (vtk_.due(step)) timed([&] { write_vtk(step); });
       if (step % 256 == 0) progress.update(step);
       if (checkpointing && step % checkpoint_every_ == 0 && step < steps) write_checkpoint(step);
       if (stop) stop_at(step, steps);
@@ -196,6 +183,18 @@ class WaveStepping {
           config_.name, step * dt_, step, total, result.elastic_energy0, result.injected_energy,
           locate_blow_up(domain_ ? domain_->system().particles : system_.particles), instability_advice(config_)));
     }
+  }
+
+  // The VTK frames due at `step` (every rank calls it; under mpirun each rank writes the piece
+  // of its slab).
+  void write_vtk(std::int64_t step) {
+    if (!vtk_.due(step)) return;
+    if (!domain_) {
+      vtk_.at_step(system_, step);
+      return;
+    }
+    domain_->share_ghost_velocities();  // the dashpot of the pairs across a slab face
+    vtk_.at_step(domain_->system_for_output(), step);
   }
 
   // Output inside the loop (checkpoints, VTK frames) is timed apart from the stepping.
@@ -247,6 +246,7 @@ class WaveStepping {
   const std::string& config_toml_;
   const double dt_;
   const std::int64_t every_;
+  const SourceDrive drive_;  // a driven pulse (excite/source.hpp); nothing for a kick
   const std::int64_t checkpoint_every_;
   double output_seconds_ = 0.0;
   VtkRecorder vtk_;
@@ -270,7 +270,12 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   sample.geometry = geometry;
   prepare_forces(system, dt, &sample, /*snapshot=*/false);
   record_equilibrium(system, sample, geometry, options.contact_network, result);
-  result.injected_energy = kick_excited_layer(system.particles, config.wave);
+  // The source: a kick now, or a driven pulse during the first steps (WaveStepping). A pulse's
+  // injected_energy is its scale, the excited layer's kinetic energy at the peak velocity.
+  const Pulse pulse = wave_pulse(config);
+  result.injected_energy = pulse.driven()
+                               ? layer_kinetic_energy(system.particles, config.wave.excited_layer, config.wave.velocity)
+                               : kick_layer(system.particles, config.wave.excited_layer, source_axis(config), config.wave.velocity);
 
   // The counts validate() checked (one home, io/config): throws Error if they do not fit.
   const std::int64_t steps = wave_steps(config);
@@ -278,7 +283,7 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   result.sample_interval = every * dt;
   result.steps = steps;
   Recorder recorder(geometry, static_cast<std::size_t>(wave_samples(config)));
-  recorder.sample(system, sample, 0.0);  // the kick changes velocities only
+  recorder.sample(system, sample, 0.0);  // the kick changes velocities only (a pulse starts at rest)
 
   const std::string config_toml = to_toml(config);
   const std::int64_t first_step =
