@@ -347,6 +347,8 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
     a = np.abs(ana.dispersion_amplitude[sel][:, cols])    # [nfd][nq]
     analytic = ana.dispersion_analytic[cols]
     ridge = ana.ridge_frequency[cols]
+    branches = ana.lattice_frequency[cols] if ana.lattice_frequency is not None else None
+    kinds = ana.lattice_kind[cols] if ana.lattice_kind is not None else None
     q = q[cols]
     d = ana.layer_spacing
     fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
@@ -356,6 +358,20 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
     ax.plot(q / 1e3, analytic / 1e3, color="cyan", ls="--", lw=1.3,
             label="monodisperse lattice: f = (1/\u03c0)\u221a(2k/m) |sin(qd/2)|"
                   + (", k = (k$_n$ + k$_t$)/2 (S)" if case.ana.mode == "s" else ""))
+    if branches is not None:
+        # the lattice's six branches with spins (tangential and rolling springs): P, S and the
+        # rotational ones with their gap, as points coloured by what each mode mostly is
+        styles = {0: ("P", "deepskyblue"), 1: ("S", "white"), 2: ("rotation (\u03b8$_x$, \u03b8$_y$)", "orange"),
+                  3: ("torsion (\u03b8$_z$)", "yellowgreen")}
+        for kind, (name, colour) in styles.items():
+            pick = (kinds == kind) & (branches > 0) & (branches <= fmax)
+            if pick.any():
+                qq = np.broadcast_to(q[:, None], branches.shape)[pick]
+                ax.plot(qq / 1e3, branches[pick] / 1e3, ".", ms=1.6, color=colour, alpha=0.8,
+                        label=f"lattice with spins: {name}")
+        gap = ana.theory.get("rotational_gap_frequency", 0.0)
+        if gap > 0:
+            ax.axhline(gap / 1e3, color="orange", ls=":", lw=0.8)
     rs = ana.ridge
     inside = np.isfinite(ridge) & (q >= rs.get("q_min", -np.inf) - 1e-9) & (q <= rs.get("q_max", np.inf) + 1e-9)
     if inside.any():

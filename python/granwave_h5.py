@@ -208,6 +208,8 @@ class Analysis:
     fit_layers: np.ndarray = None             # [ne] layer of each fit entry (entry n: n layers from the source)
     attenuation: Optional[Dict[str, np.ndarray]] = None   # /attenuation datasets by name; None: no group
     mode: str = "p"                           # the wave analysed: "p" (picks on sigma_zz) or "s" (on sigma_xz)
+    lattice_frequency: Optional[np.ndarray] = None  # [nq][6] Hz, the lattice's branches with spins (None: earlier files)
+    lattice_kind: Optional[np.ndarray] = None       # [nq][6] 0 P, 1 S, 2 rotation, 3 torsion
 
     @property
     def p_speed(self):
@@ -311,6 +313,8 @@ def read_analysis(path_or_dir):
             dispersion_wavenumber=data("dispersion/wavenumber"),
             dispersion_amplitude=data("dispersion/amplitude"),
             dispersion_analytic=data("dispersion/analytic_frequency"),
+            lattice_frequency=data("dispersion/lattice_frequency") if "dispersion/lattice_frequency" in f else None,
+            lattice_kind=data("dispersion/lattice_kind") if "dispersion/lattice_kind" in f else None,
             dispersion_end_time=float(f["dispersion"].attrs["end_time"]),
             ridge_frequency=ridge,
             ridge=_scalars(f["dispersion/ridge"].attrs),

@@ -157,6 +157,7 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::attribute(th, "lattice_speed", t.lattice_speed);
     h5::attribute(th, "reflection_speed", t.reflection_speed);
     h5::attribute(th, "fastest_speed", t.fastest_speed);
+    h5::attribute(th, "rotational_gap_frequency", t.rotational_gap_frequency);
     h5::attribute(th, "major_asymmetry", t.major_asymmetry);
     h5::attribute(th, "minor_asymmetry", t.minor_asymmetry);
     h5::write(th, "stiffness", std::vector<double>(t.tensor.c.begin(), t.tensor.c.end()), {3, 3, 3, 3});
@@ -243,6 +244,8 @@ void write_analysis(const std::filesystem::path& path, const AnalysisResult& r) 
     h5::write(dm, "wavenumber", r.dispersion.wavenumber, {nq});
     h5::write(dm, "amplitude", r.dispersion.amplitude, {nfd, nq});
     h5::write(dm, "analytic_frequency", r.analytic_frequency, {nq});
+    h5::write(dm, "lattice_frequency", r.lattice_frequency, {nq, 6});
+    h5::write(dm, "lattice_kind", r.lattice_kind, {nq, 6});
     H5::Group rg = dm.createGroup("ridge");
     h5::write(rg, "frequency", r.ridge.frequency, {nq});
     h5::write(rg, "amplitude", r.ridge.amplitude, {nq});

@@ -53,6 +53,7 @@ struct CaseData {
   double layer_spacing = 0.0;      // d [m]
   double radius = 0.0, overlap = 0.0, density = 0.0, stiffness = 0.0;  // a0, delta [m], rho_p, k_n
   double tangential_stiffness = 0.0;  // k_t of the lattice contact [N/m]
+  double rolling_stiffness = 0.0;     // k_r of the law [N/m] (results@rolling_stiffness; absent: 0)
   double polydispersity = 0.0, velocity = 0.0;
   int excited_layer = 0;
   ContactNetwork network;
@@ -70,6 +71,7 @@ struct TheoryResult {
   double particle_mass = 0.0;    // m = rho_p (4/3) pi a0^3 [kg]
   double lattice_speed = 0.0;    // l sqrt(k/m) [m/s]
   double reflection_speed = 0.0; // v_bound [m/s]
+  double rotational_gap_frequency = 0.0;  // the spins' gap of the monodisperse lattice at q = 0 [Hz]
   double fastest_speed = 0.0;    // v_max = max(l sqrt(k/m), v_P,z): nothing arrives earlier [m/s]
                                  // (mode s: max(l sqrt(k/m) / sqrt 2, v_S,zx), the lattice's S wave)
   // The relaxed (non-affine) moduli (analysis/relaxed_moduli.hpp) and their speeds; NaN where
@@ -122,6 +124,10 @@ struct AnalysisResult {
   std::size_t dispersion_samples = 0;      // samples transformed (from t = time[0])
   double dispersion_end_time = 0.0;        // time of the last of them [s]
   std::vector<double> analytic_frequency;  // [nq] f(q) of the monodisperse lattice [Hz]
+  // [nq][6] the six branches of the monodisperse lattice's dynamics with spins (ascending, [Hz])
+  // and what each is (analysis::BranchKind: 0 P, 1 S, 2 rotation, 3 torsion)
+  std::vector<double> lattice_frequency;
+  std::vector<std::int32_t> lattice_kind;
   analysis::Ridge ridge;
   analysis::RidgeSummary ridge_summary;
 };

@@ -525,6 +525,8 @@ double stiffest_normal(const Config& c) { return contact_law(c).normal_stiffness
 double lattice_normal_stiffness(const Config& c) { return contact_law(c).normal_stiffness(lattice_pair(c)); }
 double lattice_tangential_stiffness(const Config& c) { return contact_law(c).tangential_stiffness(lattice_pair(c)); }
 
+double lattice_rolling_stiffness(const Config& c) { return contact_law(c).has_rolling() ? c.contact.rolling_stiffness : 0.0; }
+
 std::string stiffness_summary(const Config& c) {
   if (c.contact.model != "hertz") return fmt::format("k = {:.4g} N/m", c.contact.stiffness);
   return fmt::format("Hertz, E = {:.4g} Pa, nu = {:.3g}: k_n = {:.4g} N/m at the stiffest lattice contact", c.contact.youngs_modulus,

@@ -139,6 +139,8 @@ double contact_duration(const Config& config);  // pi sqrt(m_red / k_n) of the l
 // (overlap delta, R* = a0 / 2) [N/m].
 double lattice_normal_stiffness(const Config& config);
 double lattice_tangential_stiffness(const Config& config);
+// The rolling spring k_r of the law (0 without rolling resistance) [N/m].
+double lattice_rolling_stiffness(const Config& config);
 // "k = 1e+05 N/m" or "Hertz, E* = ... Pa (k_n = ... N/m at delta)": the law in messages.
 std::string stiffness_summary(const Config& config);
 double stability_limit(const Config& config);   // largest stable velocity-Verlet step [s]

@@ -88,7 +88,8 @@ std::vector<Entry> results() {
   auto e = common();
   for (const char* s : {"name", "config", "packing_file", "mode", "pulse"}) e.push_back(attr(s, T::String));
   for (const char* s : {"seed", "excited_layer", "steps", "layers", "mpi_ranks"}) e.push_back(attr(s, T::Int64));
-  for (const char* s : {"polydispersity", "radius", "overlap", "density", "stiffness", "tangential_stiffness", "velocity", "frequency", "time_step",
+  for (const char* s : {"polydispersity", "radius", "overlap", "density", "stiffness", "tangential_stiffness", "rolling_stiffness", "velocity",
+                        "frequency", "time_step",
                         "sample_interval", "layer_spacing", "sigma_zz0", "coordination_number", "elastic_energy0",
                         "injected_energy", "stepping_seconds", "output_seconds", "communication_seconds"})
     e.push_back(attr(s, T::Float64));
@@ -181,7 +182,7 @@ std::vector<Entry> analysis() {
   }
   e.push_back(group("theory"));
   for (const char* s : {"density", "volume", "mass", "p_speed_z", "s_speed_zx", "mode_speed", "lattice_spacing", "particle_mass", "lattice_speed",
-                        "reflection_speed", "fastest_speed", "major_asymmetry", "minor_asymmetry"})
+                        "reflection_speed", "fastest_speed", "major_asymmetry", "minor_asymmetry", "rotational_gap_frequency"})
     e.push_back(attr(std::string("theory/") + s, T::Float64));
   e.insert(e.end(), {
       attr("theory/contacts", T::Int64),
@@ -225,6 +226,8 @@ std::vector<Entry> analysis() {
       data("dispersion/wavenumber", T::Float64, 1, "rad/m", "wavenumber q (> 0: towards +z)"),
       data("dispersion/amplitude", T::Float64, 2, "Pa", "2D Fourier amplitude in t and z"),
       data("dispersion/analytic_frequency", T::Float64, 1, "Hz", "dispersion relation of the monodisperse lattice"),
+      data("dispersion/lattice_frequency", T::Float64, 2, "Hz", "six branches of the monodisperse lattice with spins, ascending"),
+      data("dispersion/lattice_kind", T::Int32, 2, "1", "each branch's kind: 0 P, 1 S, 2 rotation, 3 torsion"),
       group("dispersion/ridge"), data("dispersion/ridge/frequency", T::Float64, 1, "Hz", "frequency of the ridge at each wavenumber"),
       data("dispersion/ridge/amplitude", T::Float64, 1, "Pa", "amplitude of the ridge at each wavenumber"),
       data("dispersion/ridge/relative_deviation", T::Float64, 1, "1", "(ridge - analytic) / analytic"),

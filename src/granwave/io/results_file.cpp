@@ -37,6 +37,7 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     // the lattice contact's tangent stiffnesses (the linear law's k; Hertz: dF/ddelta at delta)
     h5::attribute(file, "stiffness", lattice_normal_stiffness(config));
     h5::attribute(file, "tangential_stiffness", lattice_tangential_stiffness(config));
+    h5::attribute(file, "rolling_stiffness", lattice_rolling_stiffness(config));  // k_r (0: none)
     h5::attribute(file, "contact_law", contact_law(config).describe());
     h5::attribute(file, "velocity", config.wave.velocity);
     h5::attribute(file, "mode", config.wave.mode);    // the source's axis: "p" along z, "s" along x

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <span>
 
+#include "granwave/analysis/lattice_dynamics.hpp"
 #include "granwave/core/error.hpp"
 #include "granwave/core/lattice.hpp"
 #include "granwave/core/sphere.hpp"
@@ -75,6 +76,8 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.stiffness = h5::read_double_attribute(file, "stiffness", name);
     if (h5::has_attribute(file, "tangential_stiffness"))  // (files of earlier releases: no tangential spring in the theory)
       d.tangential_stiffness = h5::read_double_attribute(file, "tangential_stiffness", name);
+    if (h5::has_attribute(file, "rolling_stiffness"))  // (earlier files: no rolling resistance in the theory)
+      d.rolling_stiffness = h5::read_double_attribute(file, "rolling_stiffness", name);
     d.polydispersity = h5::read_double_attribute(file, "polydispersity", name);
     d.velocity = h5::read_double_attribute(file, "velocity", name);
     if (h5::has_attribute(file, "mode")) d.mode = h5::read_string_attribute(file, "mode", name);  // (earlier files: P)
@@ -208,6 +211,10 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   // the monodisperse lattice's S wave along z: C_xzxz = C_zzzz / 2 with or without k_t
   th.fastest_speed = shear ? std::max(th.lattice_speed / std::numbers::sqrt2, th.s_speed_zx)
                            : std::max(th.lattice_speed, th.p_speed_z);
+  // the monodisperse lattice's dynamics with spins (tangential and rolling springs)
+  const analysis::LayeredLattice crystal = analysis::square_layer_fcc(data.radius, data.overlap, data.density, data.stiffness,
+                                                                       data.tangential_stiffness, data.rolling_stiffness);
+  th.rotational_gap_frequency = analysis::rotational_gap_frequency(crystal);
   try {
     th.relaxed = analysis::relaxed_moduli(data.network);
   } catch (const Error& e) {
@@ -364,6 +371,15 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
                                             th.particle_mass, d};
   r.analytic_frequency.resize(r.dispersion.wavenumbers);
   for (std::size_t m = 0; m < r.dispersion.wavenumbers; ++m) r.analytic_frequency[m] = lattice.frequency(r.dispersion.wavenumber[m]);
+  r.lattice_frequency.resize(6 * r.dispersion.wavenumbers);
+  r.lattice_kind.resize(6 * r.dispersion.wavenumbers);
+  for (std::size_t m = 0; m < r.dispersion.wavenumbers; ++m) {
+    const analysis::BranchesAt at = analysis::lattice_branches(crystal, r.dispersion.wavenumber[m]);
+    for (std::size_t b = 0; b < 6; ++b) {
+      r.lattice_frequency[6 * m + b] = at.frequency[b];
+      r.lattice_kind[6 * m + b] = static_cast<std::int32_t>(at.kind[b]);
+    }
+  }
   throw_if_stop_requested(stopped);
   r.ridge = analysis::extract_ridge(r.dispersion, [&](double q) { return lattice.frequency(q); });
   double qmin = settings.ridge_q_min, qmax = settings.ridge_q_max;
