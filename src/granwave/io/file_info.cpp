@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <vector>
 
 #include "granwave/core/error.hpp"
 #include "granwave/io/file_schema.hpp"
@@ -144,6 +145,13 @@ class Lister {
     if (set.attrExists("long_name")) line += "  " + short_string(h5::read_string_attribute(set, "long_name", file_));
     if (set.attrExists("CLASS") && H5DSis_scale(set.getId()) > 0) line += "  (dimension scale)";
     line += scales_of(set, static_cast<std::size_t>(std::max(0, rank)));
+    // a small floating-point dataset (a 3 x 3 tensor, a box corner) shows its values
+    const hssize_t count = set.getSpace().getSimpleExtentNpoints();
+    if (set.getDataType().getClass() == H5T_FLOAT && count > 0 && count <= 9) {
+      std::vector<double> v(static_cast<std::size_t>(count));
+      set.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+      line += fmt::format(" = [{:.8g}]", fmt::join(v, ", "));
+    }
     out_ += line + "\n";
     attributes(set, path, indent + "  ", true);
   }

@@ -187,6 +187,14 @@ void save_packing(const std::filesystem::path& path, const Packing& packing, con
     h5::attribute(file, "residual_ratio", info.residual_ratio);
     h5::attribute(file, "kinetic_ratio", info.kinetic_ratio);
     h5::attribute(file, "coordination_number", info.coordination_number);
+    if (info.has_state) {
+      h5::attribute(file, "pressure", info.pressure);
+      h5::attribute(file, "volume_fraction", info.volume_fraction);
+      h5::attribute(file, "coordination_nonrattlers", info.coordination_nonrattlers);
+      h5::attribute(file, "rattler_fraction", info.rattler_fraction);
+      h5::attribute(file, "rattler_threshold", info.rattler_threshold);
+      h5::write(file, "fabric", std::vector<double>(info.fabric.begin(), info.fabric.end()), {3, 3});
+    }
 
     const auto& p = packing.particles;
     const hsize_t n = p.size();
@@ -221,6 +229,19 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
       info->residual_ratio = h5::read_double_attribute(file, "residual_ratio", name);
       info->kinetic_ratio = h5::read_double_attribute(file, "kinetic_ratio", name);
       info->coordination_number = h5::read_double_attribute(file, "coordination_number", name);
+      info->has_state = h5::has_attribute(file, "pressure");  // (files of earlier builds: no state)
+      if (info->has_state) {
+        info->pressure = h5::read_double_attribute(file, "pressure", name);
+        info->volume_fraction = h5::read_double_attribute(file, "volume_fraction", name);
+        info->coordination_nonrattlers = h5::read_double_attribute(file, "coordination_nonrattlers", name);
+        info->rattler_fraction = h5::read_double_attribute(file, "rattler_fraction", name);
+        info->rattler_threshold = h5::read_int_attribute(file, "rattler_threshold", name);
+        const auto fabric = h5::read_doubles(file, "fabric", name);
+        if (fabric.data.size() != 9)
+          throw Error(fmt::format("{}: fabric holds {} values, not 3 x 3; the file is corrupted; {}", name, fabric.data.size(),
+                                  h5::remedy("granwave-packing")));
+        std::copy(fabric.data.begin(), fabric.data.end(), info->fabric.begin());
+      }
     }
     const auto position = h5::read_doubles(file, "position", name);
     const auto radius = h5::read_doubles(file, "radius", name);

@@ -7,6 +7,7 @@
 //   datasets:   position [N][3] (m), radius [N] (m), layer [N] (int32; -1 and layers are the
 //               frozen boundary layers), frozen [N] (uint8), box/lo [3], box/hi [3],
 //               box/periodic [3] (uint8)
+#include <array>
 #include <filesystem>
 #include <string>
 
@@ -22,6 +23,16 @@ struct PackingInfo {
   double residual_ratio = 0.0;
   double kinetic_ratio = 0.0;
   double coordination_number = 0.0;
+  // The static state (probe/packing_state.hpp), where it was measured (`has_state`; packing files
+  // of earlier builds lack it): pressure [Pa], volume fraction, coordination without rattlers,
+  // rattler fraction and the contacts a non-rattler needs, and the fabric tensor (row-major).
+  bool has_state = false;
+  double pressure = 0.0;
+  double volume_fraction = 0.0;
+  double coordination_nonrattlers = 0.0;
+  double rattler_fraction = 0.0;
+  std::int64_t rattler_threshold = 0;
+  std::array<double, 9> fabric{};
 };
 
 void save_packing(const std::filesystem::path& path, const Packing& packing, const PackingInfo& info);

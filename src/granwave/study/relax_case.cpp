@@ -6,6 +6,7 @@
 #include "granwave/core/stop.hpp"
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/probe/contact_network.hpp"
+#include "granwave/probe/packing_state.hpp"
 #include "granwave/study/case_setup.hpp"
 
 namespace granwave {
@@ -53,6 +54,18 @@ RelaxedCase relax_packing(Packing packing, const Config& config, Progress& progr
   result.info.residual_ratio = result.report.residual_ratio;
   result.info.kinetic_ratio = result.report.kinetic_ratio;
   result.info.coordination_number = coordination_number(system);
+  {
+    const LayerGeometry g = layer_geometry(result.packing);
+    const PackingState state = packing_state(extract_contact_network(system, g.volume * g.layers), result.packing.density,
+                                             system.law.makes_torques());
+    result.info.has_state = true;
+    result.info.pressure = state.pressure;
+    result.info.volume_fraction = state.volume_fraction;
+    result.info.coordination_nonrattlers = state.coordination_nonrattlers;
+    result.info.rattler_fraction = state.rattler_fraction;
+    result.info.rattler_threshold = state.rattler_threshold;
+    result.info.fabric = state.fabric;
+  }
   // back into the packing, at rest (the packing file keeps positions, radii, layers, frozen)
   result.packing.particles = std::move(system.particles);
   for (auto& v : result.packing.particles.velocity) v = Vec3{};

@@ -144,6 +144,13 @@ CaseSummary read_case_summary(const fs::path& folder) {
     s.relaxation_steps = h5::read_int_attribute(p, "relaxation_steps", file);
     s.residual_ratio = h5::read_double_attribute(p, "residual_ratio", file);
     s.coordination_number = h5::read_double_attribute(p, "coordination_number", file);
+    s.has_state = h5::has_attribute(p, "pressure");
+    if (s.has_state) {
+      s.pressure = h5::read_double_attribute(p, "pressure", file);
+      s.volume_fraction = h5::read_double_attribute(p, "volume_fraction", file);
+      s.coordination_nonrattlers = h5::read_double_attribute(p, "coordination_nonrattlers", file);
+      s.rattler_fraction = h5::read_double_attribute(p, "rattler_fraction", file);
+    }
   }
   std::string checksum;
   if (s.has_results) {
@@ -171,6 +178,11 @@ std::string format_case_summary(const CaseSummary& s) {
   out += fmt::format("  contact law: {}\n", s.contact_law);
   if (s.has_packing) {
     out += fmt::format("  relaxation: {} FIRE steps, residual {:.3g} x mean contact force\n", s.relaxation_steps, s.residual_ratio);
+    if (s.has_state) {
+      out += fmt::format("  static state: pressure {:.6g} Pa, volume fraction {:.4f}, coordination {:.4f} without rattlers "
+                         "({:.2f} % rattlers)\n",
+                         s.pressure, s.volume_fraction, s.coordination_nonrattlers, 100.0 * s.rattler_fraction);
+    }
   }
   out += fmt::format("  coordination number {:.4f}", s.coordination_number);
   if (s.has_results) out += fmt::format(", sigma_zz0 = {:.6g} Pa", s.sigma_zz0);

@@ -36,6 +36,9 @@ struct CaseSummary {
   // results.h5
   bool has_results = false;
   double coordination_number = 0.0, sigma_zz0 = 0.0;
+  // packing.h5's static state (absent in packing files of earlier builds: has_state false)
+  bool has_state = false;
+  double pressure = 0.0, volume_fraction = 0.0, coordination_nonrattlers = 0.0, rattler_fraction = 0.0;
   std::int64_t steps = 0, samples = 0;
   double time_step = 0.0, sample_interval = 0.0, velocity = 0.0;
   // analysis.h5
