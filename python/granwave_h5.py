@@ -88,6 +88,7 @@ class Results:
     mode: str = "p"              # wave.mode: "p" (source along z) or "s" (along x); files of earlier builds: "p"
     tangential_stiffness: float = 0.0   # k_t of the lattice contact [N/m]
     sigma_xz: Optional[np.ndarray] = None   # [nt][nl] Pa, the S wave's component (mode "s" only)
+    layer_spin: Optional[np.ndarray] = None  # [nt][nl][3] rad/s, mean spin per layer (laws with torques only)
 
     @property
     def signal_stress(self):
@@ -148,6 +149,7 @@ def read_results(path_or_dir):
             tangential_stiffness=float(a.get("tangential_stiffness", 0.0)),
             sigma_xz=(np.asarray(_need(f, path, "stress")[:, :, 0, 2], dtype=float)
                       if _str(a.get("mode", "p")) == "s" else None),
+            layer_spin=np.asarray(f["layer_spin"][()], dtype=float) if "layer_spin" in f else None,
         )
 
 

@@ -184,6 +184,33 @@ TEST(DrivenSource, ARunResumedMidPulseGivesTheNumbersOfAnUninterruptedOne) {
   }
 }
 
+TEST(DrivenSource, ARunWithSpinsResumedMidPulseGivesTheSameSpinsAndHistories) {
+  // tangential springs (the spheres turn; their tangential histories and the recorded layer spins
+  // go through the checkpoint): an S pulse checkpointed at step 1,500 and resumed
+  Config config = ricker_case();
+  config.wave.mode = "s";
+  config.contact.tangential = "linear";
+  config.contact.tangential_stiffness = 0.5 * config.contact.stiffness;
+  config.contact.friction = 0.5;
+  Progress quiet(true);
+  const Packing packing = build_packing(config);
+  const WaveResult whole = run_wave(packing, config, quiet);
+  const fs::path dir = fs::temp_directory_path() / ("granwave-excite-spins-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  WaveOptions options;
+  options.checkpoint = dir / "checkpoint.h5";
+  options.checkpoint_every = 1500;
+  run_wave(packing, config, quiet, options);
+  options.resume = true;
+  const WaveResult resumed = run_wave(packing, config, quiet, options);
+  fs::remove_all(dir);
+  ASSERT_FALSE(whole.recording.layer_spin.empty());
+  EXPECT_EQ(resumed.recording.layer_spin, whole.recording.layer_spin);
+  EXPECT_EQ(resumed.recording.stress, whole.recording.stress);
+  EXPECT_EQ(resumed.recording.layer_velocity, whole.recording.layer_velocity);
+  EXPECT_EQ(resumed.recording.elastic, whole.recording.elastic);
+}
+
 namespace {
 
 // The speed of the main lobe's peak of stress component (a, z) (parabola through the largest
@@ -279,6 +306,50 @@ TEST(SWave, WithTangentialSpringsMatchesChristoffelOnTheStiffnessTensorWithinOne
   frictionless.contact.tangential = "none";
   frictionless.contact.tangential_stiffness = 0.0;
   EXPECT_NEAR(christoffel / mode_speed_monodisperse(frictionless), std::sqrt(1.5), 1e-9);
+}
+
+TEST(SWave, WithTangentialSpringsTheRecordedLayerSpinsAreHalfTheCurlOfTheLayerVelocity) {
+  // The long S wave (3 kHz, 45 layers a wavelength) carries the spheres' spins along: each layer's
+  // recorded mean spin about y is the medium's rotation rate, (1/2) dv_x/dz, here from the layer
+  // velocities above and below. A frictionless run records no spins (its spheres cannot turn).
+  Config config = ricker_case();
+  config.wave.mode = "s";
+  config.wave.frequency = 3e3;
+  config.wave.duration = 0.5e-3;
+  config.contact.tangential = "linear";
+  config.contact.tangential_stiffness = 0.5 * config.contact.stiffness;
+  config.contact.friction = 0.5;
+  config.packing.layers = 60;
+  Progress quiet(true);
+  const WaveResult run = run_wave(build_packing(config), config, quiet);
+  const Recording& rec = run.recording;
+  ASSERT_EQ(rec.layer_spin.size(), rec.layer_velocity.size());
+  const double d = lattice_layer_spacing(config.packing.radius, config.packing.overlap());
+  const int l = 20;
+  double peak = 0.0, worst = 0.0, spin_peak = 0.0, curl_peak = 0.0, spin_x = 0.0;
+  for (std::size_t n = 0; n < rec.samples(); ++n) {
+    const auto at = [&](int layer, int axis) { return (n * rec.layers + static_cast<std::size_t>(layer)) * 3 + static_cast<std::size_t>(axis); };
+    const double spin = rec.layer_spin[at(l, 1)];
+    const double curl = 0.5 * (rec.layer_velocity[at(l + 1, 0)] - rec.layer_velocity[at(l - 1, 0)]) / (2.0 * d);
+    peak = std::max(peak, std::abs(curl));
+    worst = std::max(worst, std::abs(spin - curl));
+    spin_peak = std::max(spin_peak, std::abs(spin));
+    curl_peak = std::max(curl_peak, std::abs(curl));
+    spin_x = std::max(spin_x, std::abs(rec.layer_spin[at(l, 0)]));
+  }
+  ASSERT_GT(peak, 0.0);
+  // measured: peaks 1.0 % apart, the largest difference 1.7 % of the peak
+  EXPECT_NEAR(spin_peak / curl_peak, 1.0, 2e-2);
+  EXPECT_LT(worst, 3e-2 * peak) << "largest |spin - curl / 2| " << worst << " rad/s of " << peak;
+  // the source moves along x and the lattice is mirror-symmetric in y: no spin about x (measured:
+  // 3e-8 of the spin about y)
+  EXPECT_LT(spin_x, 1e-6 * spin_peak);
+
+  Config frictionless = config;
+  frictionless.contact.tangential = "none";
+  frictionless.contact.tangential_stiffness = 0.0;
+  frictionless.wave.duration = 0.1e-3;
+  EXPECT_TRUE(run_wave(build_packing(frictionless), frictionless, quiet).recording.layer_spin.empty());
 }
 
 TEST(WavePulseKeys, AreCheckedWithTheirFix) {

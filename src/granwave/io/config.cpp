@@ -635,7 +635,9 @@ double step_ratio(const Config& c) { return wave_duration(c) / c.wave.time_step;
 double sample_ratio(const Config& c) { return c.wave.sample_interval / c.wave.time_step; }
 long double recording_bytes_exact(const Config& c) {
   const long double samples = static_cast<long double>(wave_samples(c));
-  return samples * (12.0L * c.packing.layers + 3.0L) * 8.0L;
+  // per layer 9 stress + 3 velocity, and 3 spin where the law exerts torques
+  const long double per_layer = contact_law(c).makes_torques() ? 15.0L : 12.0L;
+  return samples * (per_layer * c.packing.layers + 3.0L) * 8.0L;
 }
 long double particle_bytes(const Config& c) { return static_cast<long double>(particle_count(c)) * kBytesPerParticle; }
 std::size_t saturated(long double bytes) {

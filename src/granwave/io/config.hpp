@@ -167,8 +167,8 @@ std::int64_t wave_steps(const Config& config);    // llround(duration / time_ste
 std::int64_t sample_every(const Config& config);  // steps between samples, llround(sample_interval / time_step) >= 1
 std::int64_t wave_samples(const Config& config);  // recorded samples: wave_steps / sample_every + 1 (t = 0 included)
 std::int64_t particle_count(const Config& config);  // spheres, frozen layers included
-// Bytes of the wave run's recording: samples x (layers x (9 stress + 3 velocity) + time, kinetic,
-// elastic) doubles.
+// Bytes of the wave run's recording: samples x (layers x (9 stress + 3 velocity [+ 3 spin with
+// torques]) + time, kinetic, elastic) doubles.
 std::size_t recording_bytes(const Config& config);
 // Peak memory of a wave run, estimated: the particles, the recording, and a second copy of it
 // (a checkpoint or the results file is written from a copy) [B].

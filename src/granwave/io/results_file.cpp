@@ -77,6 +77,7 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     }
     h5::write(file, "stress", rec.stress, {nt, nl, 3, 3});
     h5::write(file, "layer_velocity", rec.layer_velocity, {nt, nl, 3});
+    if (!rec.layer_spin.empty()) h5::write(file, "layer_spin", rec.layer_spin, {nt, nl, 3});  // laws with torques
     h5::write(file, "layer_contacts", rec.contacts, {nt, nl});
 
     H5::Group energy = file.createGroup("energy");

@@ -19,7 +19,7 @@ void reserve_touched(std::vector<double>& v, std::size_t n) {
 
 }  // namespace
 
-Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity) : geometry_(geometry) {
+Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity, bool spins) : geometry_(geometry) {
   recording_.layers = geometry.layers;
   const std::size_t layers = static_cast<std::size_t>(geometry.layers);
   reserve_touched(recording_.time, capacity);
@@ -28,7 +28,8 @@ Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity) : geomet
   reserve_touched(recording_.kinetic, capacity);
   reserve_touched(recording_.elastic, capacity);
   reserve_touched(recording_.contacts, capacity * layers);
-  scratch_.values.reserve(9 * layers + motion_values(geometry.layers) + layers + 2 + layers);
+  if (spins) reserve_touched(recording_.layer_spin, capacity * layers * 3);
+  scratch_.values.reserve(9 * layers + motion_values(geometry.layers) + layers + 2 + layers + (spins ? 3 * layers : 0));
 }
 
 void Recorder::restore(const Recording& earlier) {
@@ -39,11 +40,15 @@ void Recorder::restore(const Recording& earlier) {
   r.kinetic.assign(earlier.kinetic.begin(), earlier.kinetic.end());
   r.elastic.assign(earlier.elastic.begin(), earlier.elastic.end());
   r.contacts.assign(earlier.contacts.begin(), earlier.contacts.end());
+  r.layer_spin.assign(earlier.layer_spin.begin(), earlier.layer_spin.end());
 }
 
 void LayerSums::fill(const System& system, const ForceSample& forces, int layers) {
   const std::size_t L = static_cast<std::size_t>(layers);
-  values.assign(9 * L + motion_values(layers) + (L + 2) + L, 0.0);
+  const Particles& p = system.particles;
+  // (a law without torques leaves every spin as it was: nothing to record)
+  const bool spins = system.law.makes_torques() && p.has_rotations() && !p.angular_velocity.empty();
+  values.assign(9 * L + motion_values(layers) + (L + 2) + L + (spins ? 3 * L : 0), 0.0);
   double* stress = values.data();
   double* motion = stress + 9 * L;  // [L][3] velocity sums, [L] counts, [L + 2] kinetic
   double* elastic = motion + motion_values(layers);
@@ -51,6 +56,19 @@ void LayerSums::fill(const System& system, const ForceSample& forces, int layers
   std::copy(forces.layer_stress.begin(), forces.layer_stress.begin() + 9 * L, stress);
   std::copy(forces.layer_elastic.begin(), forces.layer_elastic.end(), elastic);
   std::copy(forces.layer_contacts.begin(), forces.layer_contacts.begin() + L, contacts);
+  if (spins) {
+    // the spins of the owned mobile particles of each layer, summed in particle order (laws with
+    // torques read velocities, so their kicks are never fused: the spins are those of this state)
+    if (system.stepping.opening_kick_done || system.stepping.closing_kick_pending)
+      throw Error("internal: a sample of spins whose state is half a step off (step with next_step_follows)");
+    double* spin = contacts + L;
+    for (std::size_t i = 0; i < system.owned(); ++i) {
+      const int l = p.layer[i];
+      if (p.frozen[i] || l < 0 || l >= layers) continue;
+      const Vec3& w = p.angular_velocity[i];
+      spin[3 * l] += w.x, spin[3 * l + 1] += w.y, spin[3 * l + 2] += w.z;
+    }
+  }
   if (forces.has_motion) {
     // summed by the pass that closed the step (its velocities may be half a step on by now)
     std::copy(forces.layer_motion.begin(), forces.layer_motion.end(), motion);
@@ -81,6 +99,13 @@ void Recorder::append(const LayerSums& sums, double time) {
   r.kinetic.push_back(k);
   r.elastic.push_back(e);
   r.contacts.insert(r.contacts.end(), contacts, contacts + L);
+  if (sums.values.size() == static_cast<std::size_t>(contacts + L - stress) + 3 * L) {
+    const double* spin = contacts + L;
+    for (std::size_t l = 0; l < L; ++l) {
+      const double count = motion[at.count(l)];
+      for (int a = 0; a < 3; ++a) r.layer_spin.push_back(count > 0 ? spin[3 * l + static_cast<std::size_t>(a)] / count : 0.0);
+    }
+  }
 }
 
 void Recorder::sample(const System& system, const ForceSample& forces, double time) {

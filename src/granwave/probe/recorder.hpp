@@ -14,6 +14,7 @@ struct Recording {
   std::vector<double> time;            // [samples]
   std::vector<double> stress;          // [samples][layers][9] (Pa, compression positive)
   std::vector<double> layer_velocity;  // [samples][layers][3] (m/s)
+  std::vector<double> layer_spin;      // [samples][layers][3] mean angular velocity (rad/s); empty without rotations
   std::vector<double> kinetic;         // [samples] (J)
   std::vector<double> elastic;         // [samples] (J)
   std::vector<double> contacts;        // [samples][layers] touching neighbours of each layer's mobile particles, summed
@@ -26,7 +27,8 @@ struct Recording {
 // (so that a distributed run adds them up across ranks in one call):
 //   [layers][9] stress, [layers][3] velocity sum, [layers] particle count (mobile particles of
 //   the recorded layers), [layers + 2] kinetic and [layers + 2] elastic energy (layers -1 .. layers),
-//   [layers] contact ends (ForceSample::layer_contacts).
+//   [layers] contact ends (ForceSample::layer_contacts), and where the particles rotate (a law
+//   with torques), [layers][3] angular velocity sums.
 // Each layer lives on one rank, so the sum across ranks adds exact zeros: the totals, taken in
 // layer order, do not depend on how the layers are shared out.
 struct LayerSums {
@@ -36,7 +38,8 @@ struct LayerSums {
 
 class Recorder {
  public:
-  Recorder(const LayerGeometry& geometry, std::size_t capacity);
+  // `spins`: room for the layer spins too (a run whose particles rotate records them).
+  Recorder(const LayerGeometry& geometry, std::size_t capacity, bool spins = false);
   // Appends one sample: the layer stress and elastic energy that the force pass of this state
   // summed into `forces`, and the layer velocities and kinetic energy that it summed too if it
   // closed the step, else those of `system` (no allocation while within capacity).

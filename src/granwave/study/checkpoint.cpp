@@ -145,6 +145,7 @@ void write_checkpoint_file(const std::filesystem::path& path, const StateView& s
     h5::write(r, "kinetic", rec.kinetic, {nt});
     h5::write(r, "elastic", rec.elastic, {nt});
     h5::write(r, "contacts", rec.contacts, {nt, nl});
+    if (!rec.layer_spin.empty()) h5::write(r, "layer_spin", rec.layer_spin, {nt, nl, 3});
   });
 }
 
@@ -207,9 +208,11 @@ Checkpoint load_checkpoint(const std::filesystem::path& path) {
     rec.kinetic = h5::read_doubles(r, "kinetic", name).data;
     rec.elastic = h5::read_doubles(r, "elastic", name).data;
     rec.contacts = h5::read_doubles(r, "contacts", name).data;
+    if (r.nameExists("layer_spin")) rec.layer_spin = h5::read_doubles(r, "layer_spin", name).data;
     const std::size_t nt = rec.time.size(), nl = static_cast<std::size_t>(rec.layers);
     if (rec.stress.size() != nt * nl * 9 || rec.layer_velocity.size() != nt * nl * 3 || rec.kinetic.size() != nt ||
-        rec.elastic.size() != nt || rec.contacts.size() != nt * nl || c.second.size() != c.first.size()) {
+        rec.elastic.size() != nt || rec.contacts.size() != nt * nl || c.second.size() != c.first.size() ||
+        (!rec.layer_spin.empty() && rec.layer_spin.size() != nt * nl * 3)) {
       throw Error(fmt::format("{}: the recorded arrays disagree in size; the file is corrupted", name));
     }
   } catch (const H5::Exception& e) {

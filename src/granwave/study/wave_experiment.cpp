@@ -282,7 +282,7 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   const std::int64_t every = sample_every(config);
   result.sample_interval = every * dt;
   result.steps = steps;
-  Recorder recorder(geometry, static_cast<std::size_t>(wave_samples(config)));
+  Recorder recorder(geometry, static_cast<std::size_t>(wave_samples(config)), system.law.makes_torques());
   recorder.sample(system, sample, 0.0);  // the kick changes velocities only (a pulse starts at rest)
 
   const std::string config_toml = to_toml(config);
