@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -154,6 +155,27 @@ TEST(DrivenSource, RecordedSourceVelocityFollowsTheRickerPulseAndItsSpectrumPeak
   EXPECT_GT(far, 0.1 * pulse.amplitude);
 }
 
+namespace {
+
+// The run of `config` uninterrupted, and stopped by a checkpoint at step `at` then resumed.
+std::pair<WaveResult, WaveResult> whole_and_resumed(const Config& config, std::int64_t at) {
+  Progress quiet(true);
+  const Packing packing = build_packing(config);
+  WaveResult whole = run_wave(packing, config, quiet);
+  const fs::path dir = fs::temp_directory_path() / ("granwave-excite-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  WaveOptions options;
+  options.checkpoint = dir / "checkpoint.h5";
+  options.checkpoint_every = at;
+  run_wave(packing, config, quiet, options);
+  options.resume = true;
+  WaveResult resumed = run_wave(packing, config, quiet, options);
+  fs::remove_all(dir);
+  return {std::move(whole), std::move(resumed)};
+}
+
+}  // namespace
+
 TEST(DrivenSource, ARunResumedMidPulseGivesTheNumbersOfAnUninterruptedOne) {
   // 3,000 steps; the pulse drives steps 1 .. 2,000. One checkpoint, at step 1,500 (in the pulse)
   // or at 2,000 (the last driven step: a step with a checkpoint never fuses its kicks, so this
@@ -164,18 +186,7 @@ TEST(DrivenSource, ARunResumedMidPulseGivesTheNumbersOfAnUninterruptedOne) {
     for (const std::int64_t at : {1500, 2000}) {
       Config config = ricker_case();
       config.contact.damping = damping;
-      Progress quiet(true);
-      const Packing packing = build_packing(config);
-      const WaveResult whole = run_wave(packing, config, quiet);
-      const fs::path dir = fs::temp_directory_path() / ("granwave-excite-" + std::to_string(::getpid()));
-      fs::create_directories(dir);
-      WaveOptions options;
-      options.checkpoint = dir / "checkpoint.h5";
-      options.checkpoint_every = at;
-      run_wave(packing, config, quiet, options);
-      options.resume = true;
-      const WaveResult resumed = run_wave(packing, config, quiet, options);
-      fs::remove_all(dir);
+      const auto [whole, resumed] = whole_and_resumed(config, at);
       EXPECT_EQ(resumed.recording.stress, whole.recording.stress) << "damping " << damping << ", checkpoint at " << at;
       EXPECT_EQ(resumed.recording.layer_velocity, whole.recording.layer_velocity) << damping << " " << at;
       EXPECT_EQ(resumed.recording.kinetic, whole.recording.kinetic) << damping << " " << at;
@@ -192,18 +203,7 @@ TEST(DrivenSource, ARunWithSpinsResumedMidPulseGivesTheSameSpinsAndHistories) {
   config.contact.tangential = "linear";
   config.contact.tangential_stiffness = 0.5 * config.contact.stiffness;
   config.contact.friction = 0.5;
-  Progress quiet(true);
-  const Packing packing = build_packing(config);
-  const WaveResult whole = run_wave(packing, config, quiet);
-  const fs::path dir = fs::temp_directory_path() / ("granwave-excite-spins-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  WaveOptions options;
-  options.checkpoint = dir / "checkpoint.h5";
-  options.checkpoint_every = 1500;
-  run_wave(packing, config, quiet, options);
-  options.resume = true;
-  const WaveResult resumed = run_wave(packing, config, quiet, options);
-  fs::remove_all(dir);
+  const auto [whole, resumed] = whole_and_resumed(config, 1500);
   ASSERT_FALSE(whole.recording.layer_spin.empty());
   EXPECT_EQ(resumed.recording.layer_spin, whole.recording.layer_spin);
   EXPECT_EQ(resumed.recording.stress, whole.recording.stress);
