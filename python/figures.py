@@ -363,8 +363,10 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
         # rotational ones with their gap, as points coloured by what each mode mostly is
         styles = {0: ("P", "deepskyblue"), 1: ("S", "white"), 2: ("rotation (\u03b8$_x$, \u03b8$_y$)", "orange"),
                   3: ("torsion (\u03b8$_z$)", "yellowgreen")}
+        # (a frictionless law leaves the spins free: their branches sit at 0 to rounding, not drawn)
+        floor = 1e-6 * float(np.nanmax(branches)) if np.isfinite(branches).any() else 0.0
         for kind, (name, colour) in styles.items():
-            pick = (kinds == kind) & (branches > 0) & (branches <= fmax)
+            pick = (kinds == kind) & (branches > floor) & (branches <= fmax)
             if pick.any():
                 qq = np.broadcast_to(q[:, None], branches.shape)[pick]
                 ax.plot(qq / 1e3, branches[pick] / 1e3, ".", ms=1.6, color=colour, alpha=0.8,
