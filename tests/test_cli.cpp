@@ -11,25 +11,17 @@
 #include <sstream>
 
 #include "granwave/io/hdf5_util.hpp"
+#include "test_process.hpp"
 
 namespace fs = std::filesystem;
 using namespace granwave;
 
 namespace {
 
-struct Outcome {
-  int code;
-  std::string output;
-};
+using Outcome = test::CliOutcome;
 
 Outcome run_granwave(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("granwave-cli-" + std::to_string(::getpid()) + ".log");
-  const std::string command = std::string(GRANWAVE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+  return test::run_granwave_shell(args, fs::temp_directory_path() / ("granwave-cli-" + std::to_string(::getpid()) + ".log"));
 }
 
 fs::path workdir() {

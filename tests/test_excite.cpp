@@ -72,6 +72,13 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
+// Linear tangential springs k_t = k_n / 2 with mu = 0.5 (nothing slides at v0 = 1e-3 m/s).
+void with_tangential_springs(Config& c) {
+  c.contact.tangential = "linear";
+  c.contact.tangential_stiffness = 0.5 * c.contact.stiffness;
+  c.contact.friction = 0.5;
+}
+
 // 4 x 4 x 40 monodisperse layers, the source driven by a Ricker wavelet at 15 kHz (0.3 of the
 // lattice's cut-off frequency, 49 kHz).
 Config ricker_case() {
@@ -200,9 +207,7 @@ TEST(DrivenSource, ARunWithSpinsResumedMidPulseGivesTheSameSpinsAndHistories) {
   // go through the checkpoint): an S pulse checkpointed at step 1,500 and resumed
   Config config = ricker_case();
   config.wave.mode = "s";
-  config.contact.tangential = "linear";
-  config.contact.tangential_stiffness = 0.5 * config.contact.stiffness;
-  config.contact.friction = 0.5;
+  with_tangential_springs(config);
   const auto [whole, resumed] = whole_and_resumed(config, 1500);
   ASSERT_FALSE(whole.recording.layer_spin.empty());
   EXPECT_EQ(resumed.recording.layer_spin, whole.recording.layer_spin);
@@ -295,9 +300,7 @@ TEST(SWave, WithTangentialSpringsMatchesChristoffelOnTheStiffnessTensorWithinOne
   config.wave.mode = "s";
   config.wave.frequency = 3e3;
   config.wave.duration = 0.85e-3;
-  config.contact.tangential = "linear";
-  config.contact.tangential_stiffness = 0.5 * config.contact.stiffness;
-  config.contact.friction = 0.5;
+  with_tangential_springs(config);
   const ModeRun run = low_frequency_run(config, 60, 35);  // (the reflection comes 370 us after the peak)
   const auto tensor = analysis::stiffness_tensor(run.result.network);
   const double christoffel = analysis::christoffel_speeds(tensor, {0.0, 0.0, 1.0}).s_fast;
@@ -316,9 +319,7 @@ TEST(SWave, WithTangentialSpringsTheRecordedLayerSpinsAreHalfTheCurlOfTheLayerVe
   config.wave.mode = "s";
   config.wave.frequency = 3e3;
   config.wave.duration = 0.5e-3;
-  config.contact.tangential = "linear";
-  config.contact.tangential_stiffness = 0.5 * config.contact.stiffness;
-  config.contact.friction = 0.5;
+  with_tangential_springs(config);
   config.packing.layers = 60;
   Progress quiet(true);
   const WaveResult run = run_wave(build_packing(config), config, quiet);

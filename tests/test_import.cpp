@@ -21,6 +21,7 @@
 #include "granwave/study/case_setup.hpp"
 #include "granwave/study/export_lammps.hpp"
 #include "granwave/study/relax_case.hpp"
+#include "test_process.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -28,10 +29,7 @@ using namespace granwave;
 
 namespace {
 
-struct Outcome {
-  int code;
-  std::string output;
-};
+using Outcome = test::CliOutcome;
 
 fs::path workdir() {
   const fs::path dir = fs::temp_directory_path() / ("granwave-import-" + std::to_string(::getpid()));
@@ -39,15 +37,7 @@ fs::path workdir() {
   return dir;
 }
 
-Outcome run_granwave(const std::string& args) {
-  const fs::path log = workdir() / "granwave.log";
-  const std::string command = std::string(GRANWAVE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
-}
+Outcome run_granwave(const std::string& args) { return test::run_granwave_shell(args, workdir() / "granwave.log"); }
 
 std::string slurp(const fs::path& file) {
   std::ifstream in(file);

@@ -176,9 +176,8 @@ TEST(SpinningLattice, AlternatingLayerSpinsOscillateAtTheZoneEdgeBranchThatRolli
     }
   }
   // and rolling matters there: k_r = 0.3 k_n lifts the rotation branch's edge by more than 10 %
-  const double without = branch(crystal_of(spinning_case(10, 0.5, 0.0)), std::numbers::pi / lattice_layer_spacing(1e-3, 1e-6),
-                                BranchKind::rotation);
-  const double with = branch(crystal_of(spinning_case(10, 0.5, 0.3)), std::numbers::pi / lattice_layer_spacing(1e-3, 1e-6),
-                             BranchKind::rotation);
+  const auto without_rolling = crystal_of(spinning_case(10, 0.5, 0.0)), with_rolling = crystal_of(spinning_case(10, 0.5, 0.3));
+  const double edge = std::numbers::pi / with_rolling.layer_spacing;
+  const double without = branch(without_rolling, edge, BranchKind::rotation), with = branch(with_rolling, edge, BranchKind::rotation);
   EXPECT_GT(with / without, 1.1);
 }

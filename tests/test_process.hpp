@@ -7,6 +7,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -44,6 +46,21 @@ inline int wait_for(pid_t pid) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return -1;
+}
+
+// `granwave ARGS` through the shell (ARGS may quote or redirect), stdout and stderr together into
+// `log`: its exit code and everything it printed.
+struct CliOutcome {
+  int code;
+  std::string output;
+};
+inline CliOutcome run_granwave_shell(const std::string& args, const std::filesystem::path& log) {
+  const std::string command = std::string(GRANWAVE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
 }
 
 }  // namespace granwave::test

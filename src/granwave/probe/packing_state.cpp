@@ -27,13 +27,12 @@ PackingState packing_state(const ContactNetwork& network, double density, bool f
 
   // rattlers: rounds of removal until every mobile particle left has enough contacts
   std::vector<std::uint8_t> removed(n, 0);
-  for (bool changed = true; changed;) {
-    changed = false;
+  for (;;) {
     std::vector<std::size_t> round;
     for (std::size_t i = 0; i < n; ++i)
       if (!network.frozen[i] && !removed[i] && count[i] < s.rattler_threshold) round.push_back(i);
-    for (std::size_t i : round) removed[i] = 1, ++s.rattlers, changed = true;
-    if (!changed) break;
+    if (round.empty()) break;
+    for (std::size_t i : round) removed[i] = 1, ++s.rattlers;
     std::fill(count.begin(), count.end(), 0);
     for (std::size_t c = 0; c < nc; ++c) {
       const auto a = network.first[c], b = network.second[c];

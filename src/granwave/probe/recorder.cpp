@@ -47,7 +47,7 @@ void LayerSums::fill(const System& system, const ForceSample& forces, int layers
   const std::size_t L = static_cast<std::size_t>(layers);
   const Particles& p = system.particles;
   // (a law without torques leaves every spin as it was: nothing to record)
-  const bool spins = system.law.makes_torques() && p.has_rotations() && !p.angular_velocity.empty();
+  const bool spins = system.law.makes_torques() && !p.angular_velocity.empty();
   values.assign(9 * L + motion_values(layers) + (L + 2) + L + (spins ? 3 * L : 0), 0.0);
   double* stress = values.data();
   double* motion = stress + 9 * L;  // [L][3] velocity sums, [L] counts, [L + 2] kinetic

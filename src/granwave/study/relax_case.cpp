@@ -53,11 +53,12 @@ RelaxedCase relax_packing(Packing packing, const Config& config, Progress& progr
   result.info.relaxation_steps = result.report.steps;
   result.info.residual_ratio = result.report.residual_ratio;
   result.info.kinetic_ratio = result.report.kinetic_ratio;
-  result.info.coordination_number = coordination_number(system);
   {
+    // the static state from the contact network (its coordination is coordination_number's)
     const LayerGeometry g = layer_geometry(result.packing);
     const PackingState state = packing_state(extract_contact_network(system, g.volume * g.layers), result.packing.density,
                                              system.law.makes_torques());
+    result.info.coordination_number = state.coordination;
     result.info.has_state = true;
     result.info.pressure = state.pressure;
     result.info.volume_fraction = state.volume_fraction;
