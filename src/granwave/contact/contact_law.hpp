@@ -60,6 +60,9 @@ struct ContactLaw {
   double normal_stiffness(const ContactPair& c) const {
     return std::visit([&](const auto& n) { return n.tangent_stiffness(c); }, normal);
   }
+  double normal_overlap_at_force(double force, double effective_radius) const {
+    return std::visit([&](const auto& n) { return n.overlap_at_force(force, effective_radius); }, normal);
+  }
   double normal_energy_at_force(double force, double effective_radius) const {
     return std::visit([&](const auto& n) { return n.energy_at_force(force, effective_radius); }, normal);
   }

@@ -25,11 +25,12 @@ struct HertzSpring {
   double force(const ContactPair& c) const { return (4.0 / 3.0) * modulus * contact_radius(c) * c.overlap; }
   double energy(const ContactPair& c) const { return 0.4 * force(c) * c.overlap; }
   double tangent_stiffness(const ContactPair& c) const { return 2.0 * modulus * contact_radius(c); }
-  // The elastic energy of a contact that carries the force F: (2/5) F delta(F).
-  double energy_at_force(double force, double effective_radius) const {
-    const double overlap = std::cbrt(std::pow(force / ((4.0 / 3.0) * modulus), 2.0) / effective_radius);
-    return 0.4 * force * overlap;
+  // The overlap of a contact that carries the force F: delta = (F / (4/3 E*))^(2/3) / R*^(1/3).
+  double overlap_at_force(double force, double effective_radius) const {
+    return std::cbrt(std::pow(force / ((4.0 / 3.0) * modulus), 2.0) / effective_radius);
   }
+  // The elastic energy of a contact that carries the force F: (2/5) F delta(F).
+  double energy_at_force(double force, double effective_radius) const { return 0.4 * force * overlap_at_force(force, effective_radius); }
 };
 
 }  // namespace granwave

@@ -13,7 +13,8 @@ struct LinearSpring {
   double force(const ContactPair& c) const { return stiffness * c.overlap; }
   double energy(const ContactPair& c) const { return 0.5 * stiffness * c.overlap * c.overlap; }
   double tangent_stiffness(const ContactPair&) const { return stiffness; }
-  // The elastic energy of a contact that carries the force F (a scale for relaxation).
+  // The overlap of a contact that carries the force F, and its elastic energy (a scale for relaxation).
+  double overlap_at_force(double force, double /*effective_radius*/) const { return force / stiffness; }
   double energy_at_force(double force, double /*effective_radius*/) const { return 0.5 * force * force / stiffness; }
 };
 

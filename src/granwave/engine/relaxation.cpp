@@ -64,13 +64,19 @@ RelaxationReport relax_fire(System& system, const RelaxationSettings& settings,
   RelaxationReport report;
   for (std::int64_t step = 0; step < settings.max_steps; ++step) {
     if (step % settings.check_interval == 0) {
+      bool satisfied = true;
+      if (settings.at_check && settings.at_check(system, &satisfied)) prepare_forces(system, dt, nullptr, /*snapshot=*/false);
       const Measure m = measure(system);
       report.residual_ratio = m.residual_ratio;
       report.kinetic_ratio = m.kinetic_ratio;
       report.mean_contact_force = m.mean_force;
       report.steps = step;
       if (progress) progress(step, m.residual_ratio);
-      if (m.residual_ratio <= settings.force_tolerance && m.kinetic_ratio <= settings.kinetic_tolerance) {
+      if (settings.unjammed_force > 0.0 && m.mean_force < settings.unjammed_force) {
+        report.converged = report.unjammed = true;
+        break;
+      }
+      if (satisfied && m.residual_ratio <= settings.force_tolerance && m.kinetic_ratio <= settings.kinetic_tolerance) {
         report.converged = true;
         break;
       }
@@ -110,7 +116,8 @@ RelaxationReport relax_fire(System& system, const RelaxationSettings& settings,
     report.residual_ratio = m.residual_ratio;
     report.kinetic_ratio = m.kinetic_ratio;
     report.mean_contact_force = m.mean_force;
-    report.converged = m.residual_ratio <= settings.force_tolerance && m.kinetic_ratio <= settings.kinetic_tolerance;
+    // (a condition of at_check is only known at a check)
+    report.converged = !settings.at_check && m.residual_ratio <= settings.force_tolerance && m.kinetic_ratio <= settings.kinetic_tolerance;
   }
   for (auto& v : p.velocity) v = Vec3{};
   for (auto& w : p.angular_velocity) w = Vec3{};

@@ -21,6 +21,14 @@ struct RelaxationSettings {
   std::int64_t max_steps = 2'000'000;
   double time_step = 0.0;       // initial step [s]; the step grows up to 10x this
   int check_interval = 10;
+  // > 0: also stop (unjammed) once the mean contact force falls below this [N]: a packing below
+  // jamming, whose overlaps FIRE would otherwise take to zero one by one.
+  double unjammed_force = 0.0;
+  // Where set: called at every check, before the stop test. It may change the box and the
+  // positions (a barostat: engine/compression.hpp), and returns whether it did (the forces are
+  // then computed anew) and, in *satisfied, whether its own condition holds: the relaxation
+  // stops only when it does.
+  std::function<bool(System&, bool* satisfied)> at_check;
 };
 
 struct RelaxationReport {
@@ -29,6 +37,7 @@ struct RelaxationReport {
   double residual_ratio = 0.0;  // max |F| / <|f_c|> at the end
   double kinetic_ratio = 0.0;   // (E_kin / N) / (<|f_c|>^2 / 2k) at the end
   double mean_contact_force = 0.0;
+  bool unjammed = false;        // stopped by unjammed_force
 };
 
 // Largest net force on a mobile particle [N]: the residual of the stop criterion.

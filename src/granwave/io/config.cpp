@@ -135,6 +135,11 @@ const std::vector<KeySpec>& schema() {
     k.push_back(plausible(real_key("packing", "polydispersity", "1", "half width da of the uniform radius distribution, in units of delta", [](Config& c) -> double& { return c.packing.polydispersity; }, 0.0, false), 1e-6, 1e10));
     k.push_back(integer_key<std::int64_t>("packing", "seed", "seed of the radius generator (any 31-bit value)", [](Config& c) -> std::int64_t& { return c.packing.seed; }, 0, 2'147'483'647));
     k.push_back(text_key("packing", "boundary_z", "z boundary: one frozen layer at each end, periodic (tests), or free ends", [](Config& c) -> std::string& { return c.packing.boundary_z; }, {"frozen_layers", "periodic", "free"}));
+    k.push_back(text_key("packing", "kind", "fcc: the square-layer FCC lattice (nx, ny spheres a layer); random: a disordered packing compressed isotropically to target_pressure or target_volume_fraction (nx, ny: lateral size and layers: mobile height, in mean diameters)", [](Config& c) -> std::string& { return c.packing.kind; }, {"fcc", "random"}));
+    k.push_back(text_key("packing", "distribution", "radii of a random packing: uniform in a0 (1 -/+ radius_spread), or lognormal with median a0 and sigma radius_spread of ln r (truncated at 2.5 sigma)", [](Config& c) -> std::string& { return c.packing.distribution; }, {"uniform", "lognormal"}));
+    k.push_back(real_key("packing", "radius_spread", "1", "width of the radius distribution of a random packing (kind = random; uniform: half width / a0, below 1)", [](Config& c) -> double& { return c.packing.radius_spread; }, 0.0, false, 2.0));
+    k.push_back(plausible(real_key("packing", "target_pressure", "Pa", "pressure the random packing is compressed to (kind = random; 0: target_volume_fraction instead)", [](Config& c) -> double& { return c.packing.target_pressure; }, 0.0, false), 1e-3, 1e11));
+    k.push_back(real_key("packing", "target_volume_fraction", "1", "volume fraction the random packing is compressed to (kind = random, above jamming, about 0.64; 0: target_pressure instead)", [](Config& c) -> double& { return c.packing.target_volume_fraction; }, 0.0, false, 0.9));
     k.push_back(text_key("contact", "model", "normal law: linear spring k delta, or Hertz (4/3) E* sqrt(R*) delta^(3/2) from youngs_modulus and poisson_ratio", [](Config& c) -> std::string& { return c.contact.model; }, {"linear", "hertz"}));
     k.push_back(plausible(real_key("contact", "stiffness", "N/m", "normal spring k (model = linear)", [](Config& c) -> double& { return c.contact.stiffness; }, 0.0, true), 1e-3, 1e15));
     k.push_back(plausible(real_key("contact", "youngs_modulus", "Pa", "Young's modulus E of the grains (model = hertz, tangential = mindlin; required there)", [](Config& c) -> double& { return c.contact.youngs_modulus; }, 0.0, false), 1e-3, 1e13));
@@ -161,6 +166,7 @@ const std::vector<KeySpec>& schema() {
     k.push_back(text_key("wave", "pulse", "source history: kick (v_z = velocity at t = 0, then free), ricker (the layer driven as a Ricker wavelet of peak frequency `frequency`) or burst (a Hann-windowed tone burst of `cycles` periods at `frequency`)", [](Config& c) -> std::string& { return c.wave.pulse; }, {"kick", "ricker", "burst"}));
     k.push_back(plausible(real_key("wave", "frequency", "Hz", "peak frequency of a ricker pulse, carrier of a burst (pulse = ricker or burst; 0 for a kick)", [](Config& c) -> double& { return c.wave.frequency; }, 0.0, false), 1e-3, 1e12));
     k.push_back(integer_key<int>("wave", "cycles", "periods of a burst (pulse = burst)", [](Config& c) -> int& { return c.wave.cycles; }, 1, 10'000));
+    k.push_back(plausible(real_key("probe", "slab_thickness", "m", "thickness of the recording slabs of a random packing along z (0: the mean diameter)", [](Config& c) -> double& { return c.probe.slab_thickness; }, 0.0, false), 1e-9, 10.0));
     k.push_back(plausible(real_key("neighbours", "skin", "a0", "neighbour-list skin, in units of a0", [](Config& c) -> double& { return c.neighbours.skin; }, 0.0, true, 0.5), 1e-6, 0.5));
     k.push_back(integer_key<int>("analysis", "reference_layer", "layer (from the source) where the main lobe is taken: the largest compressive lobe there is tracked to the others", [](Config& c) -> int& { return c.analysis.reference_layer; }, 0, 999'999));
     k.push_back(integer_key<int>("analysis", "fit_first_layer", "first layer (from the source) of the speed fits and the attenuation", [](Config& c) -> int& { return c.analysis.fit_first_layer; }, 0, 999'999));
@@ -429,7 +435,7 @@ Config parse_config(const std::string& text, const std::string& origin) {
     const std::string key(key_view.str());
     if (const auto* section = node.as_table()) {
       if (!is_section(key)) {
-        throw Error(fmt::format("{}: unknown section [{}]; did you mean [{}]? Valid sections: packing, contact, relaxation, wave, neighbours, analysis, output",
+        throw Error(fmt::format("{}: unknown section [{}]; did you mean [{}]? Valid sections: packing, contact, relaxation, wave, probe, neighbours, analysis, output",
                                 where(origin, node), key, nearest_section(key)));
       }
       for (const auto& [sub_view, sub] : *section) {
@@ -485,7 +491,61 @@ Config load_config(const std::filesystem::path& path) {
   return parse_config(buffer.str(), path.string());
 }
 
-double smallest_mass(const Config& c) { return sphere_mass(c.packing.radius - c.packing.half_width(), c.packing.density); }
+SizeDistribution size_distribution(const Config& c) {
+  SizeDistribution d;
+  d.radius = c.packing.radius;
+  if (c.packing.random()) {
+    d.kind = c.packing.distribution == "lognormal" ? SizeDistribution::Kind::Lognormal : SizeDistribution::Kind::Uniform;
+    d.spread = c.packing.radius_spread;
+  }
+  return d;
+}
+
+double layer_spacing(const Config& c) {
+  if (!c.packing.random()) return lattice_layer_spacing(c.packing.radius, c.packing.overlap());
+  return c.probe.slab_thickness > 0.0 ? c.probe.slab_thickness : size_distribution(c).mean_diameter();
+}
+
+namespace {
+
+// The smallest and largest radius of the case: a0 -/+ da of the lattice, or the distribution's.
+double smallest_radius(const Config& c) {
+  return c.packing.random() ? size_distribution(c).smallest() : c.packing.radius - c.packing.half_width();
+}
+double largest_radius(const Config& c) {
+  return c.packing.random() ? size_distribution(c).largest() : c.packing.radius + c.packing.half_width();
+}
+
+// What the estimates of a random packing assume: isostatic coordination and random close packing.
+constexpr double kRandomCoordination = 6.0, kRandomVolumeFraction = 0.64;
+// The densest the compressed packing is allowed to get when its box is sized (0.64 -> 0.74: the
+// box shrinks by (0.64/0.74)^(1/3) = 0.953 at most).
+constexpr double kRandomShrink = 0.95;
+
+}  // namespace
+
+double smallest_mass(const Config& c) { return sphere_mass(smallest_radius(c), c.packing.density); }
+
+double typical_overlap(const Config& c) {
+  const PackingConfig& p = c.packing;
+  if (!p.random() || !(p.target_pressure > 0.0)) return p.overlap();
+  // Love-Weber: p = (1/3V) sum_c f l = Z phi <f> / (4 pi a0^2) for N Z / 2 contacts of length 2 a0
+  const double force = 4.0 * std::numbers::pi * p.radius * p.radius * p.target_pressure / (kRandomCoordination * kRandomVolumeFraction);
+  return contact_law(c).normal_overlap_at_force(force, 0.5 * p.radius);
+}
+
+RandomPackingSize random_packing_size(const Config& c) {
+  const SizeDistribution d = size_distribution(c);
+  const double t = layer_spacing(c), d_max = 2.0 * d.largest();
+  RandomPackingSize size;
+  size.lx = c.packing.nx * d.mean_diameter();
+  size.ly = c.packing.ny * d.mean_diameter();
+  size.frozen_thickness = 2.0 * d_max;
+  size.lz = (c.packing.layers * t + 2.0 * size.frozen_thickness) / kRandomShrink + t;
+  const double count = std::round(kRandomVolumeFraction * size.lx * size.ly * size.lz / d.mean_volume());
+  size.count = count < 9e18 ? static_cast<std::int64_t>(count) : std::numeric_limits<std::int64_t>::max();
+  return size;
+}
 
 ContactLaw contact_law(const Config& c) {
   const ContactConfig& k = c.contact;
@@ -505,17 +565,21 @@ ContactLaw contact_law(const Config& c) {
 
 namespace {
 
-// The lattice contact of the monodisperse packing: overlap delta, R* = a0 / 2, m* = m / 2.
+// The lattice contact of the monodisperse packing: overlap delta, R* = a0 / 2, m* = m / 2 (a
+// random packing: the typical overlap of its mean force between two spheres of radius a0).
 ContactPair lattice_pair(const Config& c) {
   const double m = sphere_mass(c.packing.radius, c.packing.density);
-  return {c.packing.overlap(), 0.5 * c.packing.radius, 0.5 * m};
+  return {typical_overlap(c), 0.5 * c.packing.radius, 0.5 * m};
 }
 
 // The stiffest contact of the lattice: the largest radii, a0 + da, at the largest overlap,
-// delta + 2 da (what bounds the highest frequency; the same as lattice_pair for a linear law).
+// delta + 2 da (what bounds the highest frequency; the same as lattice_pair for a linear law). A
+// random packing's: its largest radii at 3 x the typical overlap (a contact force of about 5 x
+// the mean for Hertz: the far tail of a random packing's force distribution).
 ContactPair stiffest_pair(const Config& c) {
-  const double r = c.packing.radius + c.packing.half_width();
-  return {c.packing.overlap() + 2.0 * c.packing.half_width(), 0.5 * r, 0.5 * smallest_mass(c)};
+  const double r = largest_radius(c);
+  const double overlap = c.packing.random() ? 3.0 * typical_overlap(c) : c.packing.overlap() + 2.0 * c.packing.half_width();
+  return {overlap, 0.5 * r, 0.5 * smallest_mass(c)};
 }
 
 double stiffest_normal(const Config& c) { return contact_law(c).normal_stiffness(stiffest_pair(c)); }
@@ -545,7 +609,7 @@ double stability_limit(const Config& c) {
   if (law.has_rolling()) {
     // The spin of the lightest sphere (I = 2/5 m r^2) under 12 tangential springs at arm r and
     // 12 rolling springs (torque R*^2 k_r per unit rotation): the same bound on M^-1 K.
-    const double r = c.packing.radius - c.packing.half_width();
+    const double r = smallest_radius(c);
     const double inertia = sphere_inertia(smallest_mass(c), r);
     const double rolling = std::get<SdsRolling>(law.rolling).spring;
     omega2 = std::max(omega2, 24.0 * (k_t * r * r + rolling * pair.effective_radius * pair.effective_radius) / inertia);
@@ -577,7 +641,23 @@ double relaxation_time_step(const Config& c) {
   return 10.0 * step < limit ? step : 0.09 * limit;
 }
 
+namespace {
+
+// The affine long-wave speeds of an isotropic random packing with Z = 6 contacts a sphere of
+// radius a0 (C_abgf = (1/V) sum_c l^2 (k_n n_a n_b n_g n_f + k_t (...)), isotropic averages
+// <n_z^4> = 1/5, <n_z^2 - n_z^4> = 2/15, <n_x^2 n_z^2> = 1/15, <(n_x^2 + n_z^2)/4 - n_x^2 n_z^2> = 1/10):
+//   C_zzzz = (3 Z phi / (2 pi a0)) (k_n / 5 + 2 k_t / 15),  C_xzxz = (3 Z phi / (2 pi a0)) (k_n / 15 + k_t / 10),
+// rho = phi rho_s. An estimate (a random packing's relaxed moduli lie below the affine ones).
+double random_affine_speed(const Config& c, bool shear) {
+  const double k_n = lattice_normal_stiffness(c), k_t = lattice_tangential_stiffness(c);
+  const double per_contact = shear ? k_n / 15.0 + k_t / 10.0 : k_n / 5.0 + 2.0 * k_t / 15.0;
+  return std::sqrt(3.0 * kRandomCoordination * per_contact / (2.0 * std::numbers::pi * c.packing.radius * c.packing.density));
+}
+
+}  // namespace
+
 double theory_speed_monodisperse(const Config& c) {
+  if (c.packing.random()) return random_affine_speed(c, false);
   // Plane P wave along z of the square-layer FCC: C_zzzz = (l^2 / V) (k_n + k_t) per sphere
   // (8 inclined contacts, n_z^2 = 1/2: sum n_z^4 = 2, sum n_z^2 - n_z^4 = 2), rho = m / V.
   const double l = lattice_branch_length(c.packing.radius, c.packing.overlap());
@@ -600,20 +680,20 @@ double mode_speed_monodisperse(const Config& c) {
   // S along z, polarised x: C_xzxz = (l^2 / V) (k_n + k_t) / 2 per sphere (the 8 inclined
   // contacts: sum n_x^2 n_z^2 = 1 and k_t sum ((n_x^2 + n_z^2) / 4 - n_x^2 n_z^2) = k_t / 2, the 2
   // in-layer ones along x: k_t / 2), half of C_zzzz
+  if (c.packing.random()) return random_affine_speed(c, c.wave.mode == "s");
   return c.wave.mode == "s" ? theory_speed_monodisperse(c) / std::numbers::sqrt2 : theory_speed_monodisperse(c);
 }
 
 double wave_duration(const Config& c) {
   if (c.wave.duration > 0) return c.wave.duration;
-  const double d = lattice_layer_spacing(c.packing.radius, c.packing.overlap());
-  // a driven pulse: its length on top (it leaves the source over that time)
+  // a driven pulse: its length on top (it leaves the source over that time); a random packing:
+  // travel at half the affine estimate (its relaxed speed is lower, much lower near jamming)
   const double pulse = wave_pulse(c).duration();
-  return 1.15 * c.packing.layers * d / mode_speed_monodisperse(c) + pulse;
+  const double speed = c.packing.random() ? 0.5 * mode_speed_monodisperse(c) : mode_speed_monodisperse(c);
+  return 1.15 * c.packing.layers * layer_spacing(c) / speed + pulse;
 }
 
-double lattice_cutoff_frequency(const Config& c) {
-  return mode_speed_monodisperse(c) / (std::numbers::pi * lattice_layer_spacing(c.packing.radius, c.packing.overlap()));
-}
+double lattice_cutoff_frequency(const Config& c) { return mode_speed_monodisperse(c) / (std::numbers::pi * layer_spacing(c)); }
 
 namespace {
 
@@ -664,6 +744,7 @@ std::int64_t sample_every(const Config& c) {
 std::int64_t wave_samples(const Config& c) { return wave_steps(c) / sample_every(c) + 1; }
 
 std::int64_t particle_count(const Config& c) {
+  if (c.packing.random()) return random_packing_size(c).count;
   const bool frozen = c.packing.boundary_z == "frozen_layers";
   return static_cast<std::int64_t>(c.packing.nx) * c.packing.ny * (c.packing.layers + (frozen ? 2 : 0));
 }
@@ -700,7 +781,7 @@ double minimum_analysed_duration(const Config& c) {
   const long first = std::clamp(fit.first < 0 ? entries + fit.first : fit.first, 0L, entries);
   const long last = std::clamp(fit.last < 0 ? entries + fit.last : fit.last, 0L, entries);
   if (last <= first) return 0.0;
-  const double d = lattice_layer_spacing(c.packing.radius, c.packing.overlap());
+  const double d = layer_spacing(c);
   // a driven pulse's main lobe leaves the source at its centre (the Ricker's peak, the burst's middle)
   const double delay = wave_pulse(c).centre();
   return static_cast<double>(last - 1) * d / mode_speed_monodisperse(c) + delay;
@@ -813,6 +894,43 @@ void validate_pulse(const Config& c) {
   }
 }
 
+namespace {
+
+void validate_random_packing(const Config& c) {
+  const PackingConfig& p = c.packing;
+  if (p.polydispersity > 0.0)
+    throw Error(fmt::format("packing.polydispersity = {} is the lattice's radius spread (in units of delta); a random packing takes "
+                            "packing.radius_spread (e.g. radius_spread = 0.1 for radii a0 (1 -/+ 0.1)); remove polydispersity",
+                            p.polydispersity));
+  if (p.boundary_z != "frozen_layers")
+    throw Error(fmt::format("packing.boundary_z = \"{}\": a random packing is held by frozen slabs at both ends of z; use "
+                            "boundary_z = \"frozen_layers\" (the default)", p.boundary_z));
+  if (p.distribution == "uniform" && !(p.radius_spread < 1.0))
+    throw Error(fmt::format("packing.radius_spread = {}: uniform radii a0 (1 -/+ radius_spread) need radius_spread < 1, or some radii "
+                            "are zero or negative; use e.g. radius_spread = 0.2", p.radius_spread));
+  if (p.distribution == "lognormal" && !(p.radius_spread <= 1.0))
+    throw Error(fmt::format("packing.radius_spread = {}: a lognormal sigma of ln r above 1 spans more than 150x in radius; use "
+                            "radius_spread <= 1 (sands: 0.1 .. 0.5)", p.radius_spread));
+  const bool by_pressure = p.target_pressure > 0.0, by_fraction = p.target_volume_fraction > 0.0;
+  if (by_pressure == by_fraction)
+    throw Error(fmt::format("packing.target_pressure = {} Pa and target_volume_fraction = {}: a random packing needs exactly one of them; "
+                            "set e.g. target_pressure = 1e5 (and target_volume_fraction = 0), or target_volume_fraction = 0.66",
+                            p.target_pressure, p.target_volume_fraction));
+  if (by_fraction && !(p.target_volume_fraction >= 0.5 && p.target_volume_fraction <= 0.74))
+    throw Error(fmt::format("packing.target_volume_fraction = {}: a jammed random packing lies between 0.64 (random close packing) and "
+                            "about 0.74; use 0.64 .. 0.74 (below 0.64 it is not jammed), or target_pressure", p.target_volume_fraction));
+  const double t = layer_spacing(c), d_max = 2.0 * size_distribution(c).largest();
+  if (c.probe.slab_thickness > 0.0 && !(t >= 0.25 * d_max))
+    throw Error(fmt::format("probe.slab_thickness = {:.4g} m: below a quarter of the largest diameter ({:.4g} m) most slabs hold no "
+                            "centre; use at least {:.4g} m, or 0 (the mean diameter)", t, d_max, 0.25 * d_max));
+  if (static_cast<double>(p.nx) * size_distribution(c).mean_diameter() <= 2.5 * d_max ||
+      static_cast<double>(p.ny) * size_distribution(c).mean_diameter() <= 2.5 * d_max)
+    throw Error(fmt::format("packing.nx = {}, ny = {}: the periodic sides must exceed 2.5 largest diameters ({:.4g} m) for every "
+                            "pair to have one nearest image; raise nx and ny", p.nx, p.ny, 2.5 * d_max));
+}
+
+}  // namespace
+
 void validate(const Config& c, Purpose purpose) {
   const auto& p = c.packing;
   if (c.analysis.fit_last_layer < c.analysis.fit_first_layer + 2) {
@@ -824,6 +942,11 @@ void validate(const Config& c, Purpose purpose) {
     throw Error(fmt::format("packing.polydispersity = {}: da = polydispersity x delta = {:.6g} m must be smaller than "
                             "radius = {:.6g} m, or some radii are zero or negative; use polydispersity < {:.6g}",
                             p.polydispersity, p.half_width(), p.radius, p.radius / p.overlap()));
+  }
+  if (p.random()) validate_random_packing(c);
+  else if (p.radius_spread > 0.0 || p.target_pressure > 0.0 || p.target_volume_fraction > 0.0 || c.probe.slab_thickness > 0.0) {
+    throw Error("packing.radius_spread, target_pressure, target_volume_fraction and probe.slab_thickness describe a random packing; "
+                "set packing.kind = \"random\", or remove them (the FCC lattice takes packing.polydispersity and overlap_ratio)");
   }
   if (p.boundary_z == "periodic" && p.layers % 2 != 0) {
     throw Error(fmt::format("packing.layers = {}: boundary_z = \"periodic\" needs an even number of layers; use layers = {}, "

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "granwave/contact/contact_law.hpp"
+#include "granwave/core/size_distribution.hpp"
 #include "granwave/excite/pulse.hpp"
 
 namespace granwave {
@@ -22,7 +23,17 @@ struct PackingConfig {
   double overlap_ratio = 1e-3;      // delta / a0
   double polydispersity = 0.0;      // da / delta
   std::int64_t seed = 1;            // seed of the radius generator
-  std::string boundary_z = "frozen_layers";  // frozen_layers | periodic | free
+  std::string boundary_z = "frozen_layers";  // frozen_layers | periodic | free (kind = fcc)
+  // kind = "random" (packing/random_packing.hpp): nx, ny are the lateral size and layers the
+  // mobile height in slabs (mean diameters), the radii follow `distribution` with `radius_spread`,
+  // and the packing is compressed to target_pressure or target_volume_fraction.
+  std::string kind = "fcc";                 // fcc | random
+  std::string distribution = "uniform";     // uniform | lognormal (kind = random)
+  double radius_spread = 0.0;               // uniform: half width / a0; lognormal: sigma of ln r
+  double target_pressure = 0.0;             // [Pa] (kind = random; 0: use target_volume_fraction)
+  double target_volume_fraction = 0.0;      // (kind = random; 0: use target_pressure)
+
+  bool random() const { return kind == "random"; }
 
   double overlap() const { return overlap_ratio * radius; }           // delta [m]
   double half_width() const { return polydispersity * overlap(); }    // da [m]
@@ -62,6 +73,10 @@ struct WaveConfig {
   int excited_layer = 0;
 };
 
+struct ProbeConfig {
+  double slab_thickness = 0.0;        // [m] of the recording slabs of a random packing (0: the mean diameter)
+};
+
 struct NeighbourConfig {
   double skin = 0.05;                 // neighbour-list skin in units of a0
 };
@@ -94,6 +109,7 @@ struct Config {
   RelaxationConfig relaxation;
   WaveConfig wave;
   NeighbourConfig neighbours;
+  ProbeConfig probe;
   AnalysisConfig analysis;
   OutputConfig output;
 };
@@ -134,6 +150,24 @@ ContactLaw contact_law(const Config& config);
 // overlap, delta + 2 da) where a bound is needed, and at the monodisperse lattice contact for
 // the theory speed.
 double smallest_mass(const Config& config);     // [kg]
+// The radii of a random packing (packing.kind = "random"; a0 alone for a lattice).
+SizeDistribution size_distribution(const Config& config);
+// The spacing of the recording layers [m]: the lattice's d = (2 a0 - delta)/sqrt 2, or a random
+// packing's slab thickness (probe.slab_thickness, or the mean diameter).
+double layer_spacing(const Config& config);
+// The overlap a random packing's mean contact force gives (from packing.target_pressure through
+// p = Z phi <f> / (4 pi a0^2) with Z = 6, phi = 0.64; or overlap_ratio x a0 with a target volume
+// fraction), for the time scales; delta for a lattice [m].
+double typical_overlap(const Config& config);
+// The box a random packing is made in, before compression: lateral nx, ny mean diameters and the
+// height that holds `layers` slabs and two frozen slabs of 2 d_max, with room for compression to a
+// volume fraction of 0.74, at 0.64 (the spheres it holds: `count`) [m].
+struct RandomPackingSize {
+  double lx = 0, ly = 0, lz = 0;
+  double frozen_thickness = 0;  // 2 d_max
+  std::int64_t count = 0;
+};
+RandomPackingSize random_packing_size(const Config& config);
 double contact_duration(const Config& config);  // pi sqrt(m_red / k_n) of the lightest pair [s]
 // The normal and tangential tangent stiffnesses of the monodisperse lattice contact
 // (overlap delta, R* = a0 / 2) [N/m].

@@ -67,6 +67,8 @@ std::vector<Entry> packing() {
       attr("relaxation_steps", T::Int64), attr("residual_ratio", T::Float64), attr("kinetic_ratio", T::Float64),
       attr("coordination_number", T::Float64), attr("pressure", T::Float64), attr("volume_fraction", T::Float64),
       attr("coordination_nonrattlers", T::Float64), attr("rattler_fraction", T::Float64), attr("rattler_threshold", T::Int64),
+      attr("compression_pressure", T::Float64), attr("compression_volume_fraction", T::Float64),
+      attr("compression_boxes", T::Int64), attr("compression_steps", T::Int64),
       data("fabric", T::Float64, 2, "1", "fabric tensor of the mobile particles' contacts"),
       data("position", T::Float64, 2, "m", "particle centre [N][x, y, z]"),
       data("radius", T::Float64, 1, "m", "particle radius"),

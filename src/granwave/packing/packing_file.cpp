@@ -53,14 +53,20 @@ void validate_packing(const Packing& packing, const std::string& config_toml, co
 void validate_packing(const Packing& packing, const Config& config, const std::string& name, const std::string& advice) {
   auto refuse = [&](const std::string& what) { throw Error(fmt::format("{}: {}; {}", name, what, advice)); };
   const PackingConfig& c = config.packing;
+  const bool random = c.random();
+  const SizeDistribution sizes = size_distribution(config);
   const double a0 = c.radius, delta = c.overlap(), da = c.half_width();
+  // the radii the case allows, and the largest overlap a packing of it can have: a lattice contact
+  // has at most delta + 2 da (10 x that); a random packing's typical overlap times 100
+  const double r_lo = random ? sizes.smallest() : a0 - da, r_hi = random ? sizes.largest() : a0 + da;
   if (packing.layers != c.layers)
     refuse(fmt::format("attribute layers = {}, but its case has packing.layers = {}", packing.layers, c.layers));
   if (!close_to(packing.density, c.density, 1e-12))
     refuse(fmt::format("attribute density = {} kg/m^3, but its case has packing.density = {} kg/m^3", packing.density, c.density));
-  const double spacing = lattice_layer_spacing(a0, delta);
+  const double spacing = layer_spacing(config);
   if (!close_to(packing.layer_spacing, spacing, 1e-9))
-    refuse(fmt::format("attribute layer_spacing = {} m, but its case gives (2 a0 - delta)/sqrt(2) = {} m", packing.layer_spacing, spacing));
+    refuse(fmt::format("attribute layer_spacing = {} m, but its case gives {} = {} m", packing.layer_spacing,
+                       random ? "the slab thickness" : "(2 a0 - delta)/sqrt(2)", spacing));
   const bool periodic_z = c.boundary_z == "periodic", frozen_ends = c.boundary_z == "frozen_layers";
   const Box& box = packing.box;
   if (!box.periodic[0] || !box.periodic[1] || box.periodic[2] != periodic_z)
@@ -86,9 +92,13 @@ void validate_packing(const Packing& packing, const Config& config, const std::s
       refuse(fmt::format("{} is {}, but in its case (boundary_z = \"{}\") {}", where(packing, i),
                          p.frozen[i] ? "frozen" : "not frozen", c.boundary_z,
                          boundary ? "the boundary layers -1 and packing.layers are frozen" : "the mobile layers are not frozen"));
-    if (p.radius[i] < a0 - da - 1e-9 * a0 || p.radius[i] > a0 + da + 1e-9 * a0)
-      refuse(fmt::format("{} has radius {} m, outside the case's a0 -/+ da = [{}, {}] m", where(packing, i), p.radius[i],
-                         a0 - da, a0 + da));
+    if (p.radius[i] < r_lo - 1e-9 * a0 || p.radius[i] > r_hi + 1e-9 * a0)
+      refuse(fmt::format("{} has radius {} m, outside the case's {} = [{}, {}] m", where(packing, i), p.radius[i],
+                         random ? "size distribution" : "a0 -/+ da", r_lo, r_hi));
+    if (random && layer >= 0 && layer < c.layers &&
+        !(p.position[i].z >= layer * spacing - 1e-9 * spacing && p.position[i].z < (layer + 1) * spacing + 1e-9 * spacing))
+      refuse(fmt::format("{} is in slab {}, but its centre lies outside it ([{}, {}) m)", where(packing, i), layer, layer * spacing,
+                         (layer + 1) * spacing));
     for (int a = 0; a < 3; ++a) {
       const double x = p.position[i][a];
       if (x < box.lo[a] - a0 || x > box.hi[a] + a0)
@@ -97,6 +107,10 @@ void validate_packing(const Packing& packing, const Config& config, const std::s
   }
   for (int layer = first; layer <= last; ++layer) {
     const std::size_t k = count[static_cast<std::size_t>(layer - first)];
+    if (random) {
+      if (k == 0) refuse(fmt::format("slab {} holds no sphere", layer));
+      continue;
+    }
     if (k != per_layer)
       refuse(fmt::format("layer {} holds {} particles, but its case has nx * ny = {} x {} = {} in every layer ({} in all, "
                          "the file has {})", layer, k, c.nx, c.ny, per_layer, per_layer * count.size(), n));
@@ -104,7 +118,7 @@ void validate_packing(const Packing& packing, const Config& config, const std::s
 
   // Overlaps, on a grid of cells at least one largest diameter wide.
   const double r_max = n ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
-  const double limit = 10.0 * delta + 2.0 * da;
+  const double limit = random ? 100.0 * typical_overlap(config) : 10.0 * delta + 2.0 * da;
   std::array<int, 3> cells{};
   std::array<double, 3> lo{}, width{};
   for (int a = 0; a < 3; ++a) {
@@ -167,8 +181,8 @@ void validate_packing(const Packing& packing, const Config& config, const std::s
             const double sum = p.radius[i] + p.radius[j], dist = std::sqrt(d2);
             if (sum - dist > limit || dist < 0.5 * sum) {
               refuse(fmt::format("{} and {} overlap by {:.4g} m (centres {:.4g} m apart), more than the {:.4g} m "
-                                 "(10 delta + 2 da) a packing of its case can have", where(packing, i), where(packing, j),
-                                 sum - dist, dist, limit));
+                                 "{} a packing of its case can have", where(packing, i), where(packing, j),
+                                 sum - dist, dist, limit, random ? "(100 x the typical overlap)" : "(10 delta + 2 da)"));
             }
           }
         }
@@ -194,6 +208,12 @@ void save_packing(const std::filesystem::path& path, const Packing& packing, con
       h5::attribute(file, "rattler_fraction", info.rattler_fraction);
       h5::attribute(file, "rattler_threshold", info.rattler_threshold);
       h5::write(file, "fabric", std::vector<double>(info.fabric.begin(), info.fabric.end()), {3, 3});
+    }
+    if (info.has_compression) {
+      h5::attribute(file, "compression_pressure", info.compression_pressure);
+      h5::attribute(file, "compression_volume_fraction", info.compression_volume_fraction);
+      h5::attribute(file, "compression_boxes", info.compression_boxes);
+      h5::attribute(file, "compression_steps", info.compression_steps);
     }
 
     const auto& p = packing.particles;
@@ -241,6 +261,13 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
           throw Error(fmt::format("{}: fabric holds {} values, not 3 x 3; the file is corrupted; {}", name, fabric.data.size(),
                                   h5::remedy("granwave-packing")));
         std::copy(fabric.data.begin(), fabric.data.end(), info->fabric.begin());
+      }
+      info->has_compression = h5::has_attribute(file, "compression_pressure");
+      if (info->has_compression) {
+        info->compression_pressure = h5::read_double_attribute(file, "compression_pressure", name);
+        info->compression_volume_fraction = h5::read_double_attribute(file, "compression_volume_fraction", name);
+        info->compression_boxes = h5::read_int_attribute(file, "compression_boxes", name);
+        info->compression_steps = h5::read_int_attribute(file, "compression_steps", name);
       }
     }
     const auto position = h5::read_doubles(file, "position", name);

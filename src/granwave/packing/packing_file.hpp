@@ -33,6 +33,14 @@ struct PackingInfo {
   double rattler_fraction = 0.0;
   std::int64_t rattler_threshold = 0;
   std::array<double, 9> fabric{};
+  // A random packing's compression (engine/compression.hpp), where it was made by one
+  // (`has_compression`): the pressure and volume fraction of the periodic box it reached, the
+  // boxes relaxed on the way and their FIRE steps.
+  bool has_compression = false;
+  double compression_pressure = 0.0;
+  double compression_volume_fraction = 0.0;
+  std::int64_t compression_boxes = 0;
+  std::int64_t compression_steps = 0;
 };
 
 void save_packing(const std::filesystem::path& path, const Packing& packing, const PackingInfo& info);

@@ -110,7 +110,12 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   const int labels = lmax - lmin + 1;
   std::vector<double> zsum(static_cast<std::size_t>(labels), 0.0);
   std::vector<long> count(static_cast<std::size_t>(labels), 0);
-  for (std::size_t i = 0; i < total_; ++i) zsum[p.layer[i] - lmin] += p.position[i].z, ++count[p.layer[i] - lmin];
+  std::vector<double> zmin(static_cast<std::size_t>(labels), HUGE_VAL), zmax(static_cast<std::size_t>(labels), -HUGE_VAL);
+  for (std::size_t i = 0; i < total_; ++i) {
+    const std::size_t label = static_cast<std::size_t>(p.layer[i] - lmin);
+    zsum[label] += p.position[i].z, ++count[label];
+    zmin[label] = std::min(zmin[label], p.position[i].z), zmax[label] = std::max(zmax[label], p.position[i].z);
+  }
   if (labels < 2 * ranks) {
     throw Error(fmt::format("mpirun -np {}: the packing has {} layers (boundary layers included) and each rank needs at "
                             "least 2; use at most {} ranks",
@@ -125,7 +130,11 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   };
   for (int r = 1; r < ranks; ++r) {
     const int first = static_cast<int>(static_cast<long>(r) * labels / ranks);
-    bounds[r] = 0.5 * (mean_z(first - 1) + mean_z(first));
+    // midway between the two layers' centres where that parts them (each layer on one rank, so
+    // the per-layer sums stay those of one process: the slabs of a random packing, whose centres
+    // spread over the slab); else midway between their mean heights
+    const double below = zmax[first - 1], above = zmin[first];
+    bounds[r] = below < above ? 0.5 * (below + above) : 0.5 * (mean_z(first - 1) + mean_z(first));
   }
   const double max_radius = total_ ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
   const double skin = full.neighbours.skin();

@@ -1,6 +1,7 @@
 #pragma once
 // Domain decomposition along z: each MPI rank owns the particles of one slab z_lo <= z < z_hi
-// (slabs cut midway between lattice layers, the layers shared out evenly), plus ghost copies of
+// (slabs cut between layers, midway between the highest centre of one and the lowest of the
+// next; the layers shared out evenly), plus ghost copies of
 // the particles of the neighbouring slabs that lie within reach (2 x largest radius + skin) of
 // its faces. Every step, after the drift, the ghosts' positions (and velocities, for a damped
 // law) are refreshed from their owners; when some particle has moved more than half the skin

@@ -11,7 +11,18 @@
 
 namespace granwave {
 
-RelaxedCase relax_case(const Config& config, Progress& progress) { return relax_packing(build_packing(config), config, progress); }
+RelaxedCase relax_case(const Config& config, Progress& progress) {
+  CompressionReport compression;
+  RelaxedCase result = relax_packing(build_packing(config, &progress, &compression), config, progress);
+  if (config.packing.random()) {
+    result.info.has_compression = true;
+    result.info.compression_pressure = compression.pressure;
+    result.info.compression_volume_fraction = compression.volume_fraction;
+    result.info.compression_boxes = compression.evaluations;
+    result.info.compression_steps = compression.fire_steps;
+  }
+  return result;
+}
 
 RelaxedCase relax_packing(Packing packing, const Config& config, Progress& progress) {
   RelaxedCase result;
@@ -25,7 +36,7 @@ RelaxedCase relax_packing(Packing packing, const Config& config, Progress& progr
   settings.max_steps = config.relaxation.max_steps;
   settings.time_step = relaxation_time_step(config);
 
-  const bool already_static = config.packing.polydispersity == 0.0;
+  const bool already_static = config.packing.polydispersity == 0.0 && !config.packing.random();
   progress.begin(fmt::format("relax {}", config.name), settings.max_steps, "steps", Progress::Total::AtMost);
   // A stop request ends the relaxation at its next check (every few steps): nothing of it is kept.
   result.report = relax_fire(system, settings, [&](std::int64_t step, double) {
