@@ -1,5 +1,5 @@
 // granwave under mpirun: `granwave run` on 1, 2 and 3 ranks writes the same results.h5 as one
-// process, bit for bit, and VTK frames whose pieces hold the particles and contacts of the
+// process, bit for bit (lattices and a random packing), and VTK frames whose pieces hold the particles and contacts of the
 // frames of one process, bit for bit; a checkpoint written by N ranks resumes on M ranks, still bit for bit;
 // `granwave paper --seeds S` spread over ranks writes the same table; what is not decomposed is
 // refused with its fix. Ranks beyond the cores: --oversubscribe.
@@ -51,6 +51,13 @@ fs::path damped_case() {
 fs::path pulse_case() {
   return write_case("pulse", "[packing]\nlayers = 40\npolydispersity = 1.0\nseed = 5\n[contact]\ndamping = 0.05\n"
                              "[wave]\nduration = 3e-4\npulse = \"ricker\"\nfrequency = 1.5e4\n");
+}
+
+// A random packing (packing/random_packing.hpp), compressed to 10 kPa by every rank, cut into 12
+// slabs whose centres spread over each slab.
+fs::path random_case() {
+  return write_case("random", "[packing]\nkind = \"random\"\nnx = 5\nny = 5\nlayers = 12\nradius_spread = 0.2\n"
+                              "target_pressure = 1e4\nseed = 2\n[wave]\nduration = 2e-4\n");
 }
 
 using test::spawn;
@@ -178,7 +185,7 @@ std::vector<test::VtkFile> frame_files(const fs::path& file) {
 
 TEST_P(Ranks, RunWritesTheResultsOfOneProcessBitForBit) {
   const int ranks = GetParam();
-  for (const fs::path& c : {small_case(), damped_case(), pulse_case()}) {
+  for (const fs::path& c : {small_case(), damped_case(), pulse_case(), random_case()}) {
     const fs::path out = workdir() / (c.stem().string() + "-" + std::to_string(ranks) + "-ranks");
     fs::remove_all(out);
     const fs::path log = workdir() / "ranks.log";
@@ -269,7 +276,7 @@ TEST(Mpi, WhatIsNotDecomposedIsRefusedWithItsFix) {
 // frame one process writes, bit for bit (a damped law: the dashpot reads the ghosts' velocities).
 TEST(Mpi, VtkPiecesOfTwoAndThreeRanksHoldEveryParticleAndContactOnceAsOneProcessWritesThem) {
   const std::vector<std::string> vtk = {"--vtk-times", "0,1e-4", "--vtk-contacts", "1e-4"};
-  for (const fs::path& c : {small_case(), damped_case(), pulse_case()}) {
+  for (const fs::path& c : {small_case(), damped_case(), pulse_case(), random_case()}) {
     std::map<int, fs::path> outs;
     for (int ranks : {0, 2, 3}) {
       const fs::path out = workdir() / (c.stem().string() + "-vtk-" + std::to_string(ranks));

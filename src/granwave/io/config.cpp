@@ -136,7 +136,8 @@ const std::vector<KeySpec>& schema() {
     k.push_back(integer_key<std::int64_t>("packing", "seed", "seed of the radius generator (any 31-bit value)", [](Config& c) -> std::int64_t& { return c.packing.seed; }, 0, 2'147'483'647));
     k.push_back(text_key("packing", "boundary_z", "z boundary: one frozen layer at each end, periodic (tests), or free ends", [](Config& c) -> std::string& { return c.packing.boundary_z; }, {"frozen_layers", "periodic", "free"}));
     k.push_back(text_key("packing", "kind", "fcc: the square-layer FCC lattice (nx, ny spheres a layer); random: a disordered packing compressed isotropically to target_pressure or target_volume_fraction (nx, ny: lateral size and layers: mobile height, in mean diameters)", [](Config& c) -> std::string& { return c.packing.kind; }, {"fcc", "random"}));
-    k.push_back(text_key("packing", "distribution", "radii of a random packing: uniform in a0 (1 -/+ radius_spread), or lognormal with median a0 and sigma radius_spread of ln r (truncated at 2.5 sigma)", [](Config& c) -> std::string& { return c.packing.distribution; }, {"uniform", "lognormal"}));
+    k.push_back(text_key("packing", "distribution", "radii of a random packing: uniform in a0 (1 -/+ radius_spread), lognormal with median a0 and sigma radius_spread of ln r (truncated at 2.5 sigma), or a sieving curve (sieve_curve)", [](Config& c) -> std::string& { return c.packing.distribution; }, {"uniform", "lognormal", "table"}));
+    k.push_back(text_key("packing", "sieve_curve", "distribution = table: the sieving curve as \"d F, d F, ...\", diameters d [m] increasing, each with the cumulative mass fraction F passing it (0 at the first, 1 at the last); the mass spreads evenly over d within each sieve interval, and packing.radius is the curve's number-mean radius", [](Config& c) -> std::string& { return c.packing.sieve_curve; }));
     k.push_back(real_key("packing", "radius_spread", "1", "width of the radius distribution of a random packing (kind = random; uniform: half width / a0, below 1)", [](Config& c) -> double& { return c.packing.radius_spread; }, 0.0, false, 2.0));
     k.push_back(plausible(real_key("packing", "target_pressure", "Pa", "pressure the random packing is compressed to (kind = random; 0: target_volume_fraction instead)", [](Config& c) -> double& { return c.packing.target_pressure; }, 0.0, false), 1e-3, 1e11));
     k.push_back(real_key("packing", "target_volume_fraction", "1", "volume fraction the random packing is compressed to (kind = random, above jamming, about 0.64; 0: target_pressure instead)", [](Config& c) -> double& { return c.packing.target_volume_fraction; }, 0.0, false, 0.9));
@@ -465,6 +466,20 @@ Config parse_config(const std::string& text, const std::string& origin) {
       assign(config, *spec, node, origin);
     }
   }
+  // A sieving curve sets the mean radius: packing.radius, where given, must be it.
+  if (config.packing.random() && config.packing.distribution == "table") {
+    double mean = 0.0;
+    try {
+      mean = size_distribution(config).mean_radius();
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", origin, e.what()));
+    }
+    if (table["packing"]["radius"] && std::abs(config.packing.radius - mean) > 1e-12 * mean)
+      throw Error(fmt::format("{}: packing.radius = {} m, but with distribution = \"table\" the mean radius follows from "
+                              "packing.sieve_curve: {} m; remove packing.radius (or set it to {})",
+                              origin, config.packing.radius, shortest(mean), shortest(mean)));
+    config.packing.radius = mean;
+  }
   // contact.tangential, where unset, follows the keys of earlier releases: a tangential spring
   // is on where it has a stiffness.
   if (!table["contact"]["tangential"]) config.contact.tangential = config.contact.tangential_stiffness > 0.0 ? "linear" : "none";
@@ -491,12 +506,49 @@ Config load_config(const std::filesystem::path& path) {
   return parse_config(buffer.str(), path.string());
 }
 
+namespace {
+
+// "d F, d F, ..." as two columns; throws Error naming packing.sieve_curve, the entry and the fix.
+void parse_sieve_curve(const std::string& text, std::vector<double>& diameter, std::vector<double>& passing) {
+  const std::string example = "e.g. sieve_curve = \"0.5e-3 0, 1e-3 0.4, 2e-3 1\"";
+  std::stringstream entries(text);
+  std::string entry;
+  int index = 0;
+  while (std::getline(entries, entry, ',')) {
+    ++index;
+    std::istringstream in(entry);
+    double d = 0.0, f = 0.0;
+    std::string rest;
+    if (!(in >> d >> f) || (in >> rest))
+      throw Error(fmt::format("packing.sieve_curve: entry {} (\"{}\") is not two numbers `diameter fraction`; write the curve as "
+                              "\"d F, d F, ...\", {}", index, entry, example));
+    if (!(d > 0.0) || !std::isfinite(d) || !(f >= 0.0 && f <= 1.0))
+      throw Error(fmt::format("packing.sieve_curve: entry {} has diameter {} m and fraction {}; diameters must be positive and fractions "
+                              "lie in [0, 1]; {}", index, d, f, example));
+    if (!diameter.empty() && !(d > diameter.back() && f >= passing.back()))
+      throw Error(fmt::format("packing.sieve_curve: entry {} ({} m, {}) does not follow entry {} ({} m, {}): the diameters must "
+                              "increase and the passing fractions not decrease; {}", index, d, f, index - 1, diameter.back(),
+                              passing.back(), example));
+    diameter.push_back(d);
+    passing.push_back(f);
+  }
+  if (diameter.size() < 2 || passing.front() != 0.0 || passing.back() != 1.0)
+    throw Error(fmt::format("packing.sieve_curve = \"{}\": a sieving curve needs at least two entries, starting at fraction 0 "
+                            "and ending at 1 (all the mass passes the largest sieve); {}", text, example));
+}
+
+}  // namespace
+
 SizeDistribution size_distribution(const Config& c) {
   SizeDistribution d;
   d.radius = c.packing.radius;
   if (c.packing.random()) {
-    d.kind = c.packing.distribution == "lognormal" ? SizeDistribution::Kind::Lognormal : SizeDistribution::Kind::Uniform;
+    const std::string& kind = c.packing.distribution;
+    d.kind = kind == "lognormal" ? SizeDistribution::Kind::Lognormal
+             : kind == "table"   ? SizeDistribution::Kind::Table
+                                 : SizeDistribution::Kind::Uniform;
     d.spread = c.packing.radius_spread;
+    if (d.kind == SizeDistribution::Kind::Table) parse_sieve_curve(c.packing.sieve_curve, d.sieve_diameter, d.sieve_passing);
   }
   return d;
 }
@@ -905,6 +957,12 @@ void validate_random_packing(const Config& c) {
   if (p.boundary_z != "frozen_layers")
     throw Error(fmt::format("packing.boundary_z = \"{}\": a random packing is held by frozen slabs at both ends of z; use "
                             "boundary_z = \"frozen_layers\" (the default)", p.boundary_z));
+  if (p.distribution == "table" && p.radius_spread > 0.0)
+    throw Error(fmt::format("packing.radius_spread = {}: with distribution = \"table\" the sizes come from packing.sieve_curve alone; "
+                            "remove radius_spread", p.radius_spread));
+  if (p.distribution != "table" && !p.sieve_curve.empty())
+    throw Error(fmt::format("packing.sieve_curve is set, but distribution = \"{}\"; set distribution = \"table\" to use the curve, "
+                            "or remove it", p.distribution));
   if (p.distribution == "uniform" && !(p.radius_spread < 1.0))
     throw Error(fmt::format("packing.radius_spread = {}: uniform radii a0 (1 -/+ radius_spread) need radius_spread < 1, or some radii "
                             "are zero or negative; use e.g. radius_spread = 0.2", p.radius_spread));
@@ -944,8 +1002,9 @@ void validate(const Config& c, Purpose purpose) {
                             p.polydispersity, p.half_width(), p.radius, p.radius / p.overlap()));
   }
   if (p.random()) validate_random_packing(c);
-  else if (p.radius_spread > 0.0 || p.target_pressure > 0.0 || p.target_volume_fraction > 0.0 || c.probe.slab_thickness > 0.0) {
-    throw Error("packing.radius_spread, target_pressure, target_volume_fraction and probe.slab_thickness describe a random packing; "
+  else if (p.radius_spread > 0.0 || p.target_pressure > 0.0 || p.target_volume_fraction > 0.0 || c.probe.slab_thickness > 0.0 ||
+           !p.sieve_curve.empty()) {
+    throw Error("packing.radius_spread, sieve_curve, target_pressure, target_volume_fraction and probe.slab_thickness describe a random packing; "
                 "set packing.kind = \"random\", or remove them (the FCC lattice takes packing.polydispersity and overlap_ratio)");
   }
   if (p.boundary_z == "periodic" && p.layers % 2 != 0) {

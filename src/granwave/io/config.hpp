@@ -28,7 +28,8 @@ struct PackingConfig {
   // mobile height in slabs (mean diameters), the radii follow `distribution` with `radius_spread`,
   // and the packing is compressed to target_pressure or target_volume_fraction.
   std::string kind = "fcc";                 // fcc | random
-  std::string distribution = "uniform";     // uniform | lognormal (kind = random)
+  std::string distribution = "uniform";     // uniform | lognormal | table (kind = random)
+  std::string sieve_curve;                  // table: "d F, d F, ..." (diameter [m], cumulative mass fraction passing)
   double radius_spread = 0.0;               // uniform: half width / a0; lognormal: sigma of ln r
   double target_pressure = 0.0;             // [Pa] (kind = random; 0: use target_volume_fraction)
   double target_volume_fraction = 0.0;      // (kind = random; 0: use target_pressure)

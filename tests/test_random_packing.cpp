@@ -1,0 +1,247 @@
+// Random dense packings (packing/random_packing.hpp, engine/compression.hpp): the size
+// distributions against their formulas, the compression to a target pressure (linear and Hertz)
+// with balanced forces, isostaticity approached as the pressure falls, the slabs and frozen ends
+// of the cut packing, determinism by seed, a target volume fraction, and the refusals.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "granwave/core/error.hpp"
+#include "granwave/core/progress.hpp"
+#include "granwave/core/size_distribution.hpp"
+#include "granwave/engine/force_pass.hpp"
+#include "granwave/engine/pair_walk.hpp"
+#include "granwave/engine/relaxation.hpp"
+#include "granwave/io/config.hpp"
+#include "granwave/study/case_setup.hpp"
+#include "granwave/study/relax_case.hpp"
+
+using namespace granwave;
+
+namespace {
+
+// 5 x 5 mean diameters, 6 slabs, radii a0 (1 -/+ 0.2), linear k = 1e5 N/m.
+std::string random_case(const std::string& extra = "", double pressure = 1e4) {
+  return "name = \"random\"\n[packing]\nkind = \"random\"\nnx = 5\nny = 5\nlayers = 6\nradius_spread = 0.2\nseed = 3\n"
+         "target_pressure = " + std::to_string(pressure) + "\n" + extra;
+}
+
+Config parse(const std::string& text) { return parse_config(text, "test"); }
+
+std::vector<double> sample(const SizeDistribution& d, std::size_t n) {
+  std::mt19937_64 generator(7);
+  std::vector<double> r(n);
+  for (auto& x : r) x = d.radius_at(unit_interval(generator()));
+  return r;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (const double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+TEST(SizeDistribution, UniformRadiiFillTheirIntervalWithTheMeanAndThirdMomentOfTheFormula) {
+  SizeDistribution d;
+  d.radius = 1e-3;
+  d.spread = 0.3;
+  const auto r = sample(d, 200'000);
+  EXPECT_GE(*std::min_element(r.begin(), r.end()), 0.7e-3);
+  EXPECT_LE(*std::max_element(r.begin(), r.end()), 1.3e-3);
+  EXPECT_NEAR(mean(r) / d.mean_radius(), 1.0, 2e-3);
+  std::vector<double> r3(r.size());
+  std::transform(r.begin(), r.end(), r3.begin(), [](double x) { return x * x * x; });
+  EXPECT_NEAR(mean(r3) / d.mean_radius_cubed(), 1.0, 5e-3);
+  EXPECT_NEAR(d.mean_radius_cubed(), 1e-9 * (1.0 + 0.09), 1e-21);  // a0^3 (1 + s^2)
+}
+
+TEST(SizeDistribution, LognormalRadiiHaveTheirMedianTheSigmaOfTheTruncatedLnRAndTheQuadratureMeans) {
+  SizeDistribution d;
+  d.kind = SizeDistribution::Kind::Lognormal;
+  d.radius = 1e-3;
+  d.spread = 0.25;
+  auto r = sample(d, 200'000);
+  std::vector<double> ln(r.size());
+  std::transform(r.begin(), r.end(), ln.begin(), [](double x) { return std::log(x / 1e-3); });
+  double var = 0.0;
+  for (const double x : ln) var += x * x;
+  var /= static_cast<double>(ln.size());
+  // a normal truncated at +/- 2.5 sigma: variance sigma^2 (1 - 2 T phi(T) / (2 Phi(T) - 1)), T = 2.5
+  const double T = 2.5, phi = std::exp(-0.5 * T * T) / std::sqrt(2.0 * std::numbers::pi), Phi = 0.5 * std::erfc(-T / std::numbers::sqrt2);
+  EXPECT_NEAR(std::sqrt(var) / (0.25 * std::sqrt(1.0 - 2.0 * T * phi / (2.0 * Phi - 1.0))), 1.0, 5e-3);
+  std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+  EXPECT_NEAR(r[r.size() / 2] / 1e-3, 1.0, 3e-3);
+  EXPECT_NEAR(mean(r) / d.mean_radius(), 1.0, 2e-3);
+  EXPECT_GE(*std::min_element(r.begin(), r.end()), d.smallest());
+  EXPECT_LE(*std::max_element(r.begin(), r.end()), d.largest());
+}
+
+TEST(SizeDistribution, ASievingCurveGivesBackItsMassFractionsAndAnEvenMassDensityWithinEachSieve) {
+  // three sieves: 30 % of the mass between 0.5 and 1 mm, 50 % up to 1.5 mm, 20 % up to 2 mm
+  const Config c = parse_config("[packing]\nkind = \"random\"\nnx = 8\nny = 8\nlayers = 6\ntarget_pressure = 1e4\n"
+                                "distribution = \"table\"\nsieve_curve = \"0.5e-3 0, 1e-3 0.3, 1.5e-3 0.8, 2e-3 1\"\n", "test");
+  const SizeDistribution d = size_distribution(c);
+  EXPECT_DOUBLE_EQ(d.smallest(), 0.25e-3);
+  EXPECT_DOUBLE_EQ(d.largest(), 1e-3);
+  EXPECT_NEAR(c.packing.radius / d.mean_radius(), 1.0, 1e-15);  // the radius is the curve's mean
+  const auto r = sample(d, 400'000);
+  // the mass (r^3) below each sieve, and in the lower half of the first sieve: half its 30 %
+  double total = 0.0, below[4] = {0, 0, 0, 0};
+  for (const double x : r) {
+    const double m = x * x * x, diameter = 2.0 * x;
+    total += m;
+    if (diameter < 0.75e-3) below[0] += m;
+    if (diameter < 1e-3) below[1] += m;
+    if (diameter < 1.5e-3) below[2] += m;
+    if (diameter < 1.75e-3) below[3] += m;
+  }
+  EXPECT_NEAR(below[0] / total, 0.15, 0.01);
+  EXPECT_NEAR(below[1] / total, 0.30, 0.01);
+  EXPECT_NEAR(below[2] / total, 0.80, 0.01);
+  EXPECT_NEAR(below[3] / total, 0.90, 0.01);
+  EXPECT_NEAR(mean(r) / d.mean_radius(), 1.0, 2e-3);
+}
+
+TEST(SizeDistribution, ASievingCurveThatIsNotOneIsRefusedWithTheEntryAndTheFix) {
+  auto refusal = [](const std::string& curve, const std::string& extra = "") {
+    try {
+      parse_config("[packing]\nkind = \"random\"\nnx = 8\nny = 8\nlayers = 6\ntarget_pressure = 1e4\ndistribution = \"table\"\n"
+                   "sieve_curve = \"" + curve + "\"\n" + extra, "case.toml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal("1e-3 0, 0.5e-3 1").find("entry 2"), std::string::npos);
+  EXPECT_NE(refusal("1e-3 0, 2e-3 0.9").find("ending at 1"), std::string::npos);
+  EXPECT_NE(refusal("1e-3 0, 2e-3").find("not two numbers"), std::string::npos);
+  EXPECT_NE(refusal("1e-3 0, 2e-3 1", "radius = 2e-3\n").find("remove packing.radius"), std::string::npos);
+  EXPECT_EQ(refusal("1e-3 0, 2e-3 1"), "accepted");
+}
+
+TEST(RandomPacking, ALinearPackingIsCompressedToItsTargetPressureWithItsForcesBalancedAndStaysSoOnceCut) {
+  const Config c = parse(random_case());
+  CompressionReport report;
+  const Packing packing = build_packing(c, nullptr, &report);
+  EXPECT_NEAR(report.pressure / 1e4, 1.0, 1e-3);
+  EXPECT_LE(report.final_relaxation.residual_ratio, c.relaxation.force_tolerance);
+  EXPECT_GT(report.volume_fraction, 0.62);
+  EXPECT_LT(report.volume_fraction, 0.67);
+  // cut into slabs: no mobile sphere touches anything across the cut, so the mobile ones are still
+  // balanced to the compression's tolerance (a few times it: the mean force is now the slabs')
+  System system = make_system(packing, c);
+  prepare_forces(system, relaxation_time_step(c), nullptr, false);
+  EXPECT_LE(max_residual_force(system.particles) / mean_contact_force(system), 5.0 * c.relaxation.force_tolerance);
+  // and the relaxed case's mobile slabs carry that pressure (a sample of the box: within 5 %)
+  Progress quiet(true);
+  const RelaxedCase relaxed = relax_case(c, quiet);
+  EXPECT_NEAR(relaxed.info.pressure / 1e4, 1.0, 0.05);
+  EXPECT_TRUE(relaxed.info.has_compression);
+  EXPECT_EQ(relaxed.info.compression_pressure, report.pressure);
+}
+
+TEST(RandomPacking, AHertzianLognormalPackingIsCompressedToItsTargetPressure) {
+  const Config c = parse(random_case("distribution = \"lognormal\"\n[contact]\nmodel = \"hertz\"\nyoungs_modulus = 7e10\n"
+                                     "poisson_ratio = 0.2\n[wave]\ntime_step = 1e-8\n", 1e5));
+  CompressionReport report;
+  build_packing(c, nullptr, &report);
+  EXPECT_NEAR(report.pressure / 1e5, 1.0, 1e-3);
+  EXPECT_LE(report.final_relaxation.residual_ratio, c.relaxation.force_tolerance);
+}
+
+TEST(RandomPacking, FrictionlessPackingsApproachIsostaticityAsThePressureFalls) {
+  Progress quiet(true);
+  std::vector<double> z;
+  for (const double p : {1e5, 1e4, 1e3}) z.push_back(relax_case(parse(random_case("", p)), quiet).info.coordination_nonrattlers);
+  EXPECT_GT(z[0], z[1]);
+  EXPECT_GT(z[1], z[2]);
+  EXPECT_GT(z[0], 6.2);            // 10^5 Pa: delta / a0 = 3e-3, well above isostatic
+  EXPECT_NEAR(z[2], 6.0, 0.1);     // 10^3 Pa: delta / a0 = 3e-5, Z -> 2d = 6
+}
+
+TEST(RandomPacking, SlabsHoldTheCentresInThemAndTheFrozenEndsAreTwoLargestDiametersThick) {
+  const Config c = parse(random_case());
+  const Packing packing = build_packing(c);
+  const double t = layer_spacing(c), d_max = 2.0 * size_distribution(c).largest();
+  EXPECT_DOUBLE_EQ(t, 2e-3);  // the mean diameter
+  EXPECT_EQ(packing.layer_spacing, t);
+  const auto& p = packing.particles;
+  std::vector<int> count(8, 0);
+  double top = -HUGE_VAL;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int k = p.layer[i];
+    ASSERT_GE(k, -1);
+    ASSERT_LE(k, 6);
+    ++count[k + 1];
+    EXPECT_EQ(p.frozen[i] != 0, k < 0 || k >= 6) << i;
+    if (k >= 0 && k < 6) {
+      EXPECT_GE(p.position[i].z, k * t);
+      EXPECT_LT(p.position[i].z, (k + 1) * t);
+    }
+    if (i > 0) EXPECT_LE(p.layer[i - 1], k) << "ordered by layer";
+    top = std::max(top, p.position[i].z);
+  }
+  for (int k = 0; k < 6; ++k) EXPECT_GT(count[k + 1], 25) << "slab " << k;  // about 5 x 5 x 0.64 / (pi / 6) spheres
+  EXPECT_FALSE(packing.box.periodic[2]);
+  EXPECT_LE(packing.box.lo.z, -2.0 * d_max + 1e-15);
+  EXPECT_GE(packing.box.hi.z - 6 * t, 2.0 * d_max);
+  // the frozen slabs are full: their spheres reach (within a diameter) both ends of the box
+  EXPECT_GT(top, packing.box.hi.z - d_max);
+}
+
+TEST(RandomPacking, TheSameSeedMakesTheSamePackingBitForBitAndAnotherSeedAnother) {
+  const Config c = parse(random_case());
+  const Packing a = build_packing(c), b = build_packing(c);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    for (int axis = 0; axis < 3; ++axis) EXPECT_EQ(a.particles.position[i][axis], b.particles.position[i][axis]) << i;
+    EXPECT_EQ(a.particles.radius[i], b.particles.radius[i]) << i;
+  }
+  Config other = c;
+  other.packing.seed = 4;
+  const Packing d = build_packing(other);
+  EXPECT_NE(d.particles.radius[0], a.particles.radius[0]);
+}
+
+TEST(RandomPacking, ATargetVolumeFractionIsReachedAndOneBelowJammingIsRefusedByName) {
+  const std::string base = "name = \"random\"\n[packing]\nkind = \"random\"\nnx = 5\nny = 5\nlayers = 6\nradius_spread = 0.2\n";
+  CompressionReport report;
+  build_packing(parse(base + "target_volume_fraction = 0.66\n"), nullptr, &report);
+  EXPECT_NEAR(report.volume_fraction, 0.66, 1e-12);
+  EXPECT_GT(report.pressure, 0.0);
+  try {
+    build_packing(parse(base + "target_volume_fraction = 0.55\n"));
+    FAIL() << "a packing below jamming was made";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("packing.target_volume_fraction = 0.55"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not jammed"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RandomPacking, ACaseWithBothTargetsNeitherOrTheLatticesKeysIsRefusedWithTheKeyAndTheFix) {
+  const std::string base = "[packing]\nkind = \"random\"\nnx = 5\nny = 5\nlayers = 6\n";
+  auto refusal = [](const std::string& text) {
+    try {
+      parse_config(text, "case.toml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal(base + "target_pressure = 1e4\ntarget_volume_fraction = 0.66\n").find("exactly one of them"), std::string::npos);
+  EXPECT_NE(refusal(base).find("exactly one of them"), std::string::npos);
+  EXPECT_NE(refusal(base + "target_pressure = 1e4\npolydispersity = 1\n").find("packing.radius_spread"), std::string::npos);
+  EXPECT_NE(refusal(base + "target_pressure = 1e4\nradius_spread = 1.0\n").find("radius_spread < 1"), std::string::npos);
+  EXPECT_NE(refusal(base + "target_pressure = 1e4\nboundary_z = \"periodic\"\n").find("frozen_layers"), std::string::npos);
+  EXPECT_NE(refusal("[packing]\ntarget_pressure = 1e4\n").find("kind = \"random\""), std::string::npos);
+  const std::string typo = refusal("[packing]\nkind = \"randm\"\n");
+  EXPECT_NE(typo.find("packing.kind"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("\"random\""), std::string::npos) << typo;
+}
