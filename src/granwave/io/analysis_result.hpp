@@ -45,6 +45,7 @@ struct CaseData {
   std::vector<double> time;        // [nt] [s]
   std::vector<double> layer_z;     // [nl] [m]
   std::string mode = "p";          // the wave mode: "p" analyses sigma_zz, "s" sigma_xz (results@mode; absent: "p")
+  std::string packing_kind = "fcc";  // results@packing_kind: "fcc" or "random" (absent: "fcc"); a random packing has no lattice branches
   std::vector<double> signal;      // [nt][nl] s = sigma - rest sigma of the layer, the mode's component [Pa]
   std::vector<double> rest_sigma_zz;  // [nl] the rest value of that component (sigma_zz, or sigma_xz) [Pa]
   std::vector<double> layer_contacts;  // [nt][nl] contact ends of each layer (empty: a file of an earlier release)

@@ -90,7 +90,7 @@ const std::vector<std::string> kTimeLayerTensor = {"/time", "/layer_z", "/compon
 
 std::vector<Entry> results() {
   auto e = common();
-  for (const char* s : {"name", "config", "packing_file", "mode", "pulse"}) e.push_back(attr(s, T::String));
+  for (const char* s : {"name", "config", "packing_file", "mode", "pulse", "packing_kind"}) e.push_back(attr(s, T::String));
   for (const char* s : {"seed", "excited_layer", "steps", "layers", "mpi_ranks"}) e.push_back(attr(s, T::Int64));
   for (const char* s : {"polydispersity", "radius", "overlap", "density", "stiffness", "tangential_stiffness", "rolling_stiffness", "velocity",
                         "frequency", "time_step",

@@ -32,7 +32,8 @@ void write_results(const std::filesystem::path& path, const Config& config, cons
     h5::attribute(file, "seed", config.packing.seed);
     h5::attribute(file, "polydispersity", config.packing.polydispersity);
     h5::attribute(file, "radius", config.packing.radius);
-    h5::attribute(file, "overlap", config.packing.overlap());
+    h5::attribute(file, "packing_kind", config.packing.kind);  // fcc | random
+    h5::attribute(file, "overlap", typical_overlap(config));  // the lattice's delta; a random packing's estimate
     h5::attribute(file, "density", config.packing.density);
     // the lattice contact's tangent stiffnesses (the linear law's k; Hertz: dF/ddelta at delta)
     h5::attribute(file, "stiffness", lattice_normal_stiffness(config));

@@ -81,6 +81,7 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.polydispersity = h5::read_double_attribute(file, "polydispersity", name);
     d.velocity = h5::read_double_attribute(file, "velocity", name);
     if (h5::has_attribute(file, "mode")) d.mode = h5::read_string_attribute(file, "mode", name);  // (earlier files: P)
+    if (h5::has_attribute(file, "packing_kind")) d.packing_kind = h5::read_string_attribute(file, "packing_kind", name);
     if (d.mode != "p" && d.mode != "s")
       throw Error(fmt::format("{}: mode = \"{}\" is not a wave mode granwave analyses (\"p\" or \"s\")", name, d.mode));
     // the analysed component: sigma_zz (P), sigma_xz (S)
@@ -209,12 +210,15 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   const bool shear = data.mode == "s";
   th.mode_speed = shear ? th.s_speed_zx : th.p_speed_z;
   // the monodisperse lattice's S wave along z: C_xzxz = C_zzzz / 2 with or without k_t
+  // (a random packing: the crystal's speed at its typical overlap, 12 contacts a sphere, bounds
+  // its network's, whose fronts can run ahead of the affine speed)
+  const bool lattice_packing = data.packing_kind != "random";
   th.fastest_speed = shear ? std::max(th.lattice_speed / std::numbers::sqrt2, th.s_speed_zx)
                            : std::max(th.lattice_speed, th.p_speed_z);
   // the monodisperse lattice's dynamics with spins (tangential and rolling springs)
   const analysis::LayeredLattice crystal = analysis::square_layer_fcc(data.radius, data.overlap, data.density, data.stiffness,
                                                                        data.tangential_stiffness, data.rolling_stiffness);
-  th.rotational_gap_frequency = analysis::rotational_gap_frequency(crystal);
+  th.rotational_gap_frequency = lattice_packing ? analysis::rotational_gap_frequency(crystal) : std::nan("");
   try {
     th.relaxed = analysis::relaxed_moduli(data.network);
   } catch (const Error& e) {
@@ -376,7 +380,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   for (std::size_t m = 0; m < r.dispersion.wavenumbers; ++m) {
     const analysis::BranchesAt at = analysis::lattice_branches(crystal, r.dispersion.wavenumber[m]);
     for (std::size_t b = 0; b < 6; ++b) {
-      r.lattice_frequency[6 * m + b] = at.frequency[b];
+      r.lattice_frequency[6 * m + b] = data.packing_kind != "random" ? at.frequency[b] : std::nan("");  // (no lattice)
       r.lattice_kind[6 * m + b] = static_cast<std::int32_t>(at.kind[b]);
     }
   }
