@@ -108,7 +108,14 @@ class Case:
 
     @property
     def signal_label(self):
+        if self.ana.mode == "rotation":
+            return "\u03c9$_y$ (layer spin)"
         return f"\u03c3$_{{{self.component}}}$ \u2212 \u03c3$_{{{self.component}}}^{{rest}}$"
+
+    @property
+    def signal_unit(self):
+        """The signal's unit: Pa (a stress), rad/s (a rotational wave's spin)."""
+        return "rad/s" if self.ana.mode == "rotation" else "Pa"
 
     @property
     def signal(self):
@@ -256,7 +263,7 @@ def fig_signals(cases, out, baseline, fmax):
         ax.set_ylim(pmax * 1e-9, pmax * 20)
         ax.set_xlim(0, fmax / 1e3)
         ax.set_xlabel("frequency [kHz]")
-        ax.set_ylabel(f"power spectral density of {case.signal_label} [Pa$^2$/Hz]")
+        ax.set_ylabel(f"power spectral density of {case.signal_label} [{case.signal_unit}$^2$/Hz]")
         ax.set_title(f"power spectra (Hann-windowed whole record), {res.name}", fontsize=9)
         ax.grid(alpha=0.3, which="both")
     fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes[:, -1], shrink=0.6,
@@ -279,7 +286,7 @@ def fig_overlay(cases, out):
             layer = int(case.ana.fit_layers[n])
             s = case.signal[:, layer]
             ax.plot(case.res.time * US, s, color=case.color, lw=1.0)
-            peaks.append(f"{case.res.name} {np.max(s):.3g} Pa")
+            peaks.append(f"{case.res.name} {np.max(s):.3g} {case.signal_unit}")
             t_lobe = case.ana.picks.get("main_lobe", case.ana.picks["peak"])[layer]
             if np.isfinite(t_lobe):
                 ax.plot(t_lobe * US, np.interp(t_lobe, case.res.time, s), "v", color=case.color,
@@ -288,7 +295,7 @@ def fig_overlay(cases, out):
             if np.isfinite(tr) and tr <= case.res.time[-1]:
                 ax.axvline(tr * US, color=case.color, ls=":", lw=1.2)
         ax.axhline(0, color="0.6", lw=0.6)
-        ax.set_ylabel(f"{shown[0].signal_label} [Pa]")
+        ax.set_ylabel(f"{shown[0].signal_label} [{shown[0].signal_unit}]")
         ax.set_title(f"{n} layers from the source ({n * d * 1e3:.1f} mm)", loc="left", fontsize=9,
                      fontweight="bold")
         ax.set_title("largest compression: " + ", ".join(peaks), loc="right", fontsize=8)
@@ -335,7 +342,7 @@ def fig_freq_space(case, out, fmax, norm):
     distance_axis(ax, ana.layer_spacing)
     ax.set_title(f"frequency\u2013space map: {case.title}", fontsize=10)
     fig.colorbar(m, ax=ax, label=f"spectral amplitude of {case.signal_label}  "
-                                 "[Pa, log scale, same for all cases]")
+                                 f"[{case.signal_unit}, log scale, same for all cases]")
     return save_atomically(fig, os.path.join(out, f"freq_space_{case.tag}.png"))
 
 
@@ -357,7 +364,7 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
                       shading="nearest", rasterized=True)
     ax.plot(q / 1e3, analytic / 1e3, color="cyan", ls="--", lw=1.3,
             label="monodisperse lattice: f = (1/\u03c0)\u221a(2k/m) |sin(qd/2)|"
-                  + (", k = (k$_n$ + k$_t$)/2 (S)" if case.ana.mode == "s" else ""))
+                  + (", k = (k$_n$ + k$_t$)/2 (S)" if case.ana.mode != "p" else ""))
     if branches is not None:
         # the lattice's six branches with spins (tangential and rolling springs): P, S and the
         # rotational ones with their gap, as points coloured by what each mode mostly is
@@ -392,7 +399,7 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
     ax.set_title(f"dispersion map: {case.title}, t \u2264 {ana.dispersion_end_time * 1e3:.2f} ms", fontsize=10)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
     fig.colorbar(m, ax=ax, label=f"|2-D Fourier amplitude| of {case.signal_label} "
-                                 "[Pa, log scale]")
+                                 f"[{case.signal_unit}, log scale]")
     return save_atomically(fig, os.path.join(out, f"dispersion_{case.tag}.png"))
 
 

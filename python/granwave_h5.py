@@ -85,14 +85,17 @@ class Results:
     time: np.ndarray             # [nt] s
     sigma_zz: np.ndarray         # [nt][nl] Pa
     checksum: str = ""           # the file's `checksum` attribute ("" : none)
-    mode: str = "p"              # wave.mode: "p" (source along z) or "s" (along x); files of earlier builds: "p"
+    mode: str = "p"              # wave.mode: "p" (source along z), "s" (along x) or "rotation" (spins about y); earlier builds: "p"
     tangential_stiffness: float = 0.0   # k_t of the lattice contact [N/m]
     sigma_xz: Optional[np.ndarray] = None   # [nt][nl] Pa, the S wave's component (mode "s" only)
     layer_spin: Optional[np.ndarray] = None  # [nt][nl][3] rad/s, mean spin per layer (laws with torques only)
 
     @property
     def signal_stress(self):
-        """The stress component the analysis picks [nt][nl] Pa: sigma_zz (P), sigma_xz (S)."""
+        """The signal the analysis picks [nt][nl]: sigma_zz (P) or sigma_xz (S) [Pa], or a rotational
+        wave's spin about y [rad/s] (mode "rotation")."""
+        if self.mode == "rotation":
+            return self.layer_spin[:, :, 1]
         return self.sigma_xz if self.mode == "s" else self.sigma_zz
 
     @property
@@ -226,7 +229,7 @@ class Analysis:
     def band_edge(self, stiffness, tangential_stiffness=0.0):
         """Top of the monodisperse acoustic band (1/pi) sqrt(2k/m) [Hz], m = mass at a0; for an S wave
         the branch of (k_n + k_t) / 2."""
-        k = 0.5 * (stiffness + tangential_stiffness) if self.mode == "s" else stiffness
+        k = 0.5 * (stiffness + tangential_stiffness) if self.mode != "p" else stiffness
         return math.sqrt(2.0 * k / self.theory["particle_mass"]) / math.pi
 
 

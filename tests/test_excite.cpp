@@ -16,6 +16,7 @@
 #include "granwave/core/error.hpp"
 #include "granwave/core/lattice.hpp"
 #include "granwave/core/progress.hpp"
+#include "granwave/core/sphere.hpp"
 #include "granwave/excite/pulse.hpp"
 #include "granwave/excite/source.hpp"
 #include "granwave/io/config.hpp"
@@ -309,6 +310,66 @@ TEST(SWave, WithTangentialSpringsMatchesChristoffelOnTheStiffnessTensorWithinOne
   frictionless.contact.tangential = "none";
   frictionless.contact.tangential_stiffness = 0.0;
   EXPECT_NEAR(christoffel / mode_speed_monodisperse(frictionless), std::sqrt(1.5), 1e-9);
+}
+
+// The peak speed of the layers' spin about y (layers 10 .. last), as peak_speed of a stress.
+double spin_peak_speed(const WaveResult& r, std::size_t last) {
+  const auto& rec = r.recording;
+  const std::size_t nl = static_cast<std::size_t>(rec.layers);
+  auto w = [&](std::size_t n, std::size_t l) { return rec.layer_spin[(n * nl + l) * 3 + 1]; };
+  std::vector<double> z, t;
+  for (std::size_t l = 10; l <= last; ++l) {
+    std::size_t best = 1;
+    for (std::size_t n = 1; n + 1 < rec.samples(); ++n)
+      if (w(n, l) > w(best, l)) best = n;
+    const double y0 = w(best - 1, l), y1 = w(best, l), y2 = w(best + 1, l);
+    t.push_back(rec.time[best] + 0.5 * (y0 - y2) / (y0 - 2.0 * y1 + y2) * r.sample_interval);
+    z.push_back(r.layer_z[l]);
+  }
+  double mz = 0.0, mt = 0.0, szt = 0.0, szz = 0.0;
+  for (std::size_t k = 0; k < z.size(); ++k) mz += z[k] / z.size(), mt += t[k] / t.size();
+  for (std::size_t k = 0; k < z.size(); ++k) szt += (z[k] - mz) * (t[k] - mt), szz += (z[k] - mz) * (z[k] - mz);
+  return szz / szt;
+}
+
+TEST(RotationalSource, BelowTheGapItsSpinsTravelWithTheSWaveAtTheChristoffelSpeedWithinOnePercent) {
+  // wave.mode = "rotation": the source layer's spheres spin about y (a 3 kHz Ricker of surface
+  // speed v0, far below the rotational gap at 78 kHz). Through the tangential springs the spins
+  // launch the S wave, polarised along x, whose rotation the layers' spins carry: their peak
+  // travels at sqrt(C_xzxz / rho), and the layers move along x, not z.
+  Config config = ricker_case();
+  config.wave.mode = "rotation";
+  config.wave.frequency = 3e3;
+  config.wave.duration = 0.85e-3;
+  with_tangential_springs(config);
+  config.packing.layers = 60;
+  Progress quiet(true);
+  const WaveResult r = run_wave(build_packing(config), config, quiet);
+  const double christoffel = analysis::christoffel_speeds(analysis::stiffness_tensor(r.network), {0.0, 0.0, 1.0}).s_fast;
+  EXPECT_NEAR(spin_peak_speed(r, 35) / christoffel, 1.0, 1e-2);
+  const auto& rec = r.recording;
+  double vx = 0.0, vz = 0.0;
+  for (std::size_t n = 0; n < rec.samples(); ++n) {
+    vx = std::max(vx, std::abs(rec.layer_velocity[(n * 60 + 20) * 3 + 0]));
+    vz = std::max(vz, std::abs(rec.layer_velocity[(n * 60 + 20) * 3 + 2]));
+  }
+  EXPECT_GT(vx, 0.0);
+  EXPECT_LT(vz, 1e-3 * vx);
+  // the source's energy scale: its spheres' spin energy at v0 / r
+  const double m = sphere_mass(config.packing.radius, config.packing.density);
+  EXPECT_NEAR(r.injected_energy, 16 * 0.5 * sphere_inertia(m, config.packing.radius) * 1.0, 1e-12 * r.injected_energy);
+}
+
+TEST(RotationalSource, IsRefusedForALawWithoutTorquesNamingTheKeysThatGiveThem) {
+  Config config = ricker_case();
+  config.wave.mode = "rotation";
+  try {
+    validate(config);
+    FAIL() << "a spinning source without torques was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("wave.mode = \"rotation\""), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("contact.tangential_stiffness"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SWave, WithTangentialSpringsTheRecordedLayerSpinsAreHalfTheCurlOfTheLayerVelocity) {

@@ -379,14 +379,14 @@ int cmd_analyse(const std::string& folder_name, bool force, const std::vector<st
   write_analysis(folder.stage("analysis.h5"), a);
   folder.commit();
   auto speed = [](const analysis::SpeedFit& f) { return f.ok ? fmt::format("{:.2f} +- {:.2f} m/s", f.speed, f.speed_error) : std::string("n/a"); };
-  const bool shear = a.data.mode == "s";
+  const bool shear = a.data.mode != "p";
   const double relaxed_speed = a.theory.mode_speed_relaxed;
   const std::string relaxed = a.theory.relaxed.computed ? fmt::format("{:.2f} m/s", relaxed_speed)
                                                        : fmt::format("n/a ({})", a.theory.relaxed.why_not);
   fmt::print("case {}: theory: affine {} = {:.2f} m/s, relaxed (non-affine) {}\n"
              "  layers {}-{} from the source: {}main lobe {}, front {}, 10 % of the main lobe {}; {} layers not reached\n"
              "  first peak (diagnostic) {}{}\n",
-             a.data.name, shear ? "S speed sqrt(C_xzxz/rho)" : "sqrt(C_zzzz/rho)", a.theory.mode_speed, relaxed, a.settings.lobe_fit.first, a.settings.lobe_fit.last - 1, shear ? "S wave on sigma_xz, " : "", speed(a.lobe_fit),
+             a.data.name, shear ? "S speed sqrt(C_xzxz/rho)" : "sqrt(C_zzzz/rho)", a.theory.mode_speed, relaxed, a.settings.lobe_fit.first, a.settings.lobe_fit.last - 1, a.data.mode == "rotation" ? "rotational wave on the spin about y, " : shear ? "S wave on sigma_xz, " : "", speed(a.lobe_fit),
              speed(a.front_fit), speed(a.lobe_threshold_fit), a.tracked.not_reached, speed(a.peak_fit),
              a.peak_fit.step_detected ? " (its picks jump lobes)" : "");
   fmt::print("analysis -> {}\n", (fs::path(folder_name) / "analysis.h5").string());

@@ -1,6 +1,6 @@
 #pragma once
 // The source: what happens to the excited layer (its mobile spheres) at the start of a wave run,
-// along z for a P wave, along x for an S wave (wave.mode). A kick sets the velocity v0 once. A driven pulse (excite/pulse.hpp) prescribes the layer's velocity
+// along z for a P wave, along x for an S wave, spinning about y for a rotational wave (wave.mode). A kick sets the velocity v0 once. A driven pulse (excite/pulse.hpp) prescribes the layer's velocity
 // step by step: while it lasts, the layer's spheres carry an inverse mass of 0 (the integrator
 // moves them at their velocity and no force changes it; their spins stay free), and before
 // each step their velocity is set to the pulse's at the step's midpoint (the other two components
@@ -19,6 +19,11 @@ namespace granwave {
 // Every mobile sphere of `layer` gets the velocity v0 along `axis` (0 x, 1 y, 2 z). Returns the
 // kinetic energy given [J].
 double kick_layer(Particles& p, int layer, int axis, double v0);
+// Every mobile sphere of `layer` gets the spin v0 / r about `axis` (its surface moves at v0: a
+// rotational wave, wave.mode = "rotation"). Returns the rotational kinetic energy given [J].
+double spin_layer(Particles& p, int layer, int axis, double v0);
+// The rotational kinetic energy of `layer`'s mobile spheres all spinning at surface speed `speed` [J].
+double layer_spin_energy(const Particles& p, int layer, double speed);
 
 // The kinetic energy of `layer`'s mobile spheres all moving at `speed` [J] (a driven pulse's
 // energy scale: it is not the work the drive does).
@@ -26,8 +31,10 @@ double layer_kinetic_energy(const Particles& p, int layer, double speed);
 
 class SourceDrive {
  public:
-  // The layer is driven along `axis` (0 x, 1 y, 2 z).
-  SourceDrive(const Pulse& pulse, int layer, int axis, double dt);
+  // The layer is driven along `axis` (0 x, 1 y, 2 z), or with `spin` about it: each sphere's
+  // spin is the pulse's velocity over its radius, with an inverse inertia of 0 while driven
+  // (its translation stays free).
+  SourceDrive(const Pulse& pulse, int layer, int axis, double dt, bool spin = false);
 
   // Step `step` (from t = (step - 1) dt to step dt) starts while the layer is driven, or is the
   // release step.
@@ -46,6 +53,7 @@ class SourceDrive {
   int layer_;
   int axis_;
   double dt_;
+  bool spin_ = false;
   std::int64_t release_step_ = 0;
 };
 

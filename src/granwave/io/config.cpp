@@ -163,7 +163,7 @@ const std::vector<KeySpec>& schema() {
     k.push_back(plausible(real_key("wave", "time_step", "s", "velocity-Verlet step", [](Config& c) -> double& { return c.wave.time_step; }, 0.0, true), 1e-15, 1.0));
     k.push_back(plausible(real_key("wave", "sample_interval", "s", "interval between recorded samples (a whole multiple of time_step, at most the duration)", [](Config& c) -> double& { return c.wave.sample_interval; }, 0.0, true), 1e-15, 1e3));
     k.push_back(integer_key<int>("wave", "excited_layer", "index of the layer that is kicked or driven (0: the first mobile layer; below packing.layers)", [](Config& c) -> int& { return c.wave.excited_layer; }, 0, 999'999));
-    k.push_back(text_key("wave", "mode", "wave mode: p (the excited layer moves along z: a compressional wave, picked on sigma_zz) or s (along x: a shear wave, picked on sigma_xz)", [](Config& c) -> std::string& { return c.wave.mode; }, {"p", "s"}));
+    k.push_back(text_key("wave", "mode", "wave mode: p (the excited layer moves along z: a compressional wave, picked on sigma_zz), s (along x: a shear wave, picked on sigma_xz) or rotation (its spheres spin about y at velocity / radius: a rotational wave, picked on the layers' spin about y; needs a tangential or rolling spring)", [](Config& c) -> std::string& { return c.wave.mode; }, {"p", "s", "rotation"}));
     k.push_back(text_key("wave", "pulse", "source history: kick (v_z = velocity at t = 0, then free), ricker (the layer driven as a Ricker wavelet of peak frequency `frequency`) or burst (a Hann-windowed tone burst of `cycles` periods at `frequency`)", [](Config& c) -> std::string& { return c.wave.pulse; }, {"kick", "ricker", "burst"}));
     k.push_back(plausible(real_key("wave", "frequency", "Hz", "peak frequency of a ricker pulse, carrier of a burst (pulse = ricker or burst; 0 for a kick)", [](Config& c) -> double& { return c.wave.frequency; }, 0.0, false), 1e-3, 1e12));
     k.push_back(integer_key<int>("wave", "cycles", "periods of a burst (pulse = burst)", [](Config& c) -> int& { return c.wave.cycles; }, 1, 10'000));
@@ -726,14 +726,16 @@ Pulse wave_pulse(const Config& c) {
   return pulse;
 }
 
-int source_axis(const Config& c) { return c.wave.mode == "s" ? 0 : 2; }
+int source_axis(const Config& c) { return c.wave.mode == "s" ? 0 : c.wave.mode == "rotation" ? 1 : 2; }
+bool source_spins(const Config& c) { return c.wave.mode == "rotation"; }
+bool shear_family(const Config& c) { return c.wave.mode != "p"; }
 
 double mode_speed_monodisperse(const Config& c) {
   // S along z, polarised x: C_xzxz = (l^2 / V) (k_n + k_t) / 2 per sphere (the 8 inclined
   // contacts: sum n_x^2 n_z^2 = 1 and k_t sum ((n_x^2 + n_z^2) / 4 - n_x^2 n_z^2) = k_t / 2, the 2
   // in-layer ones along x: k_t / 2), half of C_zzzz
-  if (c.packing.random()) return random_affine_speed(c, c.wave.mode == "s");
-  return c.wave.mode == "s" ? theory_speed_monodisperse(c) / std::numbers::sqrt2 : theory_speed_monodisperse(c);
+  if (c.packing.random()) return random_affine_speed(c, shear_family(c));
+  return shear_family(c) ? theory_speed_monodisperse(c) / std::numbers::sqrt2 : theory_speed_monodisperse(c);
 }
 
 double wave_duration(const Config& c) {
@@ -856,7 +858,7 @@ std::string analysis_duration_problem(const Config& c) {
                      "{} = {:.4g} m/s, needs {:.4g} s to reach layer {}, the last of the layers {} .. {} that the "
                      "speed fit uses ({} layer spacings from the excited layer {}); use wave.duration >= {:.4g} s, "
                      "or wave.duration = 0 (automatic: {:.4g} s)",
-                     c.wave.duration, c.wave.mode == "s" ? "l sqrt((k_n + k_t) / (2 m)) of the S wave" : "l sqrt(k/m)",
+                     c.wave.duration, shear_family(c) ? "l sqrt((k_n + k_t) / (2 m)) of the S wave" : "l sqrt(k/m)",
                      mode_speed_monodisperse(c), needed, last_layer, first_layer, last_layer, last, e,
                      needed, wave_duration(automatic));
 }
@@ -1017,6 +1019,10 @@ void validate(const Config& c, Purpose purpose) {
   }
   validate_pulse(c);
   validate_contact_law(c);
+  if (source_spins(c) && !contact_law(c).makes_torques())
+    throw Error("wave.mode = \"rotation\" spins the excited layer, but this contact law exerts no torque: the spins would not couple "
+                "to anything; give the contacts a tangential spring (contact.tangential_stiffness, or tangential = \"mindlin\") "
+                "or rolling resistance (contact.rolling_stiffness)");
   // Damping: above the critical damping of a contact, 2 sqrt(k m_red) of the lightest pair, the
   // contacts are overdamped (no wave crosses them) and the explicit step turns unstable.
   if (c.contact.damping > critical_damping(c)) {

@@ -64,7 +64,7 @@ struct RelaxationConfig {
 
 struct WaveConfig {
   double velocity = 1e-3;             // v0 given to the excited layer [m/s] (a driven pulse: its peak)
-  std::string mode = "p";             // "p": the source moves along z (a P wave), "s": along x (an S wave)
+  std::string mode = "p";             // "p": the source moves along z (a P wave), "s": along x (an S wave), "rotation": spins about y
   std::string pulse = "kick";         // "kick" | "ricker" | "burst" (excite/pulse.hpp)
   double frequency = 0.0;             // [Hz] of a ricker or burst pulse (0: none, a kick)
   int cycles = 3;                     // periods of a burst
@@ -187,8 +187,14 @@ double mode_speed_monodisperse(const Config& config);
 double wave_duration(const Config& config);     // the configured or automatic duration [s]
 // The source's history from wave.pulse, velocity, frequency and cycles (excite/pulse.hpp).
 Pulse wave_pulse(const Config& config);
-// The axis the excited layer moves along: z (2) for wave.mode = "p", x (0) for "s".
+// The axis the excited layer moves along: z (2) for wave.mode = "p", x (0) for "s"; the axis it
+// spins about, y (1), for "rotation".
 int source_axis(const Config& config);
+// wave.mode = "rotation": the source spins its spheres (excite/source.hpp).
+bool source_spins(const Config& config);
+// The mode travels at the S speed: "s", and "rotation" (spins about y couple to x displacements
+// along z, the S branch below the rotational gap).
+bool shear_family(const Config& config);
 // The highest frequency of the monodisperse lattice's branch of wave.mode along z, v / (pi d) [Hz]
 // (the 1D chain's omega_max = 2 v / d, v the mode's long-wave speed and d the layer spacing; for
 // S with tangential springs the spins' coupling bends the branch below this).

@@ -59,6 +59,18 @@ h5::Array<double> stress_component(const H5::H5File& file, const std::string& na
   return out;
 }
 
+// Component `a` of layer_spin [nt][nl][3] as [nt][nl].
+h5::Array<double> spin_component(const H5::H5File& file, const std::string& name, int a) {
+  if (!file.nameExists("layer_spin"))
+    throw Error(fmt::format("{}: a rotational wave's run (mode = \"rotation\") without layer_spin; the file is incomplete", name));
+  const auto spin = h5::read_doubles(file, "layer_spin", name);
+  if (spin.dims.size() != 3 || spin.dims[2] != 3)
+    throw Error(fmt::format("{}: layer_spin is not [nt][nl][3]; the file is inconsistent", name));
+  h5::Array<double> out{std::vector<double>(spin.data.size() / 3), {spin.dims[0], spin.dims[1]}};
+  for (std::size_t k = 0; k < out.data.size(); ++k) out.data[k] = spin.data[3 * k + a];
+  return out;
+}
+
 }  // namespace
 
 CaseData read_case_data(const std::filesystem::path& results_h5) {
@@ -82,8 +94,9 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.velocity = h5::read_double_attribute(file, "velocity", name);
     if (h5::has_attribute(file, "mode")) d.mode = h5::read_string_attribute(file, "mode", name);  // (earlier files: P)
     if (h5::has_attribute(file, "packing_kind")) d.packing_kind = h5::read_string_attribute(file, "packing_kind", name);
-    if (d.mode != "p" && d.mode != "s")
-      throw Error(fmt::format("{}: mode = \"{}\" is not a wave mode granwave analyses (\"p\" or \"s\")", name, d.mode));
+    if (d.mode != "p" && d.mode != "s" && d.mode != "rotation")
+      throw Error(fmt::format("{}: mode = \"{}\" is not a wave mode granwave analyses (\"p\", \"s\" or \"rotation\")", name, d.mode));
+    const bool spins = d.mode == "rotation";
     // the analysed component: sigma_zz (P), sigma_xz (S)
     const int row = d.mode == "s" ? 0 : 2;
     d.sigma_zz0 = h5::read_double_attribute(file, "sigma_zz0", name);
@@ -94,7 +107,9 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     auto z = h5::read_doubles(file, "layer_z", name);
     // sigma_zz, or where a file stores only the primary record, the zz component of `stress`
     // (the derived datasets are optional: docs/hdf5-layout.md, "Derived datasets")
-    auto szz = d.mode == "p" && file.nameExists("sigma_zz") ? h5::read_doubles(file, "sigma_zz", name)
+    // (a rotational wave: the layers' spin about y [rad/s], at rest 0)
+    auto szz = spins                                        ? spin_component(file, name, 1)
+               : d.mode == "p" && file.nameExists("sigma_zz") ? h5::read_doubles(file, "sigma_zz", name)
                                                             : stress_component(file, name, row, 2);
     H5::Group eq = file.openGroup("equilibrium");
     auto rest = h5::read_doubles(eq, "layer_stress", name);
@@ -111,7 +126,7 @@ CaseData read_case_data(const std::filesystem::path& results_h5) {
     d.time = std::move(time.data);
     d.layer_z = std::move(z.data);
     d.rest_sigma_zz.resize(nl);
-    for (std::size_t l = 0; l < nl; ++l) d.rest_sigma_zz[l] = rest.data[9 * l + 3 * row + 2];
+    for (std::size_t l = 0; l < nl; ++l) d.rest_sigma_zz[l] = spins ? 0.0 : rest.data[9 * l + 3 * row + 2];
     d.signal = std::move(szz.data);
     if (file.nameExists("layer_contacts")) {
       auto zc = h5::read_doubles(file, "layer_contacts", name);
@@ -207,7 +222,7 @@ AnalysisResult analyse(const CaseData& data, const AnalysisSettings& settings) {
   th.particle_mass = sphere_mass_by_pow(data.radius, data.density);
   th.lattice_speed = th.lattice_spacing * std::sqrt((data.stiffness + data.tangential_stiffness) / th.particle_mass);
   th.s_speed_zx = std::sqrt(th.tensor(0, 2, 0, 2) / th.tensor.density);
-  const bool shear = data.mode == "s";
+  const bool shear = data.mode != "p";  // S and rotational waves: the S speed
   th.mode_speed = shear ? th.s_speed_zx : th.p_speed_z;
   // the monodisperse lattice's S wave along z: C_xzxz = C_zzzz / 2 with or without k_t
   // (a random packing: the crystal's speed at its typical overlap, 12 contacts a sphere, bounds

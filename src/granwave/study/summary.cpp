@@ -28,7 +28,7 @@ void take_case(CaseSummary& s, const std::string& config_toml, const std::string
   s.polydispersity = c.packing.polydispersity;
   s.seed = c.packing.seed;
   s.contact_law = contact_law(c).describe();
-  const char* axis = c.wave.mode == "s" ? "x" : "z";
+  const char* axis = c.wave.mode == "s" ? "x" : c.wave.mode == "rotation" ? "y (spin)" : "z";
   s.source = c.wave.pulse == "kick"
                  ? fmt::format("kick v0 = {:.4g} m/s along {}", c.wave.velocity, axis)
                  : fmt::format("{} pulse along {}, {:.4g} Hz, peak {:.4g} m/s", c.wave.pulse, axis, c.wave.frequency, c.wave.velocity);
@@ -70,7 +70,7 @@ void read_analysis(CaseSummary& s, const fs::path& path, const std::string& resu
   s.not_reached = h5::read_int_attribute(a.openGroup("picks"), "not_reached", file);
   const H5::Group theory = a.openGroup("theory");
   // an S wave's analysis (mode = "s"): its speeds against the S theory (no Born S speed is kept)
-  s.shear = h5::has_attribute(a, "mode") && h5::read_string_attribute(a, "mode", file) == "s";
+  s.shear = h5::has_attribute(a, "mode") && h5::read_string_attribute(a, "mode", file) != "p";
   const char* speed_key = s.shear ? "s_speed_zx" : "p_speed_z";
   s.v_affine = h5::read_double_attribute(theory, speed_key, file);
   s.v_born = s.v_relaxed = kNan;

@@ -104,7 +104,7 @@ class WaveStepping {
                const Config& config, const WaveOptions& options, const std::string& config_toml)
       : system_(system), sample_(sample), recorder_(recorder), geometry_(geometry), config_(config),
         options_(options), config_toml_(config_toml), dt_(config.wave.time_step), every_(sample_every(config)),
-        drive_(wave_pulse(config), config.wave.excited_layer, source_axis(config), config.wave.time_step),
+        drive_(wave_pulse(config), config.wave.excited_layer, source_axis(config), config.wave.time_step, source_spins(config)),
         // Checkpoints fall on sampling steps, right after the blow-up check: a checkpoint is a good state.
         checkpoint_every_(options.checkpoint_every > 0 ? ((options.checkpoint_every + every_ - 1) / every_) * every_ : 0),
         // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
@@ -273,9 +273,12 @@ WaveResult run_wave(Packing packing, const Config& config, Progress& progress, c
   // The source: a kick now, or a driven pulse during the first steps (WaveStepping). A pulse's
   // injected_energy is its scale, the excited layer's kinetic energy at the peak velocity.
   const Pulse pulse = wave_pulse(config);
-  result.injected_energy = pulse.driven()
-                               ? layer_kinetic_energy(system.particles, config.wave.excited_layer, config.wave.velocity)
-                               : kick_layer(system.particles, config.wave.excited_layer, source_axis(config), config.wave.velocity);
+  const int excited = config.wave.excited_layer, axis = source_axis(config);
+  const double v0 = config.wave.velocity;
+  if (source_spins(config))
+    result.injected_energy = pulse.driven() ? layer_spin_energy(system.particles, excited, v0) : spin_layer(system.particles, excited, axis, v0);
+  else
+    result.injected_energy = pulse.driven() ? layer_kinetic_energy(system.particles, excited, v0) : kick_layer(system.particles, excited, axis, v0);
 
   // The counts validate() checked (one home, io/config): throws Error if they do not fit.
   const std::int64_t steps = wave_steps(config);
