@@ -17,16 +17,29 @@ double volume_fraction(const System& system) {
   return volume / system.box.volume();
 }
 
-double virial_pressure(const System& system) {
+namespace {
+
+struct PressureAndBulk {
+  double pressure = 0.0;  // (1/3V) sum_c f_n l_c [Pa]
+  double bulk = 0.0;      // the affine bulk modulus (1/9V) sum_c k_n l_c^2 [Pa]
+};
+
+PressureAndBulk pressure_and_bulk(const System& system) {
   const auto& p = system.particles;
-  double virial = 0.0;
+  double virial = 0.0, stiffness = 0.0;
   for_each_listed_pair(system, [&](const ListedPair& pair) {
     if (pair.overlap <= 0.0) return;
     const ContactPair contact{pair.overlap, reduced(p.radius[pair.a], p.radius[pair.b]), reduced(p.mass[pair.a], p.mass[pair.b])};
     virial += system.law.normal_force(contact) * pair.distance;
+    stiffness += system.law.normal_stiffness(contact) * pair.distance * pair.distance;
   });
-  return virial / (3.0 * system.box.volume());
+  const double volume = system.box.volume();
+  return {virial / (3.0 * volume), stiffness / (9.0 * volume)};
 }
+
+}  // namespace
+
+double virial_pressure(const System& system) { return pressure_and_bulk(system).pressure; }
 
 void scale_box(System& system, double factor) {
   Box& box = system.box;
@@ -142,17 +155,9 @@ class Compressor {
   // exp(0.1 (p - p_t) / (3 B)) (B at least the target's estimate; the strain at most 1e-3): the
   // pressure relaxes towards the target by about a tenth a check.
   bool barostat(System& system, bool* satisfied) {
-    const auto& p = system.particles;
-    double virial = 0.0, stiffness = 0.0;
-    for_each_listed_pair(system, [&](const ListedPair& pair) {
-      if (pair.overlap <= 0.0) return;
-      const ContactPair contact{pair.overlap, reduced(p.radius[pair.a], p.radius[pair.b]), reduced(p.mass[pair.a], p.mass[pair.b])};
-      virial += system.law.normal_force(contact) * pair.distance;
-      stiffness += system.law.normal_stiffness(contact) * pair.distance * pair.distance;
-    });
-    const double volume = system.box.volume(), target = settings_.target_pressure;
-    const double pressure = virial / (3.0 * volume);
-    const double bulk = std::max(stiffness / (9.0 * volume), settings_.bulk_modulus_scale);
+    const PressureAndBulk state = pressure_and_bulk(system);
+    const double target = settings_.target_pressure, pressure = state.pressure;
+    const double bulk = std::max(state.bulk, settings_.bulk_modulus_scale);
     const double error = pressure / target - 1.0;
     *satisfied = std::abs(error) <= settings_.pressure_tolerance;
     if (std::abs(error) <= 0.5 * settings_.pressure_tolerance) return false;

@@ -537,6 +537,10 @@ PackingFormat detect_packing_format(const std::filesystem::path& file) {
 
 Packing import_packing_text(const std::string& text, PackingFormat format, const Config& config, const std::string& name) {
   const std::string label = label_of(name, format);
+  if (config.packing.random())
+    throw Error(fmt::format("{}: the case has packing.kind = \"random\", whose packing granwave makes itself (compression, slabs); "
+                            "a foreign packing is read into the FCC lattice's layers only: run this case without --packing, or "
+                            "give it packing.kind = \"fcc\" and the lattice's nx, ny, layers", label));
   if (format == PackingFormat::LammpsData) return read_lammps(text, config, label);
   if (format == PackingFormat::Table) return read_table(text, config, label);
   throw Error(fmt::format("{}: import_packing_text reads LAMMPS data files and tables only", label));
