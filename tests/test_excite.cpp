@@ -355,9 +355,31 @@ TEST(RotationalSource, BelowTheGapItsSpinsTravelWithTheSWaveAtTheChristoffelSpee
   }
   EXPECT_GT(vx, 0.0);
   EXPECT_LT(vz, 1e-3 * vx);
-  // the source's energy scale: its spheres' spin energy at v0 / r
+  // the source's energy scale: its spheres' spin energy at v0 / r; and its recorded spin peaks there
   const double m = sphere_mass(config.packing.radius, config.packing.density);
   EXPECT_NEAR(r.injected_energy, 16 * 0.5 * sphere_inertia(m, config.packing.radius) * 1.0, 1e-12 * r.injected_energy);
+  double source_spin = 0.0;
+  for (std::size_t n = 0; n < rec.samples(); ++n) source_spin = std::max(source_spin, rec.layer_spin[(n * 60 + 0) * 3 + 1]);
+  EXPECT_NEAR(source_spin, config.wave.velocity / config.packing.radius, 1e-2 * source_spin);
+}
+
+TEST(RotationalSource, AKickSpinsEverySphereOfTheLayerAtVelocityOverItsRadiusAndNothingElse) {
+  Config config = test::small_case(6);
+  config.packing.polydispersity = 2.0;  // radii differ: each sphere its own v0 / r
+  with_tangential_springs(config);
+  System system = make_system(build_packing(config), config);
+  Particles& p = system.particles;
+  const double injected = spin_layer(p, 2, 1, 1e-3);
+  double expected = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const bool source = !p.frozen[i] && p.layer[i] == 2;
+    EXPECT_DOUBLE_EQ(p.angular_velocity[i].y, source ? 1e-3 / p.radius[i] : 0.0) << i;
+    EXPECT_EQ(p.angular_velocity[i].x, 0.0);
+    EXPECT_EQ(p.velocity[i].z, 0.0);
+    if (source) expected += 0.5 * p.inertia(i) * std::pow(1e-3 / p.radius[i], 2);
+  }
+  EXPECT_NEAR(injected, expected, 1e-12 * expected);
+  EXPECT_NEAR(layer_spin_energy(p, 2, 1e-3), expected, 1e-12 * expected);
 }
 
 TEST(RotationalSource, IsRefusedForALawWithoutTorquesNamingTheKeysThatGiveThem) {
