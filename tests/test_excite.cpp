@@ -450,8 +450,8 @@ TEST(WavePulseKeys, AreCheckedWithTheirFix) {
   const std::string shape = error_of("[wave]\npulse = \"gauss\"\n");
   EXPECT_NE(shape.find("\"kick\" | \"ricker\" | \"burst\""), std::string::npos) << shape;
   EXPECT_EQ(error_of("[wave]\npulse = \"burst\"\nfrequency = 2e4\ncycles = 4\n"), "");
-  const std::string mode = error_of("[wave]\nmode = \"rotation\"\n");
-  EXPECT_NE(mode.find("\"p\" | \"s\""), std::string::npos) << mode;
+  const std::string mode = error_of("[wave]\nmode = \"rotational\"\n");
+  EXPECT_NE(mode.find("\"p\" | \"s\" | \"rotation\""), std::string::npos) << mode;
   // what the LAMMPS export cannot reproduce is refused, naming the key
   for (const auto& [key, value] : {std::pair{"mode", "s"}, std::pair{"pulse", "ricker"}}) {
     Config c = ricker_case();
