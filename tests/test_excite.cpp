@@ -221,10 +221,11 @@ namespace {
 
 // The speed of the main lobe's peak of stress component (a, z) (parabola through the largest
 // sample) at layers first .. last, fitted against z.
-double peak_speed(const WaveResult& r, int a, std::size_t first, std::size_t last) {
+// The speed of a signal's peak: the time of its largest value at each layer first .. last
+// (parabola through the top sample), fitted against the layers' heights.
+template <class Signal>
+double peak_speed_of(const WaveResult& r, Signal s, std::size_t first, std::size_t last) {
   const auto& rec = r.recording;
-  const std::size_t nl = static_cast<std::size_t>(rec.layers);
-  auto s = [&](std::size_t n, std::size_t l) { return rec.stress[(n * nl + l) * 9 + 3 * a + 2]; };
   std::vector<double> z, t;
   for (std::size_t l = first; l <= last; ++l) {
     std::size_t best = 1;
@@ -238,6 +239,12 @@ double peak_speed(const WaveResult& r, int a, std::size_t first, std::size_t las
   for (std::size_t k = 0; k < z.size(); ++k) mz += z[k] / z.size(), mt += t[k] / t.size();
   for (std::size_t k = 0; k < z.size(); ++k) szt += (z[k] - mz) * (t[k] - mt), szz += (z[k] - mz) * (z[k] - mz);
   return szz / szt;
+}
+
+// ... of sigma_az (a = 0: sigma_xz, 2: sigma_zz).
+double peak_speed(const WaveResult& r, int a, std::size_t first, std::size_t last) {
+  const std::size_t nl = static_cast<std::size_t>(r.recording.layers);
+  return peak_speed_of(r, [&](std::size_t n, std::size_t l) { return r.recording.stress[(n * nl + l) * 9 + 3 * a + 2]; }, first, last);
 }
 
 // A low-frequency Ricker wave of `mode` on 4 x 4 x `layers` monodisperse layers, its peak speed
@@ -312,24 +319,21 @@ TEST(SWave, WithTangentialSpringsMatchesChristoffelOnTheStiffnessTensorWithinOne
   EXPECT_NEAR(christoffel / mode_speed_monodisperse(frictionless), std::sqrt(1.5), 1e-9);
 }
 
-// The peak speed of the layers' spin about y (layers 10 .. last), as peak_speed of a stress.
+// A 3 kHz Ricker source of `mode` on 4 x 4 x 60 layers with tangential springs k_t = k_n / 2.
+Config long_wave_with_spins(const char* mode, double duration) {
+  Config config = ricker_case();
+  config.wave.mode = mode;
+  config.wave.frequency = 3e3;
+  config.wave.duration = duration;
+  with_tangential_springs(config);
+  config.packing.layers = 60;
+  return config;
+}
+
+// ... of the layers' spin about y (layers 10 .. last).
 double spin_peak_speed(const WaveResult& r, std::size_t last) {
-  const auto& rec = r.recording;
-  const std::size_t nl = static_cast<std::size_t>(rec.layers);
-  auto w = [&](std::size_t n, std::size_t l) { return rec.layer_spin[(n * nl + l) * 3 + 1]; };
-  std::vector<double> z, t;
-  for (std::size_t l = 10; l <= last; ++l) {
-    std::size_t best = 1;
-    for (std::size_t n = 1; n + 1 < rec.samples(); ++n)
-      if (w(n, l) > w(best, l)) best = n;
-    const double y0 = w(best - 1, l), y1 = w(best, l), y2 = w(best + 1, l);
-    t.push_back(rec.time[best] + 0.5 * (y0 - y2) / (y0 - 2.0 * y1 + y2) * r.sample_interval);
-    z.push_back(r.layer_z[l]);
-  }
-  double mz = 0.0, mt = 0.0, szt = 0.0, szz = 0.0;
-  for (std::size_t k = 0; k < z.size(); ++k) mz += z[k] / z.size(), mt += t[k] / t.size();
-  for (std::size_t k = 0; k < z.size(); ++k) szt += (z[k] - mz) * (t[k] - mt), szz += (z[k] - mz) * (z[k] - mz);
-  return szz / szt;
+  const std::size_t nl = static_cast<std::size_t>(r.recording.layers);
+  return peak_speed_of(r, [&](std::size_t n, std::size_t l) { return r.recording.layer_spin[(n * nl + l) * 3 + 1]; }, 10, last);
 }
 
 TEST(RotationalSource, BelowTheGapItsSpinsTravelWithTheSWaveAtTheChristoffelSpeedWithinOnePercent) {
@@ -337,12 +341,7 @@ TEST(RotationalSource, BelowTheGapItsSpinsTravelWithTheSWaveAtTheChristoffelSpee
   // speed v0, far below the rotational gap at 78 kHz). Through the tangential springs the spins
   // launch the S wave, polarised along x, whose rotation the layers' spins carry: their peak
   // travels at sqrt(C_xzxz / rho), and the layers move along x, not z.
-  Config config = ricker_case();
-  config.wave.mode = "rotation";
-  config.wave.frequency = 3e3;
-  config.wave.duration = 0.85e-3;
-  with_tangential_springs(config);
-  config.packing.layers = 60;
+  const Config config = long_wave_with_spins("rotation", 0.85e-3);
   Progress quiet(true);
   const WaveResult r = run_wave(build_packing(config), config, quiet);
   const double christoffel = analysis::christoffel_speeds(analysis::stiffness_tensor(r.network), {0.0, 0.0, 1.0}).s_fast;
@@ -398,12 +397,7 @@ TEST(SWave, WithTangentialSpringsTheRecordedLayerSpinsAreHalfTheCurlOfTheLayerVe
   // The long S wave (3 kHz, 45 layers a wavelength) carries the spheres' spins along: each layer's
   // recorded mean spin about y is the medium's rotation rate, (1/2) dv_x/dz, here from the layer
   // velocities above and below. A frictionless run records no spins (its spheres cannot turn).
-  Config config = ricker_case();
-  config.wave.mode = "s";
-  config.wave.frequency = 3e3;
-  config.wave.duration = 0.5e-3;
-  with_tangential_springs(config);
-  config.packing.layers = 60;
+  Config config = long_wave_with_spins("s", 0.5e-3);
   Progress quiet(true);
   const WaveResult run = run_wave(build_packing(config), config, quiet);
   const Recording& rec = run.recording;
