@@ -49,7 +49,7 @@ void scale_box(System& system, double factor) {
 
 namespace {
 
-// The largest overlap among the listed pairs [m] and the radius sum of that pair.
+// The largest overlap among the listed pairs [m], and that pair's effective radius R*.
 double largest_overlap(const System& system, double* effective_radius) {
   double largest = 0.0;
   *effective_radius = system.particles.size() ? system.particles.radius[0] : 0.0;
@@ -74,8 +74,8 @@ class Compressor {
   // Scales the box to `phi`, relaxes it (to the final tolerances with `final`), returns p [Pa].
   double evaluate(double phi, bool final) {
     if (report_.evaluations >= settings_.max_evaluations)
-      throw Error(fmt::format("the compression did not reach its target in {} relaxed boxes (last: phi = {:.6g}, p = {:.6g} Pa); "
-                              "the packing may be too small to have a smooth p(phi): use more spheres (packing.nx, ny, layers)",
+      throw Error(fmt::format("the compression relaxed {} boxes without reaching its target (last: phi = {:.6g}, p = {:.6g} Pa): "
+                              "the packing does not jam; narrow the size distribution (packing.radius_spread, sieve_curve)",
                               settings_.max_evaluations, volume_fraction(system_), report_.pressure));
     scale_box(system_, std::cbrt(volume_fraction(system_) / phi));
     RelaxationSettings relax = settings_.relaxation;
@@ -90,12 +90,7 @@ class Compressor {
       throw Error(fmt::format("the compression's relaxation at phi = {:.6g} did not converge in relaxation.max_steps = {} FIRE steps "
                               "(residual {:.3g} x the mean contact force); raise relaxation.max_steps",
                               phi, relax.max_steps, r.residual_ratio));
-    ++report_.evaluations;
-    report_.fire_steps += r.steps;
-    report_.volume_fraction = volume_fraction(system_);
-    report_.pressure = r.unjammed ? 0.0 : virial_pressure(system_);
-    report_.final_relaxation = r;
-    if (progress_) progress_(report_.evaluations, report_.volume_fraction, report_.pressure);
+    record(r);
     return report_.pressure;
   }
 
@@ -124,12 +119,7 @@ class Compressor {
                               "steps (p = {:.6g} Pa, residual {:.3g} x the mean contact force){}",
                               target, relax.max_steps, virial_pressure(system_), r.residual_ratio, advice));
     }
-    ++report_.evaluations;
-    report_.fire_steps += r.steps;
-    report_.volume_fraction = volume_fraction(system_);
-    report_.pressure = virial_pressure(system_);
-    report_.final_relaxation = r;
-    if (progress_) progress_(report_.evaluations, report_.volume_fraction, report_.pressure);
+    record(r);
     report_.converged = true;
     return report_;
   }
@@ -150,6 +140,16 @@ class Compressor {
   }
 
  private:
+  // A relaxed box into the report (p = 0 where FIRE stopped it as unjammed), and its progress.
+  void record(const RelaxationReport& r) {
+    ++report_.evaluations;
+    report_.fire_steps += r.steps;
+    report_.volume_fraction = volume_fraction(system_);
+    report_.pressure = r.unjammed ? 0.0 : virial_pressure(system_);
+    report_.final_relaxation = r;
+    if (progress_) progress_(report_.evaluations, report_.volume_fraction, report_.pressure);
+  }
+
   // p and the affine bulk modulus B = (1/9V) sum_c k_c l_c^2 from the listed pairs; where p is
   // more than half the tolerance off the target, the box is scaled by
   // exp(0.1 (p - p_t) / (3 B)) (B at least the target's estimate; the strain at most 1e-3): the

@@ -20,7 +20,6 @@ namespace {
 
 Packing compressed_random_packing(const Config& c, Progress& progress, CompressionReport* compression) {
   Packing gas = random_gas(c);
-  const Box box = gas.box;
   const int layers = gas.layers;
   const double spacing = gas.layer_spacing;
   System system = make_system(std::move(gas), c);
@@ -36,10 +35,7 @@ Packing compressed_random_packing(const Config& c, Progress& progress, Compressi
   settings.force_scale = frictionless.normal_force(typical);
   // K = (1/9V) sum_c k l^2 = Z phi k / (6 pi a0) for Z = 6, phi = 0.64 (contacts of length 2 a0)
   settings.bulk_modulus_scale = 6.0 * 0.64 * frictionless.normal_stiffness(typical) / (6.0 * std::numbers::pi * a0);
-  settings.relaxation.force_tolerance = c.relaxation.force_tolerance;
-  settings.relaxation.kinetic_tolerance = c.relaxation.kinetic_tolerance;
-  settings.relaxation.max_steps = c.relaxation.max_steps;
-  settings.relaxation.time_step = relaxation_time_step(c);
+  settings.relaxation = relaxation_settings(c);
   progress.begin(fmt::format("compress {}", c.name), settings.max_evaluations, "boxes", Progress::Total::AtMost);
   const CompressionReport report = compress_isotropic(system, settings, [&](int evaluation, double, double) {
     throw_if_stop_requested(fmt::format("the compression of '{}' (box {}); nothing of it was kept", c.name, evaluation));
@@ -54,7 +50,6 @@ Packing compressed_random_packing(const Config& c, Progress& progress, Compressi
   compressed.layers = layers;
   compressed.layer_spacing = spacing;
   compressed.density = c.packing.density;
-  (void)box;
   return cut_into_slabs(std::move(compressed), c);
 }
 
@@ -88,6 +83,15 @@ System make_system(Packing packing, const Config& c) {
   }
   system.neighbours = NeighbourList(c.neighbours.skin * c.packing.radius);
   return system;
+}
+
+RelaxationSettings relaxation_settings(const Config& c) {
+  RelaxationSettings settings;
+  settings.force_tolerance = c.relaxation.force_tolerance;
+  settings.kinetic_tolerance = c.relaxation.kinetic_tolerance;
+  settings.max_steps = c.relaxation.max_steps;
+  settings.time_step = relaxation_time_step(c);
+  return settings;
 }
 
 LayerGeometry layer_geometry(const Packing& packing) {

@@ -2,6 +2,7 @@
 // From a case's configuration to the objects of the engine: lattice, radii, system.
 #include "granwave/core/progress.hpp"
 #include "granwave/engine/compression.hpp"
+#include "granwave/engine/relaxation.hpp"
 #include "granwave/engine/system.hpp"
 #include "granwave/io/config.hpp"
 #include "granwave/packing/fcc_lattice.hpp"
@@ -17,6 +18,8 @@ LatticeSpec lattice_spec(const Config& config);
 Packing build_packing(const Config& config, Progress* progress = nullptr, CompressionReport* compression = nullptr);
 // A system holding the packing's particles and box, with the configured law and skin.
 System make_system(Packing packing, const Config& config);
+// FIRE's tolerances, step bound and initial step from the case's [relaxation] section.
+RelaxationSettings relaxation_settings(const Config& config);
 // Mobile layers and the volume of one layer.
 LayerGeometry layer_geometry(const Packing& packing);
 

@@ -30,11 +30,7 @@ RelaxedCase relax_packing(Packing packing, const Config& config, Progress& progr
   result.packing = std::move(packing);
   System system = make_system(std::move(result.packing), config);
 
-  RelaxationSettings settings;
-  settings.force_tolerance = config.relaxation.force_tolerance;
-  settings.kinetic_tolerance = config.relaxation.kinetic_tolerance;
-  settings.max_steps = config.relaxation.max_steps;
-  settings.time_step = relaxation_time_step(config);
+  const RelaxationSettings settings = relaxation_settings(config);
 
   const bool already_static = config.packing.polydispersity == 0.0 && !config.packing.random();
   progress.begin(fmt::format("relax {}", config.name), settings.max_steps, "steps", Progress::Total::AtMost);
