@@ -139,7 +139,7 @@ install(TARGETS granwave RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS granwave_lib EXPORT granwaveTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/granwave DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${PROJECT_BINARY_DIR}/generated/granwave/core/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/granwave/core)
-install(FILES python/figures.py python/granwave_h5.py python/sweep_figure.py python/packing_figure.py
+install(FILES python/figures.py python/granwave_h5.py python/sweep_figure.py python/packing_figure.py python/pressure_figure.py
         DESTINATION ${GRANWAVE_SCRIPTS_INSTALL_DIR})
 install(EXPORT granwaveTargets NAMESPACE granwave:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/granwave)
 include(CMakePackageConfigHelpers)

@@ -342,3 +342,18 @@ TEST(Cli, SummaryGivesACasesHeadlineNumbersAndSaysHowToGetTheSpeeds) {
   EXPECT_EQ(empty.code, 2) << empty.output;
   EXPECT_NE(empty.output.find("no results.h5 or packing.h5 there; run `granwave run CASE --out "), std::string::npos) << empty.output;
 }
+
+TEST(Cli, StudyPressureRefusesABadPressureListAndALatticeCaseNamingTheFix) {
+  const Outcome none = run_granwave("study");
+  EXPECT_EQ(none.code, 2) << none.output;  // `study` needs its study: pressure
+  EXPECT_NE(none.output.find("pressure"), std::string::npos) << none.output;
+  const fs::path out = workdir() / "pressure-bad";
+  const Outcome negative = run_granwave("study pressure --pressures 1e5,-1e4 --out " + out.string());
+  EXPECT_EQ(negative.code, 2) << negative.output;
+  EXPECT_NE(negative.output.find("--pressures"), std::string::npos) << negative.output;
+  EXPECT_FALSE(fs::exists(out));
+  const Outcome lattice = run_granwave("study pressure --case " + small_case().string() + " --out " + out.string());
+  EXPECT_EQ(lattice.code, 2) << lattice.output;
+  EXPECT_NE(lattice.output.find("packing.kind = \"random\""), std::string::npos) << lattice.output;
+  EXPECT_FALSE(fs::exists(out));
+}

@@ -86,15 +86,7 @@ void expect_same_packing(const Packing& a, const Packing& b) {
   EXPECT_EQ(a.density, b.density);
 }
 
-// The message of the Error that `f` throws ("" if none).
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 std::string lammps_of_tiny() { return lammps_data_text(relaxed_tiny().packing, "test data"); }
 

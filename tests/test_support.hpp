@@ -1,7 +1,11 @@
 #pragma once
 // Small builders shared by the tests.
 #include <cmath>
+#include <functional>
 #include <numbers>
+#include <string>
+
+#include "granwave/core/error.hpp"
 
 #include "granwave/core/sphere.hpp"
 #include "granwave/engine/force_pass.hpp"
@@ -28,6 +32,16 @@ inline System two_spheres(const ContactLaw& law, double radius, double density, 
   s.law = law;
   s.neighbours = NeighbourList(skin);
   return s;
+}
+
+// The message of the Error that `f` throws ("" if none).
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 // A small reference-like case (4 x 4 layers), quiet and quick.

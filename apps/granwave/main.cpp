@@ -33,6 +33,7 @@
 #include "granwave/study/figure_scripts.hpp"
 #include "granwave/study/output_folder.hpp"
 #include "granwave/study/paper.hpp"
+#include "granwave/study/pressure_study.hpp"
 #include "granwave/study/summary.hpp"
 #include "granwave/study/sweep.hpp"
 #include "granwave/study/relax_case.hpp"
@@ -477,6 +478,22 @@ int cmd_paper(const PaperSettings& settings, bool quiet, int threads, const Comm
   return 0;
 }
 
+int cmd_study_pressure(const std::string& case_file, const PressureStudySettings& settings, bool quiet, int threads) {
+  set_threads(threads);
+  install_stop_handlers();
+  const Config base = case_file.empty() ? pressure_study_case() : load_config(case_file);
+  Progress progress(quiet);
+  const PressureStudy study = run_pressure_study(base, settings, progress);
+  fmt::print("\n{}", pressure_table_markdown(study));
+  double seconds = 0.0;
+  for (const auto& r : study.realisations) seconds += r.seconds;
+  fmt::print("\ntables -> {}, {} and {}{}; {:.1f} s of simulation and analysis\n", (settings.out / "pressure.md").string(),
+             (settings.out / "pressure.csv").string(), (settings.out / "realisations.csv").string(),
+             settings.figures ? fmt::format("; figures -> {}", (settings.out / "figures").string()) : std::string(" (no figures)"),
+             seconds);
+  return 0;
+}
+
 int cmd_config(const std::string& case_file) {
   if (case_file.empty()) {
     fmt::print("{}", config_reference());
@@ -590,6 +607,30 @@ int main(int argc, char** argv) {
   paper->add_flag("--quiet,-q", paper_quiet, "no progress lines and no figure-script output: the results and errors only");
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
 
+  PressureStudySettings pressure_settings;
+  std::string pressure_case, pressure_out = "out/pressure";
+  bool pressure_quiet = false, pressure_no_figures = false;
+  int pressure_threads = 0;
+  CLI::App* study = app.add_subcommand("study", "a study beyond the reference one: `granwave study pressure`");
+  CLI::App* pressure = study->add_subcommand(
+      "pressure", "random Hertz-Mindlin packings at several pressures: P and S speeds against p, with the affine, relaxed and "
+                  "Walton/Digby theories and the exponent of v(p); tables + figures");
+  pressure->add_option("--case", pressure_case,
+                       "the packing and law to compress (a random packing with tangential springs; default: glass beads, "
+                       "`granwave study pressure --help` and study/pressure_study.hpp)");
+  pressure->add_option("--pressures", pressure_settings.pressures, "target pressures [Pa], comma-separated")
+      ->delimiter(',')
+      ->default_str("1e4,5.62e4,3.16e5,1.78e6,1e7 (10 kPa .. 10 MPa, even in log p)");
+  pressure->add_option("--seeds", pressure_settings.seeds, "realisations of each pressure")->check(CLI::PositiveNumber)->capture_default_str();
+  pressure->add_option("--out,-o", pressure_out, "output folder")->capture_default_str();
+  pressure->add_flag("--force", pressure_settings.force, "replace an earlier study in the output folder (granwave's own files only)");
+  pressure->add_flag("--no-figures", pressure_no_figures, "skip the figures (python)");
+  pressure->add_option("--python", pressure_settings.python, "python interpreter with numpy and matplotlib")->capture_default_str();
+  pressure->add_option("--figures-script", pressure_settings.figure_script,
+                       fmt::format("figure script (default: {})", default_figure_script("pressure_figure.py")));
+  pressure->add_flag("--quiet,-q", pressure_quiet, "no progress lines and no figure-script output: the results and errors only");
+  pressure->add_option("--threads", pressure_threads, "OpenMP threads (default: all cores)")->check(kThreadCount);
+
   std::string export_folder, export_out;
   bool export_force = false;
   CLI::App* export_lammps = app.add_subcommand(
@@ -646,6 +687,12 @@ int main(int argc, char** argv) {
       paper_settings.out = paper_out;
       paper_settings.figures = !no_figures;
       return cmd_paper(paper_settings, paper_quiet, paper_threads, world);
+    }
+    if (*study && !*pressure) throw Error("study: name the study, e.g. `granwave study pressure` (`granwave study --help` lists them)");
+    if (*pressure) {
+      pressure_settings.out = pressure_out;
+      pressure_settings.figures = !pressure_no_figures;
+      return cmd_study_pressure(pressure_case, pressure_settings, pressure_quiet, pressure_threads);
     }
     if (*summary) return cmd_summary(summary_folder);
     if (*info) {

@@ -684,6 +684,8 @@ double stability_limit(const Config& c) {
 
 double critical_damping(const Config& c) { return 2.0 * std::sqrt(stiffest_normal(c) * 0.5 * smallest_mass(c)); }
 
+double safe_time_step(const Config& c) { return std::min(0.5 * stability_limit(c), contact_duration(c) / 50.0); }
+
 double relaxation_time_step(const Config& c) {
   if (c.relaxation.time_step > 0) return c.relaxation.time_step;
   const double step = 0.03 * std::sqrt(smallest_mass(c) / stiffest_normal(c));
@@ -822,7 +824,7 @@ std::string instability_advice(const Config& c) {
                        "damping {:.3g} kg/s) and the size of wave.velocity",
                        dt, limit, stiffness_summary(c), lattice_tangential_stiffness(c), c.contact.damping, critical_damping(c));
   }
-  const double safe = std::min({0.5 * dt, 0.5 * limit, contact_duration(c) / 50.0});
+  const double safe = std::min(0.5 * dt, safe_time_step(c));
   return fmt::format("Likely cause: wave.time_step = {:.3g} s is too large for {} (stability limit {:.3g} s); "
                      "try wave.time_step = {:.3g} s, or the packing was not relaxed with this contact law",
                      dt, stiffness_summary(c), limit, safe);
@@ -1034,7 +1036,7 @@ void validate(const Config& c, Purpose purpose) {
   }
   const double limit = stability_limit(c);
   const WaveConfig& w = c.wave;
-  const double wave_safe = std::min(contact_duration(c) / 50.0, 0.5 * limit);
+  const double wave_safe = safe_time_step(c);
   const std::string wave_safe_why = contact_duration(c) / 50.0 <= 0.5 * limit ? "1/50 of the contact duration" : "half the stability limit";
   const KeySpec& step_spec = *find_spec("wave", "time_step");
   for (const auto& [key, dt] : {std::pair{"wave.time_step", w.time_step}, std::pair{"relaxation.time_step", 10.0 * relaxation_time_step(c)}}) {

@@ -179,6 +179,9 @@ double lattice_rolling_stiffness(const Config& config);
 // "k = 1e+05 N/m" or "Hertz, E* = ... Pa (k_n = ... N/m at delta)": the law in messages.
 std::string stiffness_summary(const Config& config);
 double stability_limit(const Config& config);   // largest stable velocity-Verlet step [s]
+// A wave.time_step with margin: half the stability limit, and at most 1/50 of the contact
+// duration (what a failed run's advice proposes, and what `granwave study pressure` uses) [s].
+double safe_time_step(const Config& config);
 double relaxation_time_step(const Config& config);
 double theory_speed_monodisperse(const Config& config);  // l sqrt((k_n + k_t)/m) [m/s]
 // The speed of wave.mode's wave on the monodisperse lattice: the P speed above, or the S speed

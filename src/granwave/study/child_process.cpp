@@ -101,4 +101,12 @@ std::string shell_words(const std::vector<std::string>& args) {
 }
 
 
+int run_figure_script(const std::vector<std::string>& command, Progress& progress) {
+  progress.note("figures: " + shell_words(command));
+  std::string output;
+  const int status = run_child(command, progress.quiet() ? &output : nullptr);
+  if (status != 0) show_captured_output("the figure script", output);
+  return status;
+}
+
 }  // namespace granwave

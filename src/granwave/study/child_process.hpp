@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "granwave/core/progress.hpp"
+
 namespace granwave {
 
 // Runs a program (no shell) and waits for it; a stop request is passed on to it (SIGTERM), and
@@ -15,6 +17,10 @@ int run_child(const std::vector<std::string>& args, std::string* captured_stdout
 // Prints the standard output run_child captured from a child that failed, on stderr, introduced
 // by `what` (nothing if it wrote none).
 void show_captured_output(const std::string& what, const std::string& captured_stdout);
+
+// A study's figure script: announced on `progress` ("figures: <command>"), run with its output
+// shown, or, when `progress` is quiet, captured and shown only if it fails. Its exit status.
+int run_figure_script(const std::vector<std::string>& command, Progress& progress);
 
 // The command line as one string, each word in double quotes (for messages).
 std::string shell_words(const std::vector<std::string>& args);

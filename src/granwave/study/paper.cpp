@@ -34,23 +34,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Statistic statistic(const std::vector<double>& values) {
-  Statistic s;
-  s.count = static_cast<int>(values.size());
-  if (values.empty()) {
-    s.mean = s.std = NAN;  // "n/a" in table.md, nan in table.csv
-    return s;
-  }
-  for (double v : values) s.mean += v;
-  s.mean /= s.count;
-  if (s.count > 1) {
-    double sum2 = 0.0;
-    for (double v : values) sum2 += (v - s.mean) * (v - s.mean);
-    s.std = std::sqrt(sum2 / (s.count - 1));
-  }
-  return s;
-}
-
 std::string cell(const Statistic& s, int digits) {
   if (s.count == 0 || !std::isfinite(s.mean)) return "n/a";
   if (s.count == 1) return fmt::format("{:.{}f}", s.mean, digits);
@@ -145,11 +128,6 @@ Realisation run_realisation(const Config& config, const fs::path& dir, const Pap
   const Realisation r = realisation_of(wave.coordination_number, a);
   report(dir, r, "", progress);
   return r;
-}
-
-std::vector<double> finite(std::vector<double> v) {
-  std::erase_if(v, [](double x) { return !std::isfinite(x); });
-  return v;
 }
 
 // The table (Markdown, CSV) and the figures, staged in `folder` and committed together.

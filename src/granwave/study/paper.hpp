@@ -18,6 +18,7 @@
 #include "granwave/parallel/communicator.hpp"
 
 #include "granwave/core/progress.hpp"
+#include "granwave/study/statistic.hpp"
 
 namespace granwave {
 
@@ -29,12 +30,6 @@ struct PaperSettings {
   bool figures = true;
   std::string python = "/usr/bin/python3";
   std::filesystem::path figures_script;  // default: study/figure_scripts.hpp (installed, else the source tree's)
-};
-
-struct Statistic {
-  double mean = 0.0, std = 0.0;  // sample standard deviation (0 for one realisation)
-  int count = 0;
-  double sem() const { return count > 1 ? std / std::sqrt(static_cast<double>(count)) : 0.0; }  // standard error of the mean
 };
 
 // One case of the table. v_theory: the affine theory; v_relaxed: the relaxed (non-affine) one

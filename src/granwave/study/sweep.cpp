@@ -109,11 +109,8 @@ std::vector<SweepRow> run_sweep(const Config& config, const SweepSettings& setti
                                                            : settings.figure_script;
     const std::vector<std::string> command = {settings.python, script.string(), "--table", folder.stage("sweep.csv").string(),
                                               "--out", folder.stage("sweep.png").string()};
-    progress.note("figure: " + shell_words(command));
-    std::string output;  // --quiet: the script's lines only if it fails
-    const int status = run_child(command, progress.quiet() ? &output : nullptr);
+    const int status = run_figure_script(command, progress);
     if (status != 0) {
-      show_captured_output("the figure script", output);
       folder.commit();  // the table and the runs stay
       throw Error(fmt::format("sweep: the figure script failed (exit {}; command: {}); the table and runs are written",
                               status, shell_words(command)));
