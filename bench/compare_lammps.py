@@ -4,7 +4,7 @@
     /usr/bin/python3 bench/compare_lammps.py [--case bench/cases/paper.toml] [--steps N]
         [--granwave build/granwave] [--lmp /usr/bin/lmp] [--work DIR] [--threads 1]
         [--tolerance 1e-4] [--json FILE] [--lammps-var NAME=VALUE ...]
-        [--stress auto|virial|positions] [--dump-every N]
+        [--stress auto|virial|shared|positions] [--dump-every N]
 
 1. granwave relax CASE -> packing.h5;  granwave run CASE --packing packing.h5 -> results.h5
    (--steps N replaces wave.duration by N x wave.time_step in a copy of the case).
@@ -27,6 +27,12 @@
                 Lx Ly d. LAMMPS splits each pair's virial half-and-half between its atoms,
                 granwave gives each particle arm n (x) f with arm = r - overlap/2: the same for
                 equal radii only (for da = 2 delta they differ by up to 64 Pa).
+     shared     a random packing's slabs (packing.kind = "random", core/layers.hpp): each sphere's
+                stress shared among the slabs it overlaps by the fraction of its volume inside
+                each. LAMMPS dumps every atom's compute stress/atom virial zz with its z at every
+                sample (in.wave -var dump_stress N), and the shares are taken here on those z:
+                sigma_zz(slab) = -sum_atoms share * virial / (Lx Ly d). As for 'virial', the
+                half-and-half split is granwave's arm for equal radii only (refused otherwise).
      positions  granwave's own sum (LayerStressFromPositions) evaluated on the positions that
                 LAMMPS dumps (in.wave -var dump N, every sample unless --dump-every), with the
                 normal law LAMMPS ran (its k, or E and nu; hooke and hertz, no tangential law).
@@ -209,8 +215,24 @@ class LayerStressFromPositions:
         return s[0] if single else s
 
 
-def read_lammps_dump(path, n_atoms):
-    """A 'custom id x y z' dump sorted by id (in.wave -var dump N) -> steps [nt], positions [nt][N][3]."""
+def volume_fraction_below(u):
+    """The fraction of a sphere's volume below the plane at height u r above its centre (core/layers.hpp)."""
+    u = np.clip(u, -1.0, 1.0)
+    return 0.25 * (u + 1.0) ** 2 * (2.0 - u)
+
+
+def shared_slab_sums(z, radius, values, mobile, layers, thickness):
+    """Per slab 0 .. layers-1 the sum over mobile spheres of share * value; z, values: [nt][N]."""
+    out = np.zeros((z.shape[0], layers))
+    for k in range(layers):
+        share = (volume_fraction_below(((k + 1) * thickness - z) / radius) -
+                 volume_fraction_below((k * thickness - z) / radius))
+        out[:, k] = np.sum(np.where(mobile, share * values, 0.0), axis=1)
+    return out
+
+
+def read_custom_dump(path, n_atoms, columns):
+    """A LAMMPS 'custom id COLUMNS...' dump sorted by id -> steps [nt], values [nt][N][len(columns)]."""
     with open(path) as f:
         lines = f.read().splitlines()
     frame = 9 + n_atoms
@@ -218,20 +240,33 @@ def read_lammps_dump(path, n_atoms):
         raise SystemExit(f"{path}: {len(lines)} lines, not a whole number of {n_atoms}-atom frames")
     frames = len(lines) // frame
     steps = np.empty(frames, dtype=np.int64)
+    header = ["ITEM:", "ATOMS", "id"] + list(columns)
     for t in range(frames):
         head = lines[t * frame : t * frame + 9]
-        if head[0] != "ITEM: TIMESTEP" or int(head[3]) != n_atoms or head[8].split() != "ITEM: ATOMS id x y z".split():
-            raise SystemExit(f"{path}: frame {t} is not an {n_atoms}-atom 'id x y z' frame")
+        if head[0] != "ITEM: TIMESTEP" or int(head[3]) != n_atoms or head[8].split() != header:
+            raise SystemExit(f"{path}: frame {t} is not an {n_atoms}-atom 'id {' '.join(columns)}' frame")
         steps[t] = int(head[1])
     body = " ".join(ln for t in range(frames) for ln in lines[t * frame + 9 : (t + 1) * frame])
     values = np.fromstring(body, sep=" ")  # strtod: correctly rounded, as float()
-    if values.size != frames * n_atoms * 4:
-        raise SystemExit(f"{path}: {values.size} numbers in the atom lines, expected {frames * n_atoms * 4}")
-    values = values.reshape(frames, n_atoms, 4)
+    width = 1 + len(columns)
+    if values.size != frames * n_atoms * width:
+        raise SystemExit(f"{path}: {values.size} numbers in the atom lines, expected {frames * n_atoms * width}")
+    values = values.reshape(frames, n_atoms, width)
     ids = values[:, :, 0]
     if not np.array_equal(ids, np.broadcast_to(np.arange(1, n_atoms + 1, dtype=np.float64), ids.shape)):
         raise SystemExit(f"{path}: atoms not sorted by id 1 .. {n_atoms}")
     return steps, values[:, :, 1:]
+
+
+def read_stress_dump(path, n_atoms):
+    """The 'id z c_stress[3]' dump (in.wave -var dump_stress N) -> steps, z [nt][N], virial zz [nt][N]."""
+    steps, values = read_custom_dump(path, n_atoms, ("z", "c_stress[3]"))
+    return steps, values[:, :, 0], values[:, :, 1]
+
+
+def read_lammps_dump(path, n_atoms):
+    """A 'custom id x y z' dump sorted by id (in.wave -var dump N) -> steps [nt], positions [nt][N][3]."""
+    return read_custom_dump(path, n_atoms, ("x", "y", "z"))
 
 
 def run(cmd, log_path, env=None):
@@ -296,11 +331,12 @@ def main():
     ap.add_argument("--json", default="", help="write the numbers here (default WORK/comparison.json)")
     ap.add_argument("--lammps-var", action="append", default=[], metavar="NAME=VALUE",
                     help="override a variable of in.wave (negative controls, e.g. k=1.0001e5)")
-    ap.add_argument("--stress", choices=("auto", "virial", "positions"), default="auto",
+    ap.add_argument("--stress", choices=("auto", "virial", "shared", "positions"), default="auto",
                     help="LAMMPS's layer stress: 'virial' from compute stress/atom (its half-and-half split "
-                         "of each pair's virial: granwave's Love-Weber sum for equal radii only), 'positions' "
+                         "of each pair's virial: granwave's Love-Weber sum for equal radii only), 'shared' "
+                         "the same per atom, shared among a random packing's slabs, 'positions' "
                          "granwave's definition applied to LAMMPS's dumped positions; 'auto' (default): "
-                         "virial when all radii are equal, positions otherwise")
+                         "shared for a random packing, else virial when all radii are equal, positions otherwise")
     ap.add_argument("--dump-every", type=int, default=0,
                     help="with --stress positions, dump LAMMPS positions every N steps (a multiple of the "
                          "sample interval; 0, the default: every sample)")
@@ -341,7 +377,15 @@ def main():
     lo, hi = pk["lo"], pk["hi"]
     n_particles = len(pk["radius"])
     equal_radii = bool(np.all(pk["radius"] == pk["radius"][0]))
-    stress_mode = args.stress if args.stress != "auto" else ("virial" if equal_radii else "positions")
+    random_packing = cfg.get("packing", {}).get("kind", "fcc") == "random"
+    stress_mode = args.stress if args.stress != "auto" else (
+        "shared" if random_packing else "virial" if equal_radii else "positions")
+    if (stress_mode == "shared") != random_packing:
+        raise SystemExit(f"compare_lammps: --stress {stress_mode} for a {'random' if random_packing else 'lattice'} packing: "
+                         "a random packing's slabs share their spheres (--stress shared), a lattice's layers do not")
+    if stress_mode == "shared" and not equal_radii:
+        raise SystemExit("compare_lammps: --stress shared needs equal radii (LAMMPS's half-and-half virial split is "
+                         "granwave's arm only then)")
     if stress_mode == "positions":
         normal_force_law(law_vars)  # refuses a law it cannot evaluate before LAMMPS runs
     steps, dt = int(a["steps"]), float(a["time_step"])
@@ -361,7 +405,8 @@ def main():
     env = dict(os.environ, OMP_NUM_THREADS="1")
     lvars = {"data": data, "out": lmp_dir, "steps": str(steps), "layers": str(layers),
              "kicked": str(int(a["excited_layer"])), "v0": repr(float(a["velocity"])),
-             "dt": repr(dt), "skin": repr(skin), "every": str(every), "dump": str(dump_every)}
+             "dt": repr(dt), "skin": repr(skin), "every": str(every), "dump": str(dump_every),
+             "dump_stress": str(every if stress_mode == "shared" else 0)}
     lvars.update(law_vars)
     for item in args.lammps_var:
         name, _, value = item.partition("=")
@@ -416,6 +461,18 @@ def main():
             "virial_stress_rel_diff": float(np.max(np.abs(l_szz_virial - gw_szz)) / signal),
         }
         cmp_steps = d_steps
+    elif stress_mode == "shared":
+        s_steps, s_z, s_virial = read_stress_dump(os.path.join(lmp_dir, "stress.dump"), n_particles)
+        if not np.array_equal(s_steps, gw_steps):
+            raise SystemExit(f"compare_lammps: stress dump steps {s_steps[:4]}...{s_steps[-1]} are not granwave's samples")
+        mobile = (pk["frozen"] == 0) & (pk["layer"] >= 0) & (pk["layer"] < layers)
+        # the data file keeps granwave's coordinates (17 digits): LAMMPS's z at step 0 is granwave's
+        start = float(np.max(np.abs(s_z[0] - pk["position"][:, 2])))
+        if not start <= 1e-12 * float(np.max(pk["radius"])):
+            raise SystemExit(f"compare_lammps: LAMMPS's z at step 0 differs from the packing's by {start:.3g} m")
+        l_szz = -shared_slab_sums(s_z, pk["radius"], s_virial, mobile, layers, float(a["layer_spacing"])) / volume
+        gw_szz_cmp, cmp_steps = gw_szz, gw_steps
+        extra = {"virial_stress_rel_diff": float(np.max(np.abs(l_szz_virial - gw_szz)) / signal)}
     else:
         l_szz, gw_szz_cmp, cmp_steps = l_szz_virial, gw_szz, gw_steps
     diff = np.abs(l_szz - gw_szz_cmp)
@@ -461,6 +518,10 @@ def main():
               f"{len(cmp_steps)} frames, {len(probe.i)} candidate pairs); on granwave's packing it gives granwave's "
               f"rest stress within {definition_abs:.3g} Pa ({extra['definition_check_rel']:.3e} of the signal); "
               f"LAMMPS's virial split would give {extra['virial_stress_rel_diff']:.3e}")
+    elif stress_mode == "shared":
+        print("  stress:   LAMMPS compute stress/atom virial (half-and-half split; equal radii), each atom's shared "
+              "among the slabs it overlaps; by centre (LAMMPS's chunks) it would differ by "
+              f"{extra['virial_stress_rel_diff']:.3e} of the signal")
     else:
         print("  stress:   LAMMPS compute stress/atom virial (half-and-half split; equal radii)")
     print(f"  sigma_zz: max |LAMMPS - granwave| = {diff.max():.4g} Pa (layer {worst[1]}, step {cmp_steps[worst[0]]}); "

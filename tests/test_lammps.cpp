@@ -157,10 +157,16 @@ TEST(Lammps, APolydisperse2DeltaPackingAgreesWithLammpsWithin1e4OfTheSignal) {
 // here, agrees to 3.4e-4: the same at half the time step, and 5.6e-5 at 2 kPa (an overlap 4.6x
 // smaller), a difference of order delta / a0 in how the two codes place the tangential force's
 // contact point, which the spins (not the per-slab stress) feel; held to 1e-3.
+// The slabs share each sphere's stress by its volume in each (core/layers.hpp): LAMMPS's per-atom
+// virial, dumped with z at every sample, shared the same way (compare_lammps.py --stress shared);
+// by centre, as LAMMPS's chunks sum it, the slabs would differ by far more than the tolerance.
 TEST(Lammps, AFrictionalRandomPackingAgreesWithLammpsWithin1e4OfTheSignalSlabBySlab) {
   const std::string missing = missing_tools("granular");
   if (!missing.empty()) GTEST_SKIP() << missing;
-  expect_agreement("random_mindlin", 0, 6000.0, 301.0, nullptr, 1e-3);
+  std::string numbers;
+  expect_agreement("random_mindlin", 0, 6000.0, 301.0, &numbers, 1e-3);
+  EXPECT_EQ(json_string(numbers, "stress_definition"), "shared") << numbers;
+  EXPECT_GT(json_number(numbers, "virial_stress_rel_diff"), 1e-2) << numbers;
 }
 
 // granwave export-lammps: the input it writes for a run (packing.data + in.granwave), run as it is

@@ -6,10 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "granwave/core/error.hpp"
 #include "granwave/core/progress.hpp"
@@ -17,11 +20,15 @@
 #include "granwave/engine/force_pass.hpp"
 #include "granwave/engine/pair_walk.hpp"
 #include "granwave/engine/relaxation.hpp"
+#include "granwave/core/layers.hpp"
+#include "granwave/packing/packing_file.hpp"
+#include "granwave/probe/particle_stress.hpp"
 #include "granwave/io/config.hpp"
 #include "granwave/study/case_setup.hpp"
 #include "granwave/study/relax_case.hpp"
 
 using namespace granwave;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -196,6 +203,80 @@ TEST(RandomPacking, SlabsHoldTheCentresInThemAndTheFrozenEndsAreTwoLargestDiamet
   EXPECT_GE(packing.box.hi.z - 6 * t, 2.0 * d_max);
   // the frozen slabs are full: their spheres reach (within a diameter) both ends of the box
   EXPECT_GT(top, packing.box.hi.z - d_max);
+}
+
+TEST(SlabShares, ASphereGivesEachSlabTheFractionOfItsVolumeInsideIt) {
+  const double t = 1.0;
+  double w[kShareSlots];
+  // r = t / 2 at 0.3 t: a cap of height 0.2 t below the slab, h^2 (3r - h) / (4 r^3) of the sphere
+  slab_shares(0.3, 0.5, 0, t, w);
+  const double cap = 0.2 * 0.2 * (1.5 - 0.2) / (4.0 * 0.125);
+  EXPECT_NEAR(w[kShareReach - 1], cap, 1e-15);
+  EXPECT_NEAR(w[kShareReach], 1.0 - cap, 1e-15);
+  EXPECT_EQ(w[kShareReach + 1], 0.0);
+  // centred on a boundary: half each; inside its slab: whole
+  slab_shares(3.0, 0.4, 3, t, w);
+  EXPECT_DOUBLE_EQ(w[kShareReach - 1], 0.5);
+  EXPECT_DOUBLE_EQ(w[kShareReach], 0.5);
+  slab_shares(2.5, 0.4, 2, t, w);
+  EXPECT_EQ(w[kShareReach], 1.0);
+  // the largest sphere a slab of a quarter of its diameter allows spans five slabs; its shares add up to 1
+  slab_shares(4.5, 2.0, 4, t, w);
+  double sum = 0.0;
+  for (const double x : w) {
+    EXPECT_GT(x, 0.0);
+    sum += x;
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-15);
+  // its own slab, planes at -/+ r/4 from the centre: (5/4)^2 (7/4) / 4 - (3/4)^2 (9/4) / 4 = 47/128
+  EXPECT_NEAR(w[kShareReach], 47.0 / 128.0, 1e-15);
+}
+
+TEST(SlabShares, ARandomPackingsSlabStressIsItsSpheresStressesSharedByVolumeAndALatticeKeepsItsLayers) {
+  const Config c = parse(random_case("[contact]\nmodel = \"hertz\"\nyoungs_modulus = 7e10\ntangential = \"mindlin\"\n"
+                                     "friction = 0.5\n[wave]\ntime_step = 1e-8\n", 1e5));
+  const Packing packing = build_packing(c);
+  ASSERT_TRUE(packing.shared_slabs);
+  const LayerGeometry g = layer_geometry(packing);
+  EXPECT_EQ(g.slab_thickness, packing.layer_spacing);
+  System system = make_system(packing, c);
+  ForceSample sample;
+  sample.geometry = g;
+  prepare_forces(system, 1e-8, &sample, true);
+  // independently: each mobile sphere's Love-Weber sum (probe/particle_stress.hpp with V_p = 1),
+  // shared by the cap volumes of the slab planes
+  const auto sums = particle_stress(system.particles, system.contacts, 1.0);
+  std::vector<double> expected(9 * g.layers, 0.0);
+  const auto& p = system.particles;
+  int crossing = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.frozen[i]) continue;
+    const double z = p.position[i].z, r = p.radius[i];
+    crossing += std::floor((z - r) / g.slab_thickness) != std::floor((z + r) / g.slab_thickness);
+    for (int k = 0; k < g.layers; ++k) {
+      auto below = [&](double plane) {
+        const double h = std::clamp(plane - (z - r), 0.0, 2.0 * r);  // the cap below the plane
+        return h * h * (3.0 * r - h) / (4.0 * r * r * r);
+      };
+      const double share = below((k + 1) * g.slab_thickness) - below(k * g.slab_thickness);
+      for (int a = 0; a < 9; ++a) expected[9 * k + a] += share * sums[i][a] / g.volume;
+    }
+  }
+  EXPECT_GT(crossing, 100);  // most spheres cross a slab plane: the test tests the sharing
+  double largest = 0.0;
+  for (const double v : expected) largest = std::max(largest, std::abs(v));
+  for (int k = 0; k < g.layers; ++k)
+    for (int a = 0; a < 9; ++a) EXPECT_NEAR(sample.layer_stress[9 * k + a], expected[9 * k + a], 1e-12 * largest) << k << " " << a;
+  // a packing file keeps the sharing (from its case)
+  const fs::path file = fs::temp_directory_path() / ("granwave-shares-" + std::to_string(::getpid()) + ".h5");
+  PackingInfo info;
+  info.config_toml = to_toml(c);
+  save_packing(file, packing, info);
+  EXPECT_TRUE(load_packing(file).shared_slabs);
+  fs::remove(file);
+  // the lattice: each sphere in its layer whole
+  EXPECT_FALSE(build_packing(Config{}).shared_slabs);
+  EXPECT_EQ(layer_geometry(build_packing(Config{})).slab_thickness, 0.0);
 }
 
 TEST(RandomPacking, TheSameSeedMakesTheSamePackingBitForBitAndAnotherSeedAnother) {

@@ -10,6 +10,10 @@
 //   kTallyElastic        elastic energy of the block's pairs (half of each pair)
 //   [kTallyMotion, +5)   BlockMotion::store: 3 velocity sums, count, kinetic energy
 //   kTallyContacts       touching neighbours of the block's mobile particles of recorded layers
+//   [kTallyShares, +9 (kShareSlots - 1))  shared slabs (core/layers.hpp): the stress sums the
+//                        block's spheres give the slabs layer - kShareReach .. layer + kShareReach
+//                        other than their own, in that order (their own slab's share is at
+//                        kTallyStress)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -26,7 +30,15 @@ inline constexpr int kTallyStress = 0;
 inline constexpr int kTallyElastic = 9;
 inline constexpr int kTallyMotion = 10;
 inline constexpr int kTallyContacts = 15;
-static_assert(kTallyContacts + 1 == kBlockValues, "the tally layout fills kBlockValues (force_pass.hpp)");
+inline constexpr int kTallyShares = 16;
+static_assert(kTallyShares + 9 * (kShareSlots - 1) == kBlockValues, "the tally layout fills kBlockValues (force_pass.hpp)");
+
+// The nine stress sums of share slot j (slab layer + j - kShareReach) in a block's tally.
+inline double* share_tally(double* out, int j) {
+  if (j == kShareReach) return out + kTallyStress;
+  return out + kTallyShares + 9 * (j < kShareReach ? j : j - 1);
+}
+inline const double* share_tally(const double* out, int j) { return share_tally(const_cast<double*>(out), j); }
 
 constexpr std::uint32_t kMaxBlock = 256;
 // Packings of at most this many particles (ghosts included) keep the lane copy of the positions.
@@ -69,12 +81,23 @@ inline void ensure_blocks(System& s) {
 
 // Adds particle a's Love-Weber sums (column t of the nine rows st, row-major arm f_a n_b) and
 // its touching neighbours to its layer block's tally `out` when a is a mobile particle of a
-// recorded layer (of `layers`).
-inline void tally_stress(const Particles& p, std::uint32_t a, int layers, const double (*st)[kMaxBlock], std::uint32_t t,
-                         double contacts, double* out) {
+// recorded layer (of g.layers): whole to its layer's stress, or, with shared slabs, its share to
+// each slab it overlaps.
+inline void tally_stress(const Particles& p, std::uint32_t a, const LayerGeometry& g, const double (*st)[kMaxBlock],
+                         std::uint32_t t, double contacts, double* out) {
   const int l = p.layer[a];
-  if (p.frozen[a] || l < 0 || l >= layers) return;
-  for (int c = 0; c < 9; ++c) out[kTallyStress + c] += st[c][t];
+  if (p.frozen[a] || l < 0 || l >= g.layers) return;
+  if (g.slab_thickness > 0.0) {
+    double shares[kShareSlots];
+    slab_shares(p.position[a].z, p.radius[a], l, g.slab_thickness, shares);
+    for (int j = 0; j < kShareSlots; ++j) {
+      if (shares[j] == 0.0) continue;
+      double* slot = share_tally(out, j);
+      for (int c = 0; c < 9; ++c) slot[c] += shares[j] * st[c][t];
+    }
+  } else {
+    for (int c = 0; c < 9; ++c) out[kTallyStress + c] += st[c][t];
+  }
   out[kTallyContacts] += contacts;
 }
 

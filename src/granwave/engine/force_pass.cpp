@@ -83,6 +83,8 @@ void finish_sample(const System& s, ForceSample& sample) {
   sample.layer_elastic.assign(static_cast<std::size_t>(layers) + 2, 0.0);
   sample.layer_motion.assign(sample.has_motion ? motion_values(layers) : 0, 0.0);
   sample.layer_contacts.assign(static_cast<std::size_t>(layers), 0.0);
+  const bool shared = sample.geometry.slab_thickness > 0.0;
+  sample.layer_stress_shares.assign(shared ? std::size_t{9} * kShareSlots * static_cast<std::size_t>(layers) : 0, 0.0);
   const double inv_volume = 1.0 / sample.geometry.volume;
   for (std::size_t b = 0; b < blocks; ++b) {
     const int l = s.particles.layer[s.cache.block_start[b]];
@@ -90,10 +92,20 @@ void finish_sample(const System& s, ForceSample& sample) {
     sample.layer_elastic[static_cast<std::size_t>(std::clamp(l + 1, 0, layers + 1))] += values[kTallyElastic];
     if (sample.has_motion) add_block_motion(values + kTallyMotion, l, layers, sample.layer_motion);
     if (l < 0 || l >= layers) continue;
-    for (int c = 0; c < 9; ++c) sample.layer_stress[9 * l + c] += values[c];
+    if (shared) {
+      double* to = sample.layer_stress_shares.data() + std::size_t{9} * kShareSlots * static_cast<std::size_t>(l);
+      for (int j = 0; j < kShareSlots; ++j)
+        for (int c = 0; c < 9; ++c) to[9 * j + c] += share_tally(values, j)[c];
+    } else {
+      for (int c = 0; c < 9; ++c) sample.layer_stress[9 * l + c] += values[c];
+    }
     sample.layer_contacts[static_cast<std::size_t>(l)] += values[kTallyContacts];
   }
-  for (double& c : sample.layer_stress) c *= inv_volume;
+  if (shared) {
+    fold_slab_shares(sample.layer_stress_shares, layers, inv_volume, sample.layer_stress);
+  } else {
+    for (double& c : sample.layer_stress) c *= inv_volume;
+  }
   sample.elastic_energy = 0.0;  // in layer order: the same sum however the layers are shared out
   for (double e : sample.layer_elastic) sample.elastic_energy += e;
 }
@@ -113,6 +125,20 @@ void prepare_pass(System& s, ForceSample* sample) {
 }
 
 }  // namespace
+
+void fold_slab_shares(std::span<const double> shares, int layers, double inv_volume, std::span<double> stress) {
+  const std::size_t L = static_cast<std::size_t>(layers);
+  if (shares.size() != std::size_t{9} * kShareSlots * L || stress.size() < 9 * L)
+    throw Error("internal: fold_slab_shares: the shares are not [layers][kShareSlots][9]");
+  for (int s = 0; s < layers; ++s) {
+    double sum[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (int from = std::max(0, s - kShareReach); from <= std::min(layers - 1, s + kShareReach); ++from) {
+      const double* given = shares.data() + std::size_t{9} * (kShareSlots * static_cast<std::size_t>(from) + (s - from + kShareReach));
+      for (int c = 0; c < 9; ++c) sum[c] += given[c];
+    }
+    for (int c = 0; c < 9; ++c) stress[9 * static_cast<std::size_t>(s) + c] = sum[c] * inv_volume;
+  }
+}
 
 void compute_forces(System& s, double dt, double half_kick, ForceSample* sample) {
   // The kick is fused into the pass only when forces do not depend on velocities: otherwise

@@ -16,6 +16,11 @@ namespace granwave {
 struct ForceSample {
   LayerGeometry geometry;            // which layers, and the volume of one
   std::vector<double> layer_stress;  // [layers][9] row-major [Pa], written by the pass
+  // Where the spheres share their stress among slabs (geometry.slab_thickness > 0): the
+  // Love-Weber sums [layers][kShareSlots][9] that the spheres of each layer give the slabs
+  // layer - kShareReach .. layer + kShareReach [N m]; layer_stress is their fold
+  // (fold_slab_shares). Each layer's sums come from the rank that owns the layer.
+  std::vector<double> layer_stress_shares;
   std::vector<double> layer_elastic;  // [layers + 2]: per layer -1 .. layers (boundary layers at the ends) [J]
   double elastic_energy = 0.0;       // normal + tangential springs [J]: the sum of layer_elastic in order
   // [layers]: the touching neighbours of each recorded layer's mobile particles, summed (a
@@ -30,8 +35,13 @@ struct ForceSample {
 };
 
 // Values per layer block in ForceSample::block_values: 9 stress sums, elastic energy, then
-// the motion: 3 velocity sums, count, kinetic energy; then the contact ends.
-inline constexpr int kBlockValues = 16;
+// the motion: 3 velocity sums, count, kinetic energy; then the contact ends; then the stress
+// sums the block's spheres give the other slabs they overlap (shared slabs only).
+inline constexpr int kBlockValues = 16 + 9 * (kShareSlots - 1);
+
+// The slab stresses [layers][9] [Pa] from the shares of ForceSample::layer_stress_shares: for
+// each slab, the sums the layers give it in the order of the giving layers, times inv_volume.
+void fold_slab_shares(std::span<const double> shares, int layers, double inv_volume, std::span<double> stress);
 
 // The size of ForceSample::layer_motion (and of that part of the recorder's layer sums).
 inline std::size_t motion_values(int layers) { return 3 * static_cast<std::size_t>(layers) + layers + layers + 2; }

@@ -235,7 +235,7 @@ void generic_kernel(System& s, double dt, double half_kick, ForceSample* sample,
         double elastic = 0.0;
         for (std::uint32_t a = block_start[lb]; a < block_start[lb + 1]; ++a) {
           const std::uint32_t t = a - a0;
-          tally_stress(p, a, sample->geometry.layers, st, t, zc[t], out);
+          tally_stress(p, a, sample->geometry, st, t, zc[t], out);
           for (std::uint32_t slot = 0; slot < counts[a]; ++slot) {
             const double* en = energy + std::size_t{kEnergies} * slot * kMaxBlock;
             if constexpr (kTangential) elastic += en[kMaxBlock + t];

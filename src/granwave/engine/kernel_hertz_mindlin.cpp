@@ -293,7 +293,7 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
         double* out = block_values + kBlockValues * lb;
         double elastic = 0.0;
         for (std::uint32_t a = block_start[lb]; a < block_start[lb + 1]; ++a) {
-          tally_stress(p, a, sample->geometry.layers, st, a - a0, zc[a - a0], out);
+          tally_stress(p, a, sample->geometry, st, a - a0, zc[a - a0], out);
           elastic += el[a - a0];
         }
         out[kTallyElastic] = elastic;

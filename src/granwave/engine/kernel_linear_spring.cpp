@@ -428,24 +428,36 @@ void normal_spring_pass(System& s, const Normal& normal, double half_kick, Force
         }
       }
       if constexpr (Sampling) {
-        double block_stress[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz yz xz xy
+        // xx yy zz yz xz xy of each share slot (slot kShareReach: the block's own layer, the
+        // only one without shared slabs)
+        double block_stress[kShareSlots][6] = {};
         double block_elastic = 0.0, block_contacts = 0.0;
+        const double slab = sample->geometry.slab_thickness;
         for (std::uint32_t t = t0; t < t1; ++t) {
           const std::uint32_t a = a0 + t;
           block_elastic += el[t];
           if (p.frozen[a] || block_layer < 0 || block_layer >= recorded_layers) continue;
-          block_stress[0] += sxx[t];
-          block_stress[1] += syy[t];
-          block_stress[2] += szz[t];
-          block_stress[3] += syz[t];
-          block_stress[4] += sxz[t];
-          block_stress[5] += sxy[t];
+          const double tensor[6] = {sxx[t], syy[t], szz[t], syz[t], sxz[t], sxy[t]};
+          if (slab > 0.0) {
+            double shares[kShareSlots];
+            slab_shares(p.position[a].z, p.radius[a], block_layer, slab, shares);
+            for (int j = 0; j < kShareSlots; ++j)
+              if (shares[j] != 0.0)
+                for (int c = 0; c < 6; ++c) block_stress[j][c] += shares[j] * tensor[c];
+          } else {
+            for (int c = 0; c < 6; ++c) block_stress[kShareReach][c] += tensor[c];
+          }
           block_contacts += zc[t];
         }
         double* out = block_values + kBlockValues * lb;
-        out[0] = block_stress[0], out[1] = block_stress[5], out[2] = block_stress[4];
-        out[3] = block_stress[5], out[4] = block_stress[1], out[5] = block_stress[3];
-        out[6] = block_stress[4], out[7] = block_stress[3], out[8] = block_stress[2];
+        for (int j = 0; j < kShareSlots; ++j) {
+          if (j != kShareReach && !(slab > 0.0)) continue;
+          const double* b = block_stress[j];
+          double* o = share_tally(out, j);
+          o[0] = b[0], o[1] = b[5], o[2] = b[4];
+          o[3] = b[5], o[4] = b[1], o[5] = b[3];
+          o[6] = b[4], o[7] = b[3], o[8] = b[2];
+        }
         out[kTallyElastic] = block_elastic;
         motion.store(out + kTallyMotion);
         out[kTallyContacts] = block_contacts;

@@ -982,9 +982,11 @@ void validate_random_packing(const Config& c) {
     throw Error(fmt::format("packing.target_volume_fraction = {}: a jammed random packing lies between 0.64 (random close packing) and "
                             "about 0.74; use 0.64 .. 0.74 (below 0.64 it is not jammed), or target_pressure", p.target_volume_fraction));
   const double t = layer_spacing(c), d_max = 2.0 * size_distribution(c).largest();
-  if (c.probe.slab_thickness > 0.0 && !(t >= 0.25 * d_max))
-    throw Error(fmt::format("probe.slab_thickness = {:.4g} m: below a quarter of the largest diameter ({:.4g} m) most slabs hold no "
-                            "centre; use at least {:.4g} m, or 0 (the mean diameter)", t, d_max, 0.25 * d_max));
+  if (!(t >= 0.25 * d_max))
+    throw Error(fmt::format("probe.slab_thickness = {:.4g} m{}: below a quarter of the largest diameter ({:.4g} m) most slabs hold no "
+                            "centre, and a sphere's stress would reach beyond the two slabs on either side it is shared with; "
+                            "set probe.slab_thickness >= {:.4g} m (or narrow the size distribution)",
+                            t, c.probe.slab_thickness > 0.0 ? "" : " (0: the mean diameter)", d_max, 0.25 * d_max));
   if (static_cast<double>(p.nx) * size_distribution(c).mean_diameter() <= 2.5 * d_max ||
       static_cast<double>(p.ny) * size_distribution(c).mean_diameter() <= 2.5 * d_max)
     throw Error(fmt::format("packing.nx = {}, ny = {}: the periodic sides must exceed 2.5 largest diameters ({:.4g} m) for every "

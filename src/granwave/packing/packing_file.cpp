@@ -302,6 +302,7 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
                             packing.density, layer.data[i], frozen.data[i] != 0);
     }
     validate_packing(packing, config_toml, name);
+    packing.shared_slabs = parse_config(config_toml, name).packing.random();  // (valid: validate_packing read it)
   } catch (const H5::Exception& e) {
     const std::string inner = h5::hdf5_error_detail();
     throw Error(fmt::format("{}: reading the packing failed ({}); the file is truncated or corrupted; {}", name,

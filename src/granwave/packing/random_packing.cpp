@@ -142,6 +142,7 @@ Packing cut_into_slabs(Packing compressed, const Config& config) {
   out.density = compressed.density;
   out.layers = layers;
   out.layer_spacing = t;
+  out.shared_slabs = true;
   out.box.lo = {box.lo[0], box.lo[1], -frozen};
   out.box.hi = {box.hi[0], box.hi[1], height - frozen};
   out.box.periodic = {true, true, false};

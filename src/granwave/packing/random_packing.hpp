@@ -10,7 +10,8 @@
 //   cut_into_slabs  the compressed packing made a wave packing: z bounded, the centres shifted so
 //                   that the mobile region starts at z = 0; a sphere whose centre lies in
 //                   [k t, (k + 1) t) (t: layer_spacing, the slab thickness) is in slab k for
-//                   k = 0 .. layers - 1; those below 0 (a frozen slab of at least 2 d_max) are in
+//                   k = 0 .. layers - 1 (its stress is shared among the slabs it overlaps:
+//                   Packing::shared_slabs, core/layers.hpp); those below 0 (a frozen slab of at least 2 d_max) are in
 //                   layer -1 and those above (at least 2 d_max, more where the box allows) in layer
 //                   `layers`, both frozen. A contact reaches at most d_max, so no mobile sphere
 //                   touches anything across the cut z boundary: the mobile spheres stay in the

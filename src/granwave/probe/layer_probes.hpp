@@ -5,7 +5,9 @@
 // the same pair evaluations that move the particles: sigma_ab = (1/V_layer) sum_{p in layer}
 // sum_c arm_pc f_a n_b, compression positive, with arm_pc the lever arm from p's centre to the
 // contact point, f the force on p, n the normal pointing to p, V_layer = Lx * Ly * d. Summed
-// over both particles of a contact this is -f_c (x) l_c, the usual Love-Weber sum.
+// over both particles of a contact this is -f_c (x) l_c, the usual Love-Weber sum. In a random
+// packing's slabs (LayerGeometry::slab_thickness > 0) each p counts with its share of the slab,
+// the fraction of its volume inside it (core/layers.hpp).
 #include <array>
 #include <span>
 #include <vector>

@@ -17,6 +17,11 @@ void reserve_touched(std::vector<double>& v, std::size_t n) {
   v.clear();  // the capacity, and the touched pages, stay
 }
 
+// The stress part of LayerSums: [layers][9], or with shared slabs the [layers][kShareSlots][9] shares.
+std::size_t stress_values(const LayerGeometry& g) {
+  return std::size_t{9} * static_cast<std::size_t>(g.layers) * (g.slab_thickness > 0.0 ? kShareSlots : 1);
+}
+
 }  // namespace
 
 Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity, bool spins) : geometry_(geometry) {
@@ -29,7 +34,8 @@ Recorder::Recorder(const LayerGeometry& geometry, std::size_t capacity, bool spi
   reserve_touched(recording_.elastic, capacity);
   reserve_touched(recording_.contacts, capacity * layers);
   if (spins) reserve_touched(recording_.layer_spin, capacity * layers * 3);
-  scratch_.values.reserve(9 * layers + motion_values(geometry.layers) + layers + 2 + layers + (spins ? 3 * layers : 0));
+  reserve_touched(folded_, 9 * layers);
+  scratch_.values.reserve(stress_values(geometry) + motion_values(geometry.layers) + layers + 2 + layers + (spins ? 3 * layers : 0));
 }
 
 void Recorder::restore(const Recording& earlier) {
@@ -48,12 +54,15 @@ void LayerSums::fill(const System& system, const ForceSample& forces, int layers
   const Particles& p = system.particles;
   // (a law without torques leaves every spin as it was: nothing to record)
   const bool spins = system.law.makes_torques() && !p.angular_velocity.empty();
-  values.assign(9 * L + motion_values(layers) + (L + 2) + L + (spins ? 3 * L : 0), 0.0);
+  const bool shared = forces.geometry.slab_thickness > 0.0;
+  const std::size_t S = stress_values(forces.geometry);
+  values.assign(S + motion_values(layers) + (L + 2) + L + (spins ? 3 * L : 0), 0.0);
   double* stress = values.data();
-  double* motion = stress + 9 * L;  // [L][3] velocity sums, [L] counts, [L + 2] kinetic
+  double* motion = stress + S;  // [L][3] velocity sums, [L] counts, [L + 2] kinetic
   double* elastic = motion + motion_values(layers);
   double* contacts = elastic + (L + 2);
-  std::copy(forces.layer_stress.begin(), forces.layer_stress.begin() + 9 * L, stress);
+  if (shared) std::copy(forces.layer_stress_shares.begin(), forces.layer_stress_shares.end(), stress);
+  else std::copy(forces.layer_stress.begin(), forces.layer_stress.begin() + 9 * L, stress);
   std::copy(forces.layer_elastic.begin(), forces.layer_elastic.end(), elastic);
   std::copy(forces.layer_contacts.begin(), forces.layer_contacts.begin() + L, contacts);
   if (spins) {
@@ -82,14 +91,21 @@ void LayerSums::fill(const System& system, const ForceSample& forces, int layers
 
 void Recorder::append(const LayerSums& sums, double time) {
   const std::size_t L = static_cast<std::size_t>(geometry_.layers);
+  const std::size_t S = stress_values(geometry_);
   const double* stress = sums.values.data();
-  const double* motion = stress + 9 * L;
+  const double* motion = stress + S;
   const double* elastic = motion + motion_values(geometry_.layers);
   const double* contacts = elastic + (L + 2);
   const MotionLayout at(geometry_.layers);
   auto& r = recording_;
   r.time.push_back(time);
-  r.stress.insert(r.stress.end(), stress, stress + 9 * L);
+  if (geometry_.slab_thickness > 0.0) {
+    folded_.resize(9 * L);
+    fold_slab_shares(std::span<const double>(stress, S), geometry_.layers, 1.0 / geometry_.volume, folded_);
+    r.stress.insert(r.stress.end(), folded_.begin(), folded_.end());
+  } else {
+    r.stress.insert(r.stress.end(), stress, stress + 9 * L);
+  }
   for (std::size_t l = 0; l < L; ++l) {
     const double count = motion[at.count(l)];
     for (int a = 0; a < 3; ++a) r.layer_velocity.push_back(count > 0 ? motion[at.velocity(l, a)] / count : 0.0);

@@ -25,7 +25,8 @@ struct Recording {
 
 // The per-layer sums behind one sample, over the particles a process owns, in one flat array
 // (so that a distributed run adds them up across ranks in one call):
-//   [layers][9] stress, [layers][3] velocity sum, [layers] particle count (mobile particles of
+//   [layers][9] stress (with shared slabs, core/layers.hpp: the unfolded [layers][kShareSlots][9]
+//   ForceSample::layer_stress_shares, folded once the ranks' sums are in), [layers][3] velocity sum, [layers] particle count (mobile particles of
 //   the recorded layers), [layers + 2] kinetic and [layers + 2] elastic energy (layers -1 .. layers),
 //   [layers] contact ends (ForceSample::layer_contacts), and where the particles rotate (a law
 //   with torques), [layers][3] angular velocity sums.
@@ -55,6 +56,7 @@ class Recorder {
   LayerGeometry geometry_;
   Recording recording_;
   LayerSums scratch_;
+  std::vector<double> folded_;  // [layers][9]: the slab stresses of a sample with shared slabs
 };
 
 }  // namespace granwave

@@ -98,6 +98,7 @@ LayerGeometry layer_geometry(const Packing& packing) {
   LayerGeometry g;
   g.layers = packing.layers;
   g.volume = packing.box.length(0) * packing.box.length(1) * packing.layer_spacing;
+  g.slab_thickness = packing.shared_slabs ? packing.layer_spacing : 0.0;
   return g;
 }
 
