@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "granwave/analysis/effective_medium.hpp"
 #include "granwave/core/error.hpp"
 #include "granwave/core/progress.hpp"
 #include "granwave/core/version.hpp"
@@ -255,6 +256,12 @@ PYBIND11_MODULE(_granwave, m) {
         d["residual_ratio"] = p.info.residual_ratio;
         d["kinetic_ratio"] = p.info.kinetic_ratio;
         d["coordination_number"] = p.info.coordination_number;
+        if (p.info.has_state) {  // the static state (probe/packing_state.hpp)
+          d["pressure"] = p.info.pressure;
+          d["volume_fraction"] = p.info.volume_fraction;
+          d["coordination_nonrattlers"] = p.info.coordination_nonrattlers;
+          d["rattler_fraction"] = p.info.rattler_fraction;
+        }
         return d;
       })
       .def_property_readonly("stress", [](const PyPacking& p) -> py::object {
@@ -280,6 +287,27 @@ PYBIND11_MODULE(_granwave, m) {
         py::arg("progress") = py::none(), py::arg("progress_interval") = 0.2, py::arg("threads") = py::none());
   m.def("analyse_to_file", &analyse_to_file, py::arg("results_path"), py::arg("analysis_path"),
         py::arg("assignments") = std::vector<std::string>{});
+  m.def("effective_medium", [](const Config& c, double pressure, double volume_fraction, double coordination) {
+        const SizeDistribution sizes = size_distribution(c);
+        analysis::EffectiveMediumInput in;
+        in.pressure = pressure;
+        in.volume_fraction = volume_fraction;
+        in.coordination = coordination;
+        in.radius = sizes.mean_radius();
+        in.grain_volume = sizes.mean_volume();
+        in.particle_density = c.packing.density;
+        const analysis::EffectiveMedium m = analysis::effective_medium(contact_law(c), in);
+        py::dict d;
+        d["contact_force"] = m.contact_force;
+        d["overlap"] = m.overlap;
+        d["k_n"] = m.k_n;
+        d["k_t"] = m.k_t;
+        d["bulk_modulus"] = m.bulk;
+        d["shear_modulus"] = m.shear;
+        d["p_speed"] = m.p_speed;
+        d["s_speed"] = m.s_speed;
+        return d;
+      }, py::arg("config"), py::arg("pressure"), py::arg("volume_fraction"), py::arg("coordination"));
   m.def("check_file", &check_file, py::arg("path"));
   m.def("accept_files_without_checksum", &h5::accept_files_without_checksum, py::arg("accept"));
 }

@@ -33,7 +33,7 @@ from ._granwave import Error, InstabilityError, Packing
 
 __version__ = _granwave.__version__
 __all__ = ["Case", "Packing", "Results", "Analysis", "PackingFile", "File", "Group", "Error", "InstabilityError",
-           "relax", "import_packing", "run", "analyse", "read", "config_reference"]
+           "relax", "import_packing", "run", "analyse", "read", "config_reference", "effective_medium"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -398,3 +398,12 @@ def analyse(results, *, out=None, **settings):
     if out is not None:
         analysis.save(out)
     return analysis
+
+
+def effective_medium(case, pressure, volume_fraction, coordination):
+    """The Walton / Digby effective medium of the case's grains and contact law at a pressure [Pa],
+    volume fraction and coordination (src/granwave/analysis/effective_medium.hpp): a dict with the
+    mean contact force [N], its overlap [m], k_n and k_t [N/m], the bulk and shear moduli [Pa] and
+    the P and S speeds [m/s]. A packing's own numbers are in Packing.info (pressure,
+    volume_fraction, coordination_number)."""
+    return _granwave.effective_medium(_case(case)._config, float(pressure), float(volume_fraction), float(coordination))

@@ -288,3 +288,23 @@ def test_a_lammps_data_file_exported_by_the_cli_runs_from_python_to_the_clis_sig
         assert f["stress"][()].tobytes() == results["stress"].tobytes()
     with pytest.raises(granwave.Error, match="packing.h5: is a granwave packing file"):
         granwave.import_packing(toml, out / "packing.h5")
+
+
+def test_the_effective_medium_of_a_random_packing_follows_its_state_and_grows_as_the_sixth_root_of_p():
+    case = granwave.Case.from_text(
+        'name = "glass"\n[packing]\nkind = "random"\nnx = 4\nny = 4\nlayers = 6\nradius = 0.5e-3\ndensity = 2500.0\n'
+        'radius_spread = 0.1\ntarget_pressure = 1e5\n[contact]\nmodel = "hertz"\nyoungs_modulus = 7e10\n'
+        'poisson_ratio = 0.22\ntangential = "mindlin"\nfriction = 0.5\n[wave]\ntime_step = 1e-8\n')
+    packing = granwave.relax(case)
+    info = packing.info
+    assert abs(info["pressure"] / 1e5 - 1) < 0.3  # the slabs: a sample of the compressed box
+    low = granwave.effective_medium(case, info["pressure"], info["volume_fraction"], info["coordination_number"])
+    high = granwave.effective_medium(case, 64 * info["pressure"], info["volume_fraction"], info["coordination_number"])
+    # 64^(1/6) at a fixed network, but for the branch 2R - delta (delta / R ~ 1e-3 at 6 MPa)
+    assert abs(high["p_speed"] / low["p_speed"] - 2) < 1e-2
+    assert abs(high["s_speed"] / low["s_speed"] - 2) < 1e-2
+    nu = 0.22
+    assert abs(low["k_t"] / low["k_n"] - 2 * (1 - nu) / (2 - nu)) < 1e-12  # Mindlin
+    assert low["s_speed"] < low["p_speed"]
+    with pytest.raises(granwave.Error, match="coordination"):
+        granwave.effective_medium(case, 1e5, 0.64, 0.0)
