@@ -616,8 +616,9 @@ int main(int argc, char** argv) {
       "pressure", "random Hertz-Mindlin packings at several pressures: P and S speeds against p, with the affine, relaxed and "
                   "Walton/Digby theories and the exponent of v(p); tables + figures");
   pressure->add_option("--case", pressure_case,
-                       "the packing and law to compress (a random packing with tangential springs; default: glass beads, "
-                       "`granwave study pressure --help` and study/pressure_study.hpp)");
+                       "the packing and law to compress: a random packing with a tangential spring and friction (default: glass "
+                       "beads, E = 70 GPa, nu = 0.22, radii 0.5 mm -/+ 10 %, 6 x 6 diameters x 30 slabs, Hertz + Mindlin, "
+                       "friction 0.5; study/pressure_study.hpp)");
   pressure->add_option("--pressures", pressure_settings.pressures, "target pressures [Pa], comma-separated")
       ->delimiter(',')
       ->default_str("1e4,5.62e4,3.16e5,1.78e6,1e7 (10 kPa .. 10 MPa, even in log p)");
