@@ -38,7 +38,7 @@ std::string where(const Packing& p, std::size_t i) {
 //     centres inside the box within a0 (along periodic axes too: the wrapped range);
 //   - no two spheres overlap by more than 10 delta + 2 da (a lattice contact has at most
 //     delta + 2 da; relaxation reduces it) or have centres closer than half their radii's sum.
-void validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name) {
+Config validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name) {
   const std::string advice =
       fmt::format("the packing was changed after granwave wrote it and would run with wrong physics; {}", h5::remedy(kPackingFormat));
   Config config;
@@ -48,6 +48,7 @@ void validate_packing(const Packing& packing, const std::string& config_toml, co
     throw Error(fmt::format("{}: its config attribute is not a valid case ({}); {}", name, e.what(), advice));
   }
   validate_packing(packing, config, name, advice);
+  return config;
 }
 
 void validate_packing(const Packing& packing, const Config& config, const std::string& name, const std::string& advice) {
@@ -301,8 +302,7 @@ Packing load_packing(const std::filesystem::path& path, PackingInfo* info) {
       packing.particles.add({position.data[3 * i], position.data[3 * i + 1], position.data[3 * i + 2]}, radius.data[i],
                             packing.density, layer.data[i], frozen.data[i] != 0);
     }
-    validate_packing(packing, config_toml, name);
-    packing.shared_slabs = parse_config(config_toml, name).packing.random();  // (valid: validate_packing read it)
+    packing.shared_slabs = validate_packing(packing, config_toml, name).packing.random();
   } catch (const H5::Exception& e) {
     const std::string inner = h5::hdf5_error_detail();
     throw Error(fmt::format("{}: reading the packing failed ({}); the file is truncated or corrupted; {}", name,

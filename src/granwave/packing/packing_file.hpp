@@ -48,11 +48,12 @@ void save_packing(const std::filesystem::path& path, const Packing& packing, con
 // incomplete, or its content does not fit the case in its `config` attribute (validate_packing).
 Packing load_packing(const std::filesystem::path& path, PackingInfo* info = nullptr);
 
+struct Config;
 // Throws Error (naming `name`, the particles and the fix) when `packing` cannot be a packing that
 // granwave made for the case `config_toml`: see packing_file.cpp for the checks and their limits.
-void validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name);
+// Returns that case, parsed.
+Config validate_packing(const Packing& packing, const std::string& config_toml, const std::string& name);
 // The same checks against a resolved case; a refusal reads "NAME: what is wrong; ADVICE".
-struct Config;
 void validate_packing(const Packing& packing, const Config& config, const std::string& name, const std::string& advice);
 
 }  // namespace granwave

@@ -34,12 +34,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string cell(const Statistic& s, int digits) {
-  if (s.count == 0 || !std::isfinite(s.mean)) return "n/a";
-  if (s.count == 1) return fmt::format("{:.{}f}", s.mean, digits);
-  return fmt::format("{:.{}f} ± {:.{}f}", s.mean, digits, s.std, digits);
-}
-
 struct Realisation {
   double coordination, v_theory, v_relaxed, v_main_lobe, v_front, v_threshold, v_first_peak;
   double not_reached, alpha_10khz, cutoff_layer150_khz;

@@ -136,12 +136,6 @@ PressureRealisation run_realisation(const Config& base, double target, int seed,
   return r;
 }
 
-std::string cell(const Statistic& s, int digits) {
-  if (s.count == 0 || !std::isfinite(s.mean)) return "n/a";
-  if (s.count == 1) return fmt::format("{:.{}f}", s.mean, digits);
-  return fmt::format("{:.{}f} ± {:.{}f}", s.mean, digits, s.std, digits);
-}
-
 std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.8g}", v) : "nan"; }
 
 }  // namespace
@@ -222,19 +216,17 @@ PressureStudy summarise_pressure_study(std::vector<PressureRealisation> realisat
     };
     PressureRow row;
     row.target = realisations[i].target;
-    row.pressure = stat(&PressureRealisation::pressure);
-    row.volume_fraction = stat(&PressureRealisation::volume_fraction);
-    row.coordination = stat(&PressureRealisation::coordination);
-    row.coordination_nonrattlers = stat(&PressureRealisation::coordination_nonrattlers);
-    row.rattler_fraction = stat(&PressureRealisation::rattler_fraction);
-    row.v_p = stat(&PressureRealisation::v_p);
-    row.v_s = stat(&PressureRealisation::v_s);
-    row.v_p_affine = stat(&PressureRealisation::v_p_affine);
-    row.v_s_affine = stat(&PressureRealisation::v_s_affine);
-    row.v_p_relaxed = stat(&PressureRealisation::v_p_relaxed);
-    row.v_s_relaxed = stat(&PressureRealisation::v_s_relaxed);
-    row.v_p_medium = stat(&PressureRealisation::v_p_medium);
-    row.v_s_medium = stat(&PressureRealisation::v_s_medium);
+    using R = PressureRealisation;
+    using W = PressureRow;
+    const std::pair<double R::*, Statistic W::*> fields[] = {
+        {&R::pressure, &W::pressure},         {&R::volume_fraction, &W::volume_fraction},
+        {&R::coordination, &W::coordination}, {&R::coordination_nonrattlers, &W::coordination_nonrattlers},
+        {&R::rattler_fraction, &W::rattler_fraction},
+        {&R::v_p, &W::v_p},                   {&R::v_s, &W::v_s},
+        {&R::v_p_affine, &W::v_p_affine},     {&R::v_s_affine, &W::v_s_affine},
+        {&R::v_p_relaxed, &W::v_p_relaxed},   {&R::v_s_relaxed, &W::v_s_relaxed},
+        {&R::v_p_medium, &W::v_p_medium},     {&R::v_s_medium, &W::v_s_medium}};
+    for (const auto& [from, to] : fields) row.*to = stat(from);
     study.rows.push_back(row);
     i = j;
   }

@@ -1,5 +1,7 @@
 #include "granwave/study/statistic.hpp"
 
+#include <fmt/format.h>
+
 namespace granwave {
 
 Statistic statistic(const std::vector<double>& values) {
@@ -17,6 +19,12 @@ Statistic statistic(const std::vector<double>& values) {
     s.std = std::sqrt(sum2 / (s.count - 1));
   }
   return s;
+}
+
+std::string cell(const Statistic& s, int digits) {
+  if (s.count == 0 || !std::isfinite(s.mean)) return "n/a";
+  if (s.count == 1) return fmt::format("{:.{}f}", s.mean, digits);
+  return fmt::format("{:.{}f} ± {:.{}f}", s.mean, digits, s.std, digits);
 }
 
 std::vector<double> finite(std::vector<double> values) {

@@ -2,6 +2,7 @@
 // The mean and spread of a quantity over a study's realisations (seeds): the cells of the
 // studies' tables (paper, pressure).
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace granwave {
@@ -14,6 +15,8 @@ struct Statistic {
 
 // Of the values (NaN mean and std for none: "n/a" in the tables).
 Statistic statistic(const std::vector<double>& values);
+// A table cell: "mean ± std" with `digits` decimals ("mean" for one realisation, "n/a" for none).
+std::string cell(const Statistic& s, int digits);
 // The finite ones of `values` (a pick that failed is NaN).
 std::vector<double> finite(std::vector<double> values);
 
