@@ -232,10 +232,12 @@ TEST(SlabShares, ASphereGivesEachSlabTheFractionOfItsVolumeInsideIt) {
   EXPECT_NEAR(w[kShareReach], 47.0 / 128.0, 1e-15);
 }
 
-TEST(SlabShares, ARandomPackingsSlabStressIsItsSpheresStressesSharedByVolumeAndALatticeKeepsItsLayers) {
-  const Config c = parse(random_case("[contact]\nmodel = \"hertz\"\nyoungs_modulus = 7e10\ntangential = \"mindlin\"\n"
-                                     "friction = 0.5\n[wave]\ntime_step = 1e-8\n", 1e5));
-  const Packing packing = build_packing(c);
+namespace {
+
+// The slab stresses the force pass sums for case c's random packing, against each mobile
+// sphere's own Love-Weber sum (probe/particle_stress.hpp with V_p = 1) shared by the cap volumes
+// of the slab planes, computed here independently.
+void expect_slab_stress_of_shared_spheres(const Config& c, const Packing& packing) {
   ASSERT_TRUE(packing.shared_slabs);
   const LayerGeometry g = layer_geometry(packing);
   EXPECT_EQ(g.slab_thickness, packing.layer_spacing);
@@ -243,8 +245,6 @@ TEST(SlabShares, ARandomPackingsSlabStressIsItsSpheresStressesSharedByVolumeAndA
   ForceSample sample;
   sample.geometry = g;
   prepare_forces(system, 1e-8, &sample, true);
-  // independently: each mobile sphere's Love-Weber sum (probe/particle_stress.hpp with V_p = 1),
-  // shared by the cap volumes of the slab planes
   const auto sums = particle_stress(system.particles, system.contacts, 1.0);
   std::vector<double> expected(9 * g.layers, 0.0);
   const auto& p = system.particles;
@@ -267,6 +267,17 @@ TEST(SlabShares, ARandomPackingsSlabStressIsItsSpheresStressesSharedByVolumeAndA
   for (const double v : expected) largest = std::max(largest, std::abs(v));
   for (int k = 0; k < g.layers; ++k)
     for (int a = 0; a < 9; ++a) EXPECT_NEAR(sample.layer_stress[9 * k + a], expected[9 * k + a], 1e-12 * largest) << k << " " << a;
+}
+
+}  // namespace
+
+TEST(SlabShares, ARandomPackingsSlabStressIsItsSpheresStressesSharedByVolumeAndALatticeKeepsItsLayers) {
+  // the normal-spring kernel (linear, frictionless) and the Hertz-Mindlin one
+  expect_slab_stress_of_shared_spheres(parse(random_case()), build_packing(parse(random_case())));
+  const Config c = parse(random_case("[contact]\nmodel = \"hertz\"\nyoungs_modulus = 7e10\ntangential = \"mindlin\"\n"
+                                     "friction = 0.5\n[wave]\ntime_step = 1e-8\n", 1e5));
+  const Packing packing = build_packing(c);
+  expect_slab_stress_of_shared_spheres(c, packing);
   // a packing file keeps the sharing (from its case)
   const fs::path file = fs::temp_directory_path() / ("granwave-shares-" + std::to_string(::getpid()) + ".h5");
   PackingInfo info;
