@@ -1,5 +1,6 @@
 // granwave under mpirun: `granwave run` on 1, 2 and 3 ranks writes the same results.h5 as one
-// process, bit for bit (lattices and a random packing), and VTK frames whose pieces hold the particles and contacts of the
+// process, bit for bit (lattices and random packings, with and without friction and rolling
+// resistance), and VTK frames whose pieces hold the particles and contacts of the
 // frames of one process, bit for bit; a checkpoint written by N ranks resumes on M ranks, still bit for bit;
 // `granwave paper --seeds S` spread over ranks writes the same table; what is not decomposed is
 // refused with its fix. Ranks beyond the cores: --oversubscribe.
@@ -60,6 +61,22 @@ fs::path random_case() {
                               "target_pressure = 1e4\nseed = 2\n[wave]\nduration = 2e-4\n");
 }
 
+// Friction and rolling resistance on the relaxed lattice, an S wave (the source slab moves along
+// x): tangential and rolling springs, spins in the ghosts.
+fs::path frictional_case() {
+  return write_case("frictional", "[packing]\nlayers = 24\npolydispersity = 1.0\nseed = 5\n[contact]\n"
+                                  "tangential_stiffness = 5e4\nfriction = 0.3\nrolling_stiffness = 2e4\n"
+                                  "rolling_friction = 0.1\n[wave]\nmode = \"s\"\nduration = 2e-4\n");
+}
+// A frictional random packing: Hertz + Mindlin with friction 0.5, compressed to 20 kPa by every
+// rank, a P wave.
+fs::path random_mindlin_case() {
+  return write_case("random-mindlin", "[packing]\nkind = \"random\"\nnx = 5\nny = 5\nlayers = 12\nradius_spread = 0.2\n"
+                                      "target_pressure = 2e4\nseed = 3\n[contact]\nmodel = \"hertz\"\n"
+                                      "youngs_modulus = 4.2e9\npoisson_ratio = 0.25\ntangential = \"mindlin\"\n"
+                                      "friction = 0.5\n[wave]\nduration = 2e-4\n");
+}
+
 using test::spawn;
 using test::wait_for;
 
@@ -90,6 +107,7 @@ std::map<std::string, std::vector<double>> datasets(const fs::path& file) {
   const std::string n = file.string();
   for (const char* path : {"time", "stress", "sigma_zz", "layer_velocity", "layer_z"})
     out[path] = h5::read_doubles(f, path, n).data;
+  if (f.nameExists("layer_spin")) out["layer_spin"] = h5::read_doubles(f, "layer_spin", n).data;
   for (const auto& [group, names] : std::vector<std::pair<std::string, std::vector<std::string>>>{
            {"energy", {"kinetic", "elastic"}}, {"equilibrium", {"stress", "layer_stress"}}, {"contacts", {"branch", "weight"}}}) {
     H5::Group g = f.openGroup(group);
@@ -185,7 +203,7 @@ std::vector<test::VtkFile> frame_files(const fs::path& file) {
 
 TEST_P(Ranks, RunWritesTheResultsOfOneProcessBitForBit) {
   const int ranks = GetParam();
-  for (const fs::path& c : {small_case(), damped_case(), pulse_case(), random_case()}) {
+  for (const fs::path& c : {small_case(), damped_case(), pulse_case(), random_case(), frictional_case(), random_mindlin_case()}) {
     const fs::path out = workdir() / (c.stem().string() + "-" + std::to_string(ranks) + "-ranks");
     fs::remove_all(out);
     const fs::path log = workdir() / "ranks.log";
@@ -197,38 +215,45 @@ TEST_P(Ranks, RunWritesTheResultsOfOneProcessBitForBit) {
 
 INSTANTIATE_TEST_SUITE_P(Mpi, Ranks, ::testing::Values(1, 2, 3));
 
-// Stops a 2-rank run with SIGTERM (mpirun passes it on) after its second checkpoint, resumes it
-// on 3 ranks, then stops that again and finishes on one process without mpirun. Its VTK frames,
-// written on 2, 3 and 1 ranks, all land in the folder, each with every particle once.
+// Stops a `ranks`-rank run of case c with SIGTERM (mpirun passes it on) after its second
+// checkpoint, or, resume: continues it from its checkpoint, with `extra` arguments; returns
+// the exit code.
+namespace {
+int interrupted(const fs::path& c, const fs::path& out, int ranks, bool resume, const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {"run", c.string(), "--out", out.string(), "--quiet", "--checkpoint-every", "5e-5"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  if (resume) args.push_back("--resume");
+  const fs::path checkpoint = out / ".granwave-partial" / "run" / "checkpoint.h5";
+  std::error_code ec;
+  const auto before = fs::exists(checkpoint, ec) ? fs::last_write_time(checkpoint, ec) : fs::file_time_type{};
+  const pid_t pid = spawn(command(ranks, args), workdir() / "interrupted.log");
+  int fresh = 0;
+  fs::file_time_type last = before;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (fresh < 2 && std::chrono::steady_clock::now() < deadline && !fs::exists(out / "results.h5", ec)) {
+    if (fs::exists(checkpoint, ec)) {
+      const auto t = fs::last_write_time(checkpoint, ec);
+      if (!ec && t != last) ++fresh, last = t;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGTERM);
+  return wait_for(pid);
+}
+}  // namespace
+
+// Stops a 2-rank run after its second checkpoint, resumes it on 3 ranks, then stops that again
+// and finishes on one process without mpirun. Its VTK frames, written on 2, 3 and 1 ranks, all
+// land in the folder, each with every particle once.
 TEST(Mpi, CheckpointOfTwoRanksResumesOnThreeAndThenOnOneWithItsVtkFrames) {
   const fs::path c = write_case("long", "[packing]\nlayers = 200\npolydispersity = 1.0\n[wave]\nduration = 1.5e-3\n");
   const fs::path out = workdir() / "resumed";
   fs::remove_all(out);
-  auto interrupted = [&](int ranks, bool resume) {
-    std::vector<std::string> args = {"run", c.string(), "--out", out.string(), "--quiet", "--checkpoint-every", "5e-5",
-                                     "--vtk-every", "2.5e-4"};
-    if (resume) args.push_back("--resume");
-    const fs::path checkpoint = out / ".granwave-partial" / "run" / "checkpoint.h5";
-    std::error_code ec;
-    const auto before = fs::exists(checkpoint, ec) ? fs::last_write_time(checkpoint, ec) : fs::file_time_type{};
-    const pid_t pid = spawn(command(ranks, args), workdir() / "interrupted.log");
-    int fresh = 0;
-    fs::file_time_type last = before;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (fresh < 2 && std::chrono::steady_clock::now() < deadline && !fs::exists(out / "results.h5", ec)) {
-      if (fs::exists(checkpoint, ec)) {
-        const auto t = fs::last_write_time(checkpoint, ec);
-        if (!ec && t != last) ++fresh, last = t;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    ::kill(pid, SIGTERM);
-    return wait_for(pid);
-  };
-  EXPECT_NE(interrupted(2, false), 0);
+  const std::vector<std::string> vtk = {"--vtk-every", "2.5e-4"};
+  EXPECT_NE(interrupted(c, out, 2, false, vtk), 0);
   ASSERT_TRUE(fs::exists(out / ".granwave-partial" / "run" / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
   ASSERT_FALSE(fs::exists(out / "results.h5")) << "the run ended before it could be interrupted";
-  EXPECT_NE(interrupted(3, true), 0);
+  EXPECT_NE(interrupted(c, out, 3, true, vtk), 0);
   ASSERT_TRUE(fs::exists(out / ".granwave-partial" / "run" / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
   const fs::path log = workdir() / "finish.log";
   ASSERT_EQ(run(0, {"run", c.string(), "--out", out.string(), "--quiet", "--resume", "--vtk-every", "2.5e-4"}, log), 0)
@@ -247,6 +272,24 @@ TEST(Mpi, CheckpointOfTwoRanksResumesOnThreeAndThenOnOneWithItsVtkFrames) {
   EXPECT_EQ(frames, 7u) << pvd;  // 0, 2.5e-4, ..., 1.5e-3
 }
 
+// The same with friction and rolling resistance: the springs and spins of a checkpoint written
+// by 2 ranks (gathered from them) go on, on 3 ranks and then on one process, bit for bit.
+TEST(Mpi, FrictionalCheckpointOfTwoRanksResumesOnThreeAndThenOnOneWithItsSprings) {
+  const fs::path c = write_case("long-frictional", "[packing]\nlayers = 60\n[contact]\n"
+                                                   "tangential_stiffness = 5e4\nfriction = 0.3\nrolling_stiffness = 2e4\n"
+                                                   "rolling_friction = 0.1\n[wave]\nmode = \"s\"\nduration = 6e-4\n");
+  const fs::path out = workdir() / "resumed-frictional";
+  fs::remove_all(out);
+  EXPECT_NE(interrupted(c, out, 2, false, {}), 0);
+  ASSERT_TRUE(fs::exists(out / ".granwave-partial" / "run" / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
+  ASSERT_FALSE(fs::exists(out / "results.h5")) << "the run ended before it could be interrupted";
+  EXPECT_NE(interrupted(c, out, 3, true, {}), 0);
+  ASSERT_TRUE(fs::exists(out / ".granwave-partial" / "run" / "checkpoint.h5")) << read_text(workdir() / "interrupted.log");
+  const fs::path log = workdir() / "finish.log";
+  ASSERT_EQ(run(0, {"run", c.string(), "--out", out.string(), "--quiet", "--resume"}, log), 0) << read_text(log);
+  expect_identical(one_process(c), out / "results.h5");
+}
+
 TEST(Mpi, PaperOnTwoRanksWritesTheTableOfOneProcess) {
   const fs::path one = workdir() / "paper-one", two = workdir() / "paper-two";
   fs::remove_all(one), fs::remove_all(two);
@@ -263,8 +306,8 @@ TEST(Mpi, PaperOnTwoRanksWritesTheTableOfOneProcess) {
 
 TEST(Mpi, WhatIsNotDecomposedIsRefusedWithItsFix) {
   const fs::path log = workdir() / "refused.log";
-  const fs::path friction = write_case("friction", "[packing]\nlayers = 40\n[contact]\ntangential_stiffness = 5e4\nfriction = 0.3\n");
-  EXPECT_EQ(run(2, {"run", friction.string(), "--out", (workdir() / "friction").string(), "--quiet"}, log), 2);
+  const fs::path periodic = write_case("periodic", "[packing]\nlayers = 40\nboundary_z = \"periodic\"\n[wave]\nduration = 1e-5\n");
+  EXPECT_EQ(run(2, {"run", periodic.string(), "--out", (workdir() / "periodic").string(), "--quiet"}, log), 2);
   EXPECT_NE(read_text(log).find("run it on one rank"), std::string::npos) << read_text(log);
   const fs::path thin = write_case("thin", "[packing]\nlayers = 3\n[wave]\nduration = 1e-5\n");
   EXPECT_EQ(run(3, {"run", thin.string(), "--out", (workdir() / "thin").string(), "--quiet"}, log), 2);
@@ -276,7 +319,7 @@ TEST(Mpi, WhatIsNotDecomposedIsRefusedWithItsFix) {
 // frame one process writes, bit for bit (a damped law: the dashpot reads the ghosts' velocities).
 TEST(Mpi, VtkPiecesOfTwoAndThreeRanksHoldEveryParticleAndContactOnceAsOneProcessWritesThem) {
   const std::vector<std::string> vtk = {"--vtk-times", "0,1e-4", "--vtk-contacts", "1e-4"};
-  for (const fs::path& c : {small_case(), damped_case(), pulse_case(), random_case()}) {
+  for (const fs::path& c : {small_case(), damped_case(), pulse_case(), random_case(), frictional_case()}) {
     std::map<int, fs::path> outs;
     for (int ranks : {0, 2, 3}) {
       const fs::path out = workdir() / (c.stem().string() + "-vtk-" + std::to_string(ranks));

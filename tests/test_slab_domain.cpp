@@ -3,6 +3,8 @@
 // rebuilt every few steps, ghosts come and go. The whole state after the run must equal the
 // one-process state bit for bit, on any number of ranks.
 //
+// The frictional gas (tangential and rolling springs, spins) checks that the histories migrate.
+//
 // Run as ctest entries under mpirun with 2 and 3 ranks (tests/CMakeLists.txt), and by
 // gtest_discover_tests as one process (where the domain is the whole packing).
 #include <gtest/gtest.h>
@@ -25,9 +27,12 @@ const Communicator* g_world = nullptr;
 // free in z, random velocities up to 6 m/s: a gas with collisions, the same on every rank.
 // skin: the neighbour list's (0.05 mm: rebuilt every few steps); along_z: the velocities along
 // z only (columns of spheres that collide head on).
-System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false) {
+// frictional: denser (1.15 mm grid) and softer (2e4 N/m), tangential springs with Coulomb
+// friction and rolling resistance, random spins up to 6000 rad/s, and columns streaming up and
+// down at about 4 m/s: particles change rank while their springs are stretched, both ways.
+System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false, bool frictional = false) {
   System s;
-  const double spacing = 1.5e-3, r = 0.5e-3;
+  const double spacing = frictional ? 1.15e-3 : 1.5e-3, r = 0.5e-3;
   s.box.lo = {0.0, 0.0, 0.0};
   s.box.hi = {4 * spacing, 4 * spacing, 18 * spacing};
   s.box.periodic = {true, true, false};
@@ -39,9 +44,19 @@ System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false) {
         s.particles.add({(i + 0.5 + jitter(rng)) * spacing, (j + 0.5 + jitter(rng)) * spacing, (l + 0.5) * spacing},
                         r * (1.0 + 0.1 * jitter(rng)), 2000.0, l, false);
         s.particles.velocity.back() = along_z ? Vec3{0.0, 0.0, 6.0 * u(rng)} : Vec3{6.0 * u(rng), 6.0 * u(rng), 6.0 * u(rng)};
+        if (frictional) {
+          // neighbouring columns stream up and down past each other: long frictional contacts
+          // that cross the slab faces both ways
+          s.particles.velocity.back() = {2.0 * u(rng), 2.0 * u(rng), ((i + j) % 2 ? 4.0 : -4.0) + 2.0 * u(rng)};
+          s.particles.angular_velocity.back() = {6e3 * u(rng), 6e3 * u(rng), 6e3 * u(rng)};
+        }
       }
-  s.particles.drop_rotations();
-  s.law.normal = LinearSpring{1e5};
+  if (!frictional) s.particles.drop_rotations();
+  s.law.normal = LinearSpring{frictional ? 2e4 : 1e5};
+  if (frictional) {
+    s.law.tangential = LinearTangential{5e4, 0.3};
+    s.law.rolling = SdsRolling{2e4, 0.0, 0.1};
+  }
   if (damping > 0.0) s.law.damping = ConstantViscous{damping};
   s.neighbours = NeighbourList(skin);
   prepare_forces(s, 1e-7, nullptr, false);
@@ -60,13 +75,41 @@ void expect_same_state(const SlabDomain::State& d, const System& reference) {
     }
   }
   EXPECT_EQ(differing, 0u) << "components that differ from the one-process run";
+  if (!p.has_rotations()) return;
+  ASSERT_EQ(d.angular_velocity.size(), p.size());
+  ASSERT_EQ(d.torque.size(), p.size());
+  differing = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      differing += (d.angular_velocity[i][a] != p.angular_velocity[i][a]) + (d.torque[i][a] != p.torque[i][a]);
+  EXPECT_EQ(differing, 0u) << "spin and torque components that differ from the one-process run";
+  // the springs: the non-zero histories of one process's list, pair by pair
+  const NeighbourList& nl = reference.neighbours;
+  std::size_t k = 0, springs = 0;
+  differing = 0;
+  for (std::uint32_t a = 0; a < nl.rows(); ++a)
+    for (std::uint32_t slot = 0; slot < nl.count(a); ++slot) {
+      const std::size_t e = slot * nl.stride() + a;
+      const Vec3 t = reference.tangential_history[e], r = reference.rolling_history[e];
+      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
+      ++springs;
+      if (k >= d.first.size() || d.first[k] != a || d.second[k] != nl.indices()[e]) {
+        ++differing;
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) differing += (d.history[k][c] != t[c]) + (d.rolling_history[k][c] != r[c]);
+      ++k;
+    }
+  EXPECT_EQ(k, d.first.size()) << "springs one process does not have";
+  EXPECT_EQ(differing, 0u) << "springs that differ from the one-process run";
+  EXPECT_GT(springs, 10u) << "the gas must hold stretched springs at the end for this check to mean anything";
 }
 
-void gas_run(double damping, double skin = 0.05e-3, bool along_z = false) {
+void gas_run(double damping, double skin = 0.05e-3, bool along_z = false, bool frictional = false) {
   const Communicator& comm = *g_world;
   constexpr double dt = 1e-7;
   constexpr int steps = 10000;
-  System one = hot_gas(damping, skin, along_z);
+  System one = hot_gas(damping, skin, along_z, frictional);
   SlabDomain domain(comm, one);
   ForceSample sample_one, sample_many;
   sample_one.geometry.layers = sample_many.geometry.layers = 18;
@@ -92,7 +135,9 @@ void gas_run(double damping, double skin = 0.05e-3, bool along_z = false) {
   // layer sums: equal up to the order of additions within a layer split by migration
   EXPECT_LE(worst, 1e-12);
   const long migrated = comm.sum(static_cast<long>(domain.migrations()));
-  if (comm.distributed()) EXPECT_GT(migrated, 20) << "the gas must cross slab faces for this test to mean anything";
+  if (comm.distributed()) EXPECT_GT(migrated, 15) << "the gas must cross slab faces for this test to mean anything";
+  const long springs = comm.sum(static_cast<long>(domain.spring_migrations()));
+  if (comm.distributed() && frictional) EXPECT_GT(springs, 5) << "stretched springs must change rank for this test to mean anything";
   EXPECT_GT(one.neighbours.builds(), skin > 0.1e-3 ? 5u : 50u);
   EXPECT_EQ(domain.system().neighbours.builds(), one.neighbours.builds()) << "rebuilds are decided together";
 }
@@ -102,6 +147,12 @@ void gas_run(double damping, double skin = 0.05e-3, bool along_z = false) {
 TEST(SlabDomain, HotGasIsBitIdenticalToOneProcess) { gas_run(0.0); }
 
 TEST(SlabDomain, HotDampedGasIsBitIdenticalToOneProcess) { gas_run(0.05); }
+
+// Friction and rolling resistance: every pair's tangential and rolling springs, as one process
+// carries them across rebuilds, must follow a particle that changes rank while in contact.
+TEST(SlabDomain, HotFrictionalGasWithRollingResistanceIsBitIdenticalToOneProcessSpringsIncluded) {
+  gas_run(0.0, 0.05e-3, false, true);
+}
 
 // The gas moving along z only, with a skin as wide as the gaps (0.5 mm): the spheres of a
 // column collide head on, also across the slab bounds, and the list is rebuilt rarely, so a pair

@@ -253,10 +253,16 @@ void collect_contacts_by_global_id(System& system) {
   const bool slab = !system.global_id.empty();
   auto gid = [&](std::uint32_t q) { return slab ? system.global_id[q] : q; };
   ContactList& c = system.contacts;
-  if (slab && (!c.history.empty() || !c.rolling_history.empty())) {
-    throw Error("VTK contacts of a slab: spring histories are not carried across ranks (the tangential and rolling "
-                "laws run on one rank)");
-  }
+  const bool tangential = !c.history.empty(), rolling = !c.rolling_history.empty();
+  // the springs of a pair seen from its ghost's end, as that end's owner holds them (zero when
+  // it lists none, as in one process)
+  auto ghost_spring = [&](std::uint32_t owner, std::uint32_t neighbour) {
+    const auto& g = system.ghost_springs;
+    const auto it = std::lower_bound(g.begin(), g.end(), std::pair(owner, neighbour), [](const System::GhostSpring& x, const auto& key) {
+      return std::pair(x.owner, x.neighbour) < key;
+    });
+    return it != g.end() && it->owner == owner && it->neighbour == neighbour ? *it : System::GhostSpring{};
+  };
   // One process sees a pair from its lower index, which is the lower global id: turn the pairs
   // seen from the other end (an owned particle with a ghost of a lower id) round.
   for (std::size_t k = 0; slab && k < c.size(); ++k) {
@@ -268,6 +274,13 @@ void collect_contacts_by_global_id(System& system) {
     // x_b - (x_a - image))
     const PairState q = pair_state(system, a, b);
     c.image[k] = q.image, c.overlap[k] = q.overlap, c.distance[k] = q.distance, c.normal[k] = q.normal, c.force[k] = q.force;
+    if (!tangential && !rolling) continue;
+    const System::GhostSpring spring = ghost_spring(gid(a), gid(b));
+    if (tangential) {
+      c.history[k] = spring.tangential;
+      if (q.overlap > 0.0) c.force[k] += -system.law.tangential_stiffness(q.pair) * spring.tangential;
+    }
+    if (rolling) c.rolling_history[k] = spring.rolling;
   }
   // by i, then j (one process's order whatever the neighbour lists' order): the stress of a
   // particle adds its pairs up in this order

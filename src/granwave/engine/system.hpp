@@ -64,6 +64,14 @@ struct System {
   // process. Zero and empty in a single-process run.
   std::size_t ghosts = 0;
   std::vector<std::uint32_t> global_id;
+  // Distributed runs, for a contact snapshot (collect_contacts_by_global_id): the springs that
+  // the owners of this rank's ghosts hold for their pairs with this rank's particles, sorted by
+  // (owner, neighbour) global ids. Filled by SlabDomain::share_ghost_velocities.
+  struct GhostSpring {
+    std::uint32_t owner = 0, neighbour = 0;
+    Vec3 tangential, rolling;
+  };
+  std::vector<GhostSpring> ghost_springs;
   std::size_t owned() const { return particles.size() - ghosts; }
 
   // Rebuilds the neighbour list for the owned particles (carrying tangential histories).

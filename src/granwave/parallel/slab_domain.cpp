@@ -13,10 +13,14 @@ namespace granwave {
 
 namespace {
 
-// A migrating particle: global id, position, velocity, force, radius, mass, 1/mass, layer, frozen.
-constexpr std::size_t kMigrant = 15;
-// A ghost at a rebuild: global id, position, velocity, radius, mass, 1/mass, layer, frozen.
-constexpr std::size_t kGhost = 12;
+// A migrating particle: global id, position, velocity, force, radius, mass, 1/mass, layer, frozen
+// (15 doubles), then with rotations its spin, torque and 1/inertia (7 more).
+constexpr std::size_t kMigrant = 15, kMigrantSpin = 7;
+// A ghost at a rebuild: global id, position, velocity, radius, mass, 1/mass, layer, frozen (12
+// doubles), then with rotations its spin (3 more).
+constexpr std::size_t kGhost = 12, kGhostSpin = 3;
+// A pair's spring histories: global ids of the owner and its neighbour, tangential, rolling.
+constexpr std::size_t kHistory = 8;
 
 void put(std::vector<double>& out, const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); }
 Vec3 take(const double* in) { return {in[0], in[1], in[2]}; }
@@ -32,19 +36,30 @@ void select(System& s, const std::vector<std::uint32_t>& order) {
   Particles& p = s.particles;
   pick(p.position), pick(p.velocity), pick(p.force), pick(p.radius), pick(p.mass);
   pick(p.inv_mass), pick(p.layer), pick(p.frozen), pick(s.global_id);
+  if (!p.inv_inertia.empty()) pick(p.angular_velocity), pick(p.torque), pick(p.inv_inertia);
   s.ghosts = 0;
 }
 
-// Appends particles from records of `stride` doubles (see kMigrant, kGhost).
-void append(System& s, const std::vector<double>& records, std::size_t stride) {
+// What a record of a particle holds.
+struct RecordLayout {
+  bool migrant = false;    // force (and torque, 1/inertia), as a migrant: else a ghost's
+  bool rotations = false;  // spin (and, as a migrant, torque and 1/inertia)
+  std::size_t stride() const {
+    return migrant ? kMigrant + (rotations ? kMigrantSpin : 0) : kGhost + (rotations ? kGhostSpin : 0);
+  }
+};
+
+// Appends particles from records of that layout.
+void append(System& s, const std::vector<double>& records, RecordLayout layout) {
   Particles& p = s.particles;
+  const std::size_t stride = layout.stride();
   for (std::size_t r = 0; r + stride <= records.size(); r += stride) {
     const double* q = records.data() + r;
     s.global_id.push_back(static_cast<std::uint32_t>(q[0]));
     p.position.push_back(take(q + 1));
     p.velocity.push_back(take(q + 4));
     const double* rest = q + 7;
-    if (stride == kMigrant) {
+    if (layout.migrant) {
       p.force.push_back(take(q + 7));
       rest = q + 10;
     } else {
@@ -55,20 +70,31 @@ void append(System& s, const std::vector<double>& records, std::size_t stride) {
     p.inv_mass.push_back(rest[2]);
     p.layer.push_back(static_cast<std::int32_t>(rest[3]));
     p.frozen.push_back(static_cast<std::uint8_t>(rest[4]));
+    if (!layout.rotations) continue;
+    const double* spin = rest + 5;
+    p.angular_velocity.push_back(take(spin));
+    p.torque.push_back(layout.migrant ? take(spin + 3) : Vec3{});
+    p.inv_inertia.push_back(layout.migrant ? spin[6] : 0.0);  // (a ghost is not integrated)
   }
 }
 
-void pack(const Particles& p, std::uint32_t global_id, std::size_t i, bool with_force, std::vector<double>& out) {
+void pack(const Particles& p, std::uint32_t global_id, std::size_t i, RecordLayout layout, std::vector<double>& out) {
   out.push_back(static_cast<double>(global_id));
   put(out, p.position[i]);
   put(out, p.velocity[i]);
-  if (with_force) put(out, p.force[i]);
+  if (layout.migrant) put(out, p.force[i]);
   out.insert(out.end(), {p.radius[i], p.mass[i], p.inv_mass[i], static_cast<double>(p.layer[i]),
                          static_cast<double>(p.frozen[i])});
+  if (!layout.rotations) return;
+  put(out, p.angular_velocity[i]);
+  if (layout.migrant) {
+    put(out, p.torque[i]);
+    out.push_back(p.inv_inertia[i]);
+  }
 }
 
-void pack(const System& s, std::uint32_t i, bool with_force, std::vector<double>& out) {
-  pack(s.particles, s.global_id[i], i, with_force, out);
+void pack(const System& s, std::uint32_t i, RecordLayout layout, std::vector<double>& out) {
+  pack(s.particles, s.global_id[i], i, layout, out);
 }
 
 // Reorders the owned particles (no ghosts) by global id.
@@ -79,30 +105,76 @@ void sort_by_global_id(System& s) {
   select(s, order);
 }
 
+// The non-zero spring histories of the rows `s` lists, as records (kHistory doubles each:
+// global ids of the owner and its neighbour, then the tangential and rolling springs), each
+// into the buffer `destination(row)` names (nullptr: dropped). gid: the global ids (nullptr: the
+// indices are).
+template <class Destination>
+void list_histories(const System& s, const std::uint32_t* gid, Destination&& destination) {
+  const bool tangential = s.law.has_tangential(), rolling = s.law.has_rolling();
+  const NeighbourList& nl = s.neighbours;
+  const std::size_t entries = nl.entries();
+  if ((tangential && s.tangential_history.size() != entries) || (rolling && s.rolling_history.size() != entries)) return;
+  for (std::uint32_t a = 0; a < nl.rows(); ++a) {
+    std::vector<double>* out = destination(a);
+    if (!out) continue;
+    for (std::uint32_t k = 0; k < nl.count(a); ++k) {
+      const std::size_t e = k * nl.stride() + a;
+      const Vec3 t = tangential ? s.tangential_history[e] : Vec3{}, r = rolling ? s.rolling_history[e] : Vec3{};
+      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
+      const std::uint32_t b = nl.indices()[e];
+      out->insert(out->end(), {static_cast<double>(gid ? gid[a] : a), static_cast<double>(gid ? gid[b] : b)});
+      put(*out, t);
+      put(*out, r);
+    }
+  }
+}
+
+// Sorts history records by (owner, neighbour).
+std::vector<std::uint32_t> sorted_records(const std::vector<double>& records) {
+  std::vector<std::uint32_t> order(records.size() / kHistory);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    const double* a = &records[kHistory * x];
+    const double* b = &records[kHistory * y];
+    return std::tie(a[0], a[1]) < std::tie(b[0], b[1]);
+  });
+  return order;
+}
+
+// Puts the histories of `records` back into the lists of s (built afresh, histories zero), by
+// global ids: a pair listed before keeps its springs, as in one process (NeighbourList carries
+// them by index there).
+void restore_histories(System& s, const std::vector<double>& records) {
+  const bool tangential = s.law.has_tangential(), rolling = s.law.has_rolling();
+  if (!tangential && !rolling) return;
+  const std::vector<std::uint32_t> order = sorted_records(records);
+  const NeighbourList& nl = s.neighbours;
+  std::size_t k = 0;
+  // owned rows are in global-id order, and each row's neighbours too: one merge
+  for (std::uint32_t a = 0; a < nl.rows(); ++a)
+    for (std::uint32_t slot = 0; slot < nl.count(a); ++slot) {
+      const std::size_t e = slot * nl.stride() + a;
+      const double ga = s.global_id[a], gb = s.global_id[nl.indices()[e]];
+      auto at = [&](std::size_t m) { return &records[kHistory * order[m]]; };
+      while (k < order.size() && std::tie(at(k)[0], at(k)[1]) < std::tie(ga, gb)) ++k;
+      if (k < order.size() && at(k)[0] == ga && at(k)[1] == gb) {
+        if (tangential) s.tangential_history[e] = take(at(k) + 2);
+        if (rolling) s.rolling_history[e] = take(at(k) + 5);
+      }
+    }
+}
+
 }  // namespace
 
 SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(comm) {
   const Particles& p = full.particles;
   const int ranks = comm.size();
   total_ = p.size();
-  if (ranks > 1 && full.law.has_rolling()) {
-    throw Error(fmt::format("mpirun -np {}: the rolling resistance (contact.rolling_stiffness > 0) keeps a spring history "
-                            "per contact, which is not carried across ranks yet; run it on one rank (OpenMP threads "
-                            "still work), or set contact.rolling_stiffness = 0", ranks));
-  }
-  if (ranks > 1 && full.law.has_tangential()) {
-    throw Error(fmt::format("mpirun -np {}: the tangential contact law (contact.tangential = \"{}\") keeps a spring "
-                            "history per contact, which is not carried across ranks yet; run it on one rank "
-                            "(OpenMP threads still work), or set contact.tangential = \"none\"",
-                            ranks, std::visit([](const auto& t) { return std::string(t.name); }, full.law.tangential)));
-  }
   if (ranks > 1 && full.box.periodic[2]) {
     throw Error(fmt::format("mpirun -np {}: packing.boundary_z = \"periodic\" is not decomposed (slabs along z need "
                             "bounded ends); run it on one rank, or use boundary_z = \"frozen_layers\" or \"free\"",
                             ranks));
-  }
-  if (ranks > 1 && p.has_rotations()) {
-    throw Error("slab decomposition: the particles carry a rotational state, which the contact law does not need");
   }
   // Layers: mean z of each lattice layer label, shared out in contiguous runs.
   const auto [lmin_it, lmax_it] = std::minmax_element(p.layer.begin(), p.layer.end());
@@ -148,24 +220,30 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   }
   z_lo_ = bounds[comm.rank()];
   z_hi_ = bounds[comm.rank() + 1];
-  send_velocities_ = full.law.reads_velocities();  // (tangential and rolling parts are refused above)
+  send_velocities_ = full.law.reads_velocities();
+  rotations_ = p.has_rotations() && total_ > 0;
+  send_spins_ = rotations_ && full.law.makes_torques();
 
   local_.box = full.box;
   local_.law = full.law;
   local_.neighbours = NeighbourList(skin);
   std::vector<double> record;
+  auto mine = [&](std::size_t i) { return p.position[i].z >= z_lo_ && p.position[i].z < z_hi_; };
   for (std::size_t i = 0; i < total_; ++i) {
-    const double z = p.position[i].z;
-    if (z < z_lo_ || z >= z_hi_) continue;
+    if (!mine(i)) continue;
     record.clear();
-    pack(p, static_cast<std::uint32_t>(i), i, true, record);
-    append(local_, record, kMigrant);
+    pack(p, static_cast<std::uint32_t>(i), i, RecordLayout{true, rotations_}, record);
+    append(local_, record, RecordLayout{true, rotations_});
   }
   if (comm.sum(static_cast<long>(local_.particles.size())) != static_cast<long>(total_)) {
     throw Error("slab decomposition: the slabs do not hold every particle once (a particle with a non-finite z?)");
   }
+  // the springs of the whole system's pairs (a resumed run's), for this slab's rows
+  histories_.clear();
+  list_histories(full, nullptr, [&](std::uint32_t i) { return mine(i) ? &histories_ : nullptr; });
   choose_ghosts();
   local_.rebuild_neighbours();
+  restore_histories(local_, histories_);
 }
 
 void SlabDomain::migrate() {
@@ -177,18 +255,31 @@ void SlabDomain::migrate() {
   out_down_.clear(), out_up_.clear();
   for (std::uint32_t i = 0; i < owned; ++i) {
     const double z = p.position[i].z;
-    if (z < z_lo_) pack(s, i, true, out_down_);
-    else if (z >= z_hi_) pack(s, i, true, out_up_);
+    if (z < z_lo_) pack(s, i, RecordLayout{true, rotations_}, out_down_);
+    else if (z >= z_hi_) pack(s, i, RecordLayout{true, rotations_}, out_up_);
     else keep.push_back(i);
   }
+  // the spring histories of the owned rows: kept, or sent along with their particle
+  histories_.clear();
+  std::vector<double> histories_down, histories_up;
+  list_histories(s, s.global_id.data(), [&](std::uint32_t i) {
+    const double z = p.position[i].z;
+    return z < z_lo_ ? &histories_down : z >= z_hi_ ? &histories_up : &histories_;
+  });
   comm_.exchange(out_down_, out_up_, in_down_, in_up_);
   select(s, keep);
-  const std::size_t arrived = (in_down_.size() + in_up_.size()) / kMigrant;
+  const std::size_t arrived = (in_down_.size() + in_up_.size()) / RecordLayout{true, rotations_}.stride();
   migrations_ += arrived;
   if (arrived) {
-    append(s, in_down_, kMigrant);
-    append(s, in_up_, kMigrant);
+    append(s, in_down_, RecordLayout{true, rotations_});
+    append(s, in_up_, RecordLayout{true, rotations_});
     sort_by_global_id(s);
+  }
+  if (local_.law.has_tangential() || local_.law.has_rolling()) {
+    comm_.exchange(histories_down, histories_up, in_down_, in_up_);
+    spring_migrations_ += (in_down_.size() + in_up_.size()) / kHistory;
+    histories_.insert(histories_.end(), in_down_.begin(), in_down_.end());
+    histories_.insert(histories_.end(), in_up_.begin(), in_up_.end());
   }
 }
 
@@ -204,24 +295,25 @@ void SlabDomain::choose_ghosts() {
     if (above && z >= z_hi_ - reach_) send_up_.push_back(i);
   }
   out_down_.clear(), out_up_.clear();
-  for (std::uint32_t i : send_down_) pack(s, i, false, out_down_);
-  for (std::uint32_t i : send_up_) pack(s, i, false, out_up_);
+  for (std::uint32_t i : send_down_) pack(s, i, RecordLayout{false, rotations_}, out_down_);
+  for (std::uint32_t i : send_up_) pack(s, i, RecordLayout{false, rotations_}, out_up_);
   comm_.exchange(out_down_, out_up_, in_down_, in_up_);
-  from_down_ = in_down_.size() / kGhost;
-  from_up_ = in_up_.size() / kGhost;
-  append(s, in_down_, kGhost);
-  append(s, in_up_, kGhost);
+  from_down_ = in_down_.size() / RecordLayout{false, rotations_}.stride();
+  from_up_ = in_up_.size() / RecordLayout{false, rotations_}.stride();
+  append(s, in_down_, RecordLayout{false, rotations_});
+  append(s, in_up_, RecordLayout{false, rotations_});
   s.ghosts = from_down_ + from_up_;
 }
 
 void SlabDomain::refresh_ghosts() {
   const Particles& p = local_.particles;
-  const std::size_t per = send_velocities_ ? 6 : 3;
+  const std::size_t per = 3 + (send_velocities_ ? 3 : 0) + (send_spins_ ? 3 : 0);
   out_down_.clear(), out_up_.clear();
   auto fill = [&](const std::vector<std::uint32_t>& list, std::vector<double>& out) {
     for (std::uint32_t i : list) {
       put(out, p.position[i]);
       if (send_velocities_) put(out, p.velocity[i]);
+      if (send_spins_) put(out, p.angular_velocity[i]);
     }
   };
   fill(send_down_, out_down_);
@@ -232,8 +324,10 @@ void SlabDomain::refresh_ghosts() {
   Particles& q = local_.particles;
   auto store = [&](const std::vector<double>& in, std::size_t first) {
     for (std::size_t k = 0; k * per < in.size(); ++k) {
-      q.position[first + k] = take(in.data() + per * k);
-      if (send_velocities_) q.velocity[first + k] = take(in.data() + per * k + 3);
+      const double* r = in.data() + per * k;
+      q.position[first + k] = take(r);
+      if (send_velocities_) q.velocity[first + k] = take(r + 3);
+      if (send_spins_) q.angular_velocity[first + k] = take(r + (send_velocities_ ? 6 : 3));
     }
   };
   const std::size_t owned = local_.owned();
@@ -248,16 +342,63 @@ void SlabDomain::refresh_ghosts() {
 
 void SlabDomain::share_ghost_velocities() {
   const Particles& p = local_.particles;
+  const std::size_t per = send_spins_ ? 6 : 3;
   out_down_.clear(), out_up_.clear();
-  for (std::uint32_t i : send_down_) put(out_down_, p.velocity[i]);
-  for (std::uint32_t i : send_up_) put(out_up_, p.velocity[i]);
-  in_down_.resize(3 * from_down_);
-  in_up_.resize(3 * from_up_);
+  auto fill = [&](const std::vector<std::uint32_t>& list, std::vector<double>& out) {
+    for (std::uint32_t i : list) {
+      put(out, p.velocity[i]);
+      if (send_spins_) put(out, p.angular_velocity[i]);
+    }
+  };
+  fill(send_down_, out_down_);
+  fill(send_up_, out_up_);
+  in_down_.resize(per * from_down_);
+  in_up_.resize(per * from_up_);
   comm_.exchange_known(out_down_, out_up_, in_down_, in_up_);
   Particles& q = local_.particles;
+  auto store = [&](const std::vector<double>& in, std::size_t first) {
+    for (std::size_t k = 0; k * per < in.size(); ++k) {
+      q.velocity[first + k] = take(in.data() + per * k);
+      if (send_spins_) q.angular_velocity[first + k] = take(in.data() + per * k + 3);
+    }
+  };
   const std::size_t owned = local_.owned();
-  for (std::size_t k = 0; k < from_down_; ++k) q.velocity[owned + k] = take(in_down_.data() + 3 * k);
-  for (std::size_t k = 0; k < from_up_; ++k) q.velocity[owned + from_down_ + k] = take(in_up_.data() + 3 * k);
+  store(in_down_, owned);
+  store(in_up_, owned + from_down_);
+  share_ghost_springs();
+}
+
+void SlabDomain::share_ghost_springs() {
+  System& s = local_;
+  s.ghost_springs.clear();
+  const bool tangential = s.law.has_tangential(), rolling = s.law.has_rolling();
+  if (!tangential && !rolling) return;
+  // the non-zero springs of the owned rows' pairs with a ghost of a higher id (the contact
+  // snapshot of the ghost's rank sees them from the ghost's end), to the rank the ghost came from
+  const NeighbourList& nl = s.neighbours;
+  const std::size_t owned = s.owned();
+  out_down_.clear(), out_up_.clear();
+  for (std::uint32_t a = 0; a < nl.rows(); ++a)
+    for (std::uint32_t slot = 0; slot < nl.count(a); ++slot) {
+      const std::size_t e = slot * nl.stride() + a;
+      const std::uint32_t b = nl.indices()[e];
+      if (b < owned || s.global_id[b] < s.global_id[a]) continue;
+      const Vec3 t = tangential ? s.tangential_history[e] : Vec3{}, r = rolling ? s.rolling_history[e] : Vec3{};
+      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
+      std::vector<double>& out = b < owned + from_down_ ? out_down_ : out_up_;
+      out.insert(out.end(), {static_cast<double>(s.global_id[a]), static_cast<double>(s.global_id[b])});
+      put(out, t);
+      put(out, r);
+    }
+  comm_.exchange(out_down_, out_up_, in_down_, in_up_);
+  for (const std::vector<double>* in : {&in_down_, &in_up_})
+    for (std::size_t k = 0; k + kHistory <= in->size(); k += kHistory) {
+      const double* q = in->data() + k;
+      s.ghost_springs.push_back({static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1]), take(q + 2), take(q + 5)});
+    }
+  std::sort(s.ghost_springs.begin(), s.ghost_springs.end(), [](const System::GhostSpring& x, const System::GhostSpring& y) {
+    return std::pair(x.owner, x.neighbour) < std::pair(y.owner, y.neighbour);
+  });
 }
 
 void SlabDomain::rebuild() {
@@ -268,6 +409,7 @@ void SlabDomain::rebuild() {
   choose_ghosts();
   local_.cache.block_start.clear();
   local_.rebuild_neighbours();
+  restore_histories(local_, histories_);
 }
 
 bool SlabDomain::step(double dt, ForceSample* sample, bool stop, bool next_step_follows) {
@@ -292,23 +434,45 @@ void SlabDomain::layer_sums(const ForceSample& forces, int layers, LayerSums& ou
 
 SlabDomain::State SlabDomain::gather() const {
   const Particles& p = local_.particles;
+  const std::size_t per = 10 + (rotations_ ? 6 : 0);
   std::vector<double> mine;
-  mine.reserve(10 * local_.owned());
+  mine.reserve(per * local_.owned());
   for (std::size_t i = 0; i < local_.owned(); ++i) {
     mine.push_back(static_cast<double>(local_.global_id[i]));
     put(mine, p.position[i]);
     put(mine, p.velocity[i]);
     put(mine, p.force[i]);
+    if (rotations_) {
+      put(mine, p.angular_velocity[i]);
+      put(mine, p.torque[i]);
+    }
   }
   const std::vector<double> all = comm_.gather(mine);
+  std::vector<double> springs;
+  list_histories(local_, local_.global_id.data(), [&](std::uint32_t) { return &springs; });
+  const std::vector<double> all_springs = comm_.gather(springs);
   State s;
   if (!comm_.root()) return s;
   s.position.resize(total_), s.velocity.resize(total_), s.force.resize(total_);
-  for (std::size_t r = 0; r + 10 <= all.size(); r += 10) {
+  if (rotations_) s.angular_velocity.resize(total_), s.torque.resize(total_);
+  for (std::size_t r = 0; r + per <= all.size(); r += per) {
     const auto g = static_cast<std::size_t>(all[r]);
     s.position[g] = take(&all[r + 1]);
     s.velocity[g] = take(&all[r + 4]);
     s.force[g] = take(&all[r + 7]);
+    if (rotations_) {
+      s.angular_velocity[g] = take(&all[r + 10]);
+      s.torque[g] = take(&all[r + 13]);
+    }
+  }
+  // the springs in (owner, neighbour) order, as one process lists them
+  const bool rolling = local_.law.has_rolling();
+  for (const std::uint32_t k : sorted_records(all_springs)) {
+    const double* q = &all_springs[kHistory * k];
+    s.first.push_back(static_cast<std::uint32_t>(q[0]));
+    s.second.push_back(static_cast<std::uint32_t>(q[1]));
+    s.history.push_back(take(q + 2));
+    if (rolling) s.rolling_history.push_back(take(q + 5));
   }
   return s;
 }

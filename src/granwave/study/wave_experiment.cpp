@@ -221,6 +221,12 @@ class WaveStepping {
         c.position = std::move(state.position);
         c.velocity = std::move(state.velocity);
         c.force = std::move(state.force);
+        c.angular_velocity = std::move(state.angular_velocity);
+        c.torque = std::move(state.torque);
+        c.first = std::move(state.first);
+        c.second = std::move(state.second);
+        c.history = std::move(state.history);
+        c.rolling_history = std::move(state.rolling_history);
         c.recording = recorder_.recording();
         save_checkpoint(options_.checkpoint, c);
       });
