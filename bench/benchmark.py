@@ -2,7 +2,7 @@
 """granwave against LAMMPS on the same problem: the benchmark table of issue 4.
 
     /usr/bin/python3 bench/benchmark.py [--granwave build/granwave] [--rounds 3]
-                                        [--sizes paper large hertz hertz_mindlin] [--threads 1 2]
+                                        [--sizes paper large hertz hertz_mindlin random_mindlin] [--threads 1 2]
                                         [--work out/benchmark]
     /usr/bin/python3 bench/benchmark.py --scaling [--rounds 2] [--sizes large million]
 
@@ -20,6 +20,8 @@ Contact laws of issue 13, 40 x 40 x 200 spheres, 200 steps, against LAMMPS pair_
   hertz:         Hertz, frictionless (hertz/material E 0 nu tangential linear_nohistory 0 0
                  damping viscoelastic), E chosen so that k_n = 1e5 N/m at the lattice overlap;
   hertz_mindlin: Hertz + Mindlin + friction 0.5 (tangential mindlin NULL 0 0.5).
+Issue 16 (bench/cases/random_mindlin_large.toml): random_mindlin, the law of hertz_mindlin on a random
+packing of 300,800 equal spheres (a compressed box of 3,008 tiled 10 x 10), 200 steps of 5e-8 s.
 
 Each round runs, per size and in this order, LAMMPS (serial: the Debian package has no OpenMP),
 granwave --threads 1 and granwave --threads 2 (--threads: which of them); rounds are interleaved so that the ratios compare
@@ -41,7 +43,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 CASES = {"paper": os.path.join(HERE, "cases", "paper.toml"), "large": os.path.join(HERE, "cases", "large.toml"),
          "million": os.path.join(HERE, "cases", "million.toml"),
          "hertz": os.path.join(HERE, "cases", "hertz_large.toml"),
-         "hertz_mindlin": os.path.join(HERE, "cases", "hertz_mindlin_large.toml")}
+         "hertz_mindlin": os.path.join(HERE, "cases", "hertz_mindlin_large.toml"),
+         "random_mindlin": os.path.join(HERE, "cases", "random_mindlin_large.toml")}
 
 sys.path.insert(0, HERE)
 from compare_lammps import lammps_law  # noqa: E402  (the in.wave variables of a case's contact law)

@@ -4,6 +4,8 @@
 // of the cut packing, determinism by seed, a target volume fraction, and the refusals.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -319,6 +321,45 @@ TEST(RandomPacking, ATargetVolumeFractionIsReachedAndOneBelowJammingIsRefusedByN
   }
 }
 
+// packing.copies = 2: the compressed box tiled 2 x 2 across x and y. Each copy holds the spheres
+// of the one box, shifted by whole box lengths, and every sphere feels the forces its original
+// feels (its neighbours across the box's sides are now those of the next copy): the tiling is
+// as static as the box, to rounding.
+TEST(RandomPacking, CopiesTileTheCompressedBoxAcrossXAndYAndEachSphereFeelsTheForceOfItsOriginal) {
+  const Config one = parse(random_case()), four = parse(random_case("copies = 2\n"));
+  const Packing a = build_packing(one), b = build_packing(four);
+  ASSERT_EQ(b.particles.size(), 4 * a.particles.size());
+  EXPECT_EQ(particle_count(four), 4 * particle_count(one));
+  for (int axis = 0; axis < 2; ++axis) EXPECT_DOUBLE_EQ(b.box.length(axis), 2.0 * a.box.length(axis));
+  EXPECT_EQ(b.box.length(2), a.box.length(2));
+  System sa = make_system(a, one), sb = make_system(b, four);
+  prepare_forces(sa, relaxation_time_step(one), nullptr, false);
+  prepare_forces(sb, relaxation_time_step(four), nullptr, false);
+  const double scale = mean_contact_force(sa);
+  // the same spheres in each slab, four times (cut_into_slabs orders by layer, each copy in turn)
+  std::map<std::int32_t, std::vector<std::size_t>> in_a, in_b;
+  for (std::size_t i = 0; i < a.particles.size(); ++i) in_a[a.particles.layer[i]].push_back(i);
+  for (std::size_t i = 0; i < b.particles.size(); ++i) in_b[b.particles.layer[i]].push_back(i);
+  double worst = 0.0, largest = 0.0;
+  std::size_t shifted = 0;
+  for (const auto& [layer, originals] : in_a) {
+    const auto& tiles = in_b[layer];
+    ASSERT_EQ(tiles.size(), 4 * originals.size()) << "slab " << layer;
+    for (std::size_t copy = 0; copy < 4; ++copy)
+      for (std::size_t k = 0; k < originals.size(); ++k) {
+        const std::size_t i = originals[k], j = tiles[copy * originals.size() + k];
+        EXPECT_EQ(b.particles.radius[j], a.particles.radius[i]);
+        const Vec3 d = b.particles.position[j] - a.particles.position[i];
+        const double sx = d.x / a.box.length(0), sy = d.y / a.box.length(1);
+        shifted += std::abs(sx - std::round(sx)) < 1e-9 && std::abs(sy - std::round(sy)) < 1e-9 && d.z == 0.0;
+        worst = std::max(worst, norm(sb.particles.force[j] - sa.particles.force[i]));
+        largest = std::max(largest, norm(sa.particles.force[i]));
+      }
+  }
+  EXPECT_EQ(shifted, b.particles.size()) << "spheres not at their original's place plus whole box lengths";
+  EXPECT_LE(worst, 1e-9 * scale) << "the largest net force of the box is " << largest;
+}
+
 TEST(RandomPacking, ACaseWithBothTargetsNeitherOrTheLatticesKeysIsRefusedWithTheKeyAndTheFix) {
   const std::string base = "[packing]\nkind = \"random\"\nnx = 5\nny = 5\nlayers = 6\n";
   auto refusal = [](const std::string& text) {
@@ -335,6 +376,7 @@ TEST(RandomPacking, ACaseWithBothTargetsNeitherOrTheLatticesKeysIsRefusedWithThe
   EXPECT_NE(refusal(base + "target_pressure = 1e4\nradius_spread = 1.0\n").find("radius_spread < 1"), std::string::npos);
   EXPECT_NE(refusal(base + "target_pressure = 1e4\nboundary_z = \"periodic\"\n").find("frozen_layers"), std::string::npos);
   EXPECT_NE(refusal("[packing]\ntarget_pressure = 1e4\n").find("kind = \"random\""), std::string::npos);
+  EXPECT_NE(refusal("[packing]\ncopies = 2\n").find("copies"), std::string::npos);
   const std::string typo = refusal("[packing]\nkind = \"randm\"\n");
   EXPECT_NE(typo.find("packing.kind"), std::string::npos) << typo;
   EXPECT_NE(typo.find("\"random\""), std::string::npos) << typo;

@@ -140,6 +140,7 @@ const std::vector<KeySpec>& schema() {
     k.push_back(text_key("packing", "sieve_curve", "distribution = table: the sieving curve as \"d F, d F, ...\", diameters d [m] increasing, each with the cumulative mass fraction F passing it (0 at the first, 1 at the last); the mass spreads evenly over d within each sieve interval, and packing.radius is the curve's number-mean radius", [](Config& c) -> std::string& { return c.packing.sieve_curve; }));
     k.push_back(real_key("packing", "radius_spread", "1", "width of the radius distribution of a random packing (kind = random; uniform: half width / a0, below 1)", [](Config& c) -> double& { return c.packing.radius_spread; }, 0.0, false, 2.0));
     k.push_back(plausible(real_key("packing", "target_pressure", "Pa", "pressure the random packing is compressed to (kind = random; 0: target_volume_fraction instead)", [](Config& c) -> double& { return c.packing.target_pressure; }, 0.0, false), 1e-3, 1e11));
+    k.push_back(integer_key<int>("packing", "copies", "random packings: the compressed box tiled copies x copies times across x and y (nx, ny: the size of one copy), for a wide packing at the cost of compressing one; its structure repeats with the period of one copy", [](Config& c) -> int& { return c.packing.copies; }, 1, 1000));
     k.push_back(real_key("packing", "target_volume_fraction", "1", "volume fraction the random packing is compressed to (kind = random, above jamming, about 0.64; 0: target_pressure instead)", [](Config& c) -> double& { return c.packing.target_volume_fraction; }, 0.0, false, 0.9));
     k.push_back(text_key("contact", "model", "normal law: linear spring k delta, or Hertz (4/3) E* sqrt(R*) delta^(3/2) from youngs_modulus and poisson_ratio", [](Config& c) -> std::string& { return c.contact.model; }, {"linear", "hertz"}));
     k.push_back(plausible(real_key("contact", "stiffness", "N/m", "normal spring k (model = linear)", [](Config& c) -> double& { return c.contact.stiffness; }, 0.0, true), 1e-3, 1e15));
@@ -800,7 +801,7 @@ std::int64_t sample_every(const Config& c) {
 std::int64_t wave_samples(const Config& c) { return wave_steps(c) / sample_every(c) + 1; }
 
 std::int64_t particle_count(const Config& c) {
-  if (c.packing.random()) return random_packing_size(c).count;
+  if (c.packing.random()) return random_packing_size(c).count * c.packing.copies * c.packing.copies;
   const bool frozen = c.packing.boundary_z == "frozen_layers";
   return static_cast<std::int64_t>(c.packing.nx) * c.packing.ny * (c.packing.layers + (frozen ? 2 : 0));
 }
@@ -1009,8 +1010,8 @@ void validate(const Config& c, Purpose purpose) {
   }
   if (p.random()) validate_random_packing(c);
   else if (p.radius_spread > 0.0 || p.target_pressure > 0.0 || p.target_volume_fraction > 0.0 || c.probe.slab_thickness > 0.0 ||
-           !p.sieve_curve.empty()) {
-    throw Error("packing.radius_spread, sieve_curve, target_pressure, target_volume_fraction and probe.slab_thickness describe a random packing; "
+           !p.sieve_curve.empty() || p.copies != 1) {
+    throw Error("packing.radius_spread, sieve_curve, target_pressure, target_volume_fraction, copies and probe.slab_thickness describe a random packing; "
                 "set packing.kind = \"random\", or remove them (the FCC lattice takes packing.polydispersity and overlap_ratio)");
   }
   if (p.boundary_z == "periodic" && p.layers % 2 != 0) {

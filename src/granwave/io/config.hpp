@@ -33,6 +33,7 @@ struct PackingConfig {
   double radius_spread = 0.0;               // uniform: half width / a0; lognormal: sigma of ln r
   double target_pressure = 0.0;             // [Pa] (kind = random; 0: use target_volume_fraction)
   double target_volume_fraction = 0.0;      // (kind = random; 0: use target_pressure)
+  int copies = 1;                           // kind = random: the compressed box tiled copies x copies across x and y
 
   bool random() const { return kind == "random"; }
 

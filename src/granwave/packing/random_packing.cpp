@@ -115,6 +115,26 @@ Packing random_gas(const Config& config) {
   return packing;
 }
 
+Packing tile_across(Packing compressed, int copies) {
+  if (copies <= 1) return compressed;
+  Packing out = compressed;
+  const Box& box = compressed.box;
+  const Particles& in = compressed.particles;
+  const double lx = box.length(0), ly = box.length(1);
+  out.box.hi[0] = box.lo[0] + copies * lx;
+  out.box.hi[1] = box.lo[1] + copies * ly;
+  out.particles = Particles{};
+  if (!in.has_rotations()) out.particles.drop_rotations();
+  out.particles.reserve(in.size() * static_cast<std::size_t>(copies) * static_cast<std::size_t>(copies));
+  for (int cy = 0; cy < copies; ++cy)
+    for (int cx = 0; cx < copies; ++cx)
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        const Vec3 x = box.wrap(in.position[i]);
+        out.particles.add({x[0] + cx * lx, x[1] + cy * ly, x[2]}, in.radius[i], compressed.density, in.layer[i], in.frozen[i] != 0);
+      }
+  return out;
+}
+
 Packing cut_into_slabs(Packing compressed, const Config& config) {
   const RandomPackingSize size = random_packing_size(config);
   const double t = layer_spacing(config);

@@ -17,6 +17,11 @@
 //                   touches anything across the cut z boundary: the mobile spheres stay in the
 //                   static equilibrium the compression left them in. The spheres are ordered by
 //                   layer, and in a layer as the gas made them.
+//
+//   tile_across     (packing.copies > 1) the compressed box, periodic along x and y, repeated
+//                   copies x copies times across them: each copy's spheres touch the next copy's
+//                   as they touched their own periodic images, so the tiling is as static as the
+//                   box. Copy-major order (copy (0, 0) first).
 #include "granwave/packing/packing.hpp"
 
 namespace granwave {
@@ -24,6 +29,7 @@ namespace granwave {
 struct Config;
 
 Packing random_gas(const Config& config);
+Packing tile_across(Packing compressed, int copies);
 // Throws Error when the compressed box is too short for `layers` slabs and the two frozen slabs.
 Packing cut_into_slabs(Packing compressed, const Config& config);
 

@@ -50,7 +50,7 @@ Packing compressed_random_packing(const Config& c, Progress& progress, Compressi
   compressed.layers = layers;
   compressed.layer_spacing = spacing;
   compressed.density = c.packing.density;
-  return cut_into_slabs(std::move(compressed), c);
+  return cut_into_slabs(tile_across(std::move(compressed), c.packing.copies), c);
 }
 
 }  // namespace
