@@ -30,7 +30,10 @@ const Communicator* g_world = nullptr;
 // frictional: denser (1.15 mm grid) and softer (2e4 N/m), tangential springs with Coulomb
 // friction and rolling resistance, random spins up to 6000 rad/s, and columns streaming up and
 // down at about 4 m/s: particles change rank while their springs are stretched, both ways.
-System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false, bool frictional = false) {
+// hertz_upper_sizes: Hertz springs (E* = 1e8 Pa), the spheres of the lower 12 layers all of one
+// radius and those above of their own (the lower ranks' slabs are monodisperse, the packing not).
+System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false, bool frictional = false,
+               bool hertz_upper_sizes = false) {
   System s;
   const double spacing = frictional ? 1.15e-3 : 1.5e-3, r = 0.5e-3;
   s.box.lo = {0.0, 0.0, 0.0};
@@ -41,8 +44,9 @@ System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false, bool
   for (int l = 0; l < 18; ++l)
     for (int j = 0; j < 4; ++j)
       for (int i = 0; i < 4; ++i) {
+        const double size = r * (1.0 + 0.1 * jitter(rng));
         s.particles.add({(i + 0.5 + jitter(rng)) * spacing, (j + 0.5 + jitter(rng)) * spacing, (l + 0.5) * spacing},
-                        r * (1.0 + 0.1 * jitter(rng)), 2000.0, l, false);
+                        hertz_upper_sizes ? (l < 12 ? 0.47e-3 : size) : size, 2000.0, l, false);
         s.particles.velocity.back() = along_z ? Vec3{0.0, 0.0, 6.0 * u(rng)} : Vec3{6.0 * u(rng), 6.0 * u(rng), 6.0 * u(rng)};
         if (frictional) {
           // neighbouring columns stream up and down past each other: long frictional contacts
@@ -53,6 +57,7 @@ System hot_gas(double damping, double skin = 0.05e-3, bool along_z = false, bool
       }
   if (!frictional) s.particles.drop_rotations();
   s.law.normal = LinearSpring{frictional ? 2e4 : 1e5};
+  if (hertz_upper_sizes) s.law.normal = HertzSpring{1e8};
   if (frictional) {
     s.law.tangential = LinearTangential{5e4, 0.3};
     s.law.rolling = SdsRolling{2e4, 0.0, 0.1};
@@ -91,7 +96,7 @@ void expect_same_state(const SlabDomain::State& d, const System& reference) {
     for (std::uint32_t slot = 0; slot < nl.count(a); ++slot) {
       const std::size_t e = slot * nl.stride() + a;
       const Vec3 t = reference.tangential_history[e], r = reference.rolling_history[e];
-      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
+      if (is_positive_zero(t) && is_positive_zero(r)) continue;
       ++springs;
       if (k >= d.first.size() || d.first[k] != a || d.second[k] != nl.indices()[e]) {
         ++differing;
@@ -105,11 +110,12 @@ void expect_same_state(const SlabDomain::State& d, const System& reference) {
   EXPECT_GT(springs, 10u) << "the gas must hold stretched springs at the end for this check to mean anything";
 }
 
-void gas_run(double damping, double skin = 0.05e-3, bool along_z = false, bool frictional = false) {
+void gas_run(double damping, double skin = 0.05e-3, bool along_z = false, bool frictional = false,
+             bool hertz_upper_sizes = false) {
   const Communicator& comm = *g_world;
   constexpr double dt = 1e-7;
   constexpr int steps = 10000;
-  System one = hot_gas(damping, skin, along_z, frictional);
+  System one = hot_gas(damping, skin, along_z, frictional, hertz_upper_sizes);
   SlabDomain domain(comm, one);
   ForceSample sample_one, sample_many;
   sample_one.geometry.layers = sample_many.geometry.layers = 18;
@@ -152,6 +158,13 @@ TEST(SlabDomain, HotDampedGasIsBitIdenticalToOneProcess) { gas_run(0.05); }
 // carries them across rebuilds, must follow a particle that changes rank while in contact.
 TEST(SlabDomain, HotFrictionalGasWithRollingResistanceIsBitIdenticalToOneProcessSpringsIncluded) {
   gas_run(0.0, 0.05e-3, false, true);
+}
+
+// A kernel's shortcut for equal radii (the effective radius r / 2, which may round otherwise than
+// r r / (r + r)) is taken only where the whole packing has equal radii, not where one rank's
+// slab and ghosts happen to (the lower slabs here).
+TEST(SlabDomain, AHertzianGasMonodisperseOnlyInItsLowerSlabsIsBitIdenticalToOneProcess) {
+  gas_run(0.0, 0.05e-3, false, false, true);
 }
 
 // The gas moving along z only, with a skin as wide as the gaps (0.5 mm): the spheres of a

@@ -29,6 +29,11 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+// Every component +0.0, bit for bit (not -0.0, not a tiny value whose square underflows): a
+// spring that can be dropped and restarted at zero without changing a bit.
+inline bool is_positive_zero(const Vec3& a) {
+  return !std::signbit(a.x) && !std::signbit(a.y) && !std::signbit(a.z) && a.x == 0.0 && a.y == 0.0 && a.z == 0.0;
+}
 
 // a b + c with one rounding where the CPU has fused multiply-adds (an instruction, not a
 // library call), two otherwise. The integrator's kicks and drifts are written with it (and

@@ -58,6 +58,8 @@ class NeighbourList {
   std::size_t builds() const { return builds_; }
   // Every particle (ghosts included) had the same radius at the build: a monodisperse packing.
   bool uniform_radius() const { return uniform_radius_; }
+  // For a distributed run whose whole packing is not monodisperse while this rank's part is.
+  void forget_uniform_radius() { uniform_radius_ = false; }
 
   // Slot-major layout: particle p has count(p) neighbours, neighbour s < count(p) is
   // indices()[s * stride() + p]; entries past a particle's count hold p itself (padding).

@@ -801,7 +801,10 @@ std::int64_t sample_every(const Config& c) {
 std::int64_t wave_samples(const Config& c) { return wave_steps(c) / sample_every(c) + 1; }
 
 std::int64_t particle_count(const Config& c) {
-  if (c.packing.random()) return random_packing_size(c).count * c.packing.copies * c.packing.copies;
+  if (c.packing.random()) {
+    const std::int64_t one = random_packing_size(c).count, tiles = static_cast<std::int64_t>(c.packing.copies) * c.packing.copies;
+    return one > std::numeric_limits<std::int64_t>::max() / tiles ? std::numeric_limits<std::int64_t>::max() : one * tiles;
+  }
   const bool frozen = c.packing.boundary_z == "frozen_layers";
   return static_cast<std::int64_t>(c.packing.nx) * c.packing.ny * (c.packing.layers + (frozen ? 2 : 0));
 }

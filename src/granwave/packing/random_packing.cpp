@@ -117,14 +117,17 @@ Packing random_gas(const Config& config) {
 
 Packing tile_across(Packing compressed, int copies) {
   if (copies <= 1) return compressed;
-  Packing out = compressed;
+  Packing out;
+  out.density = compressed.density;
+  out.layers = compressed.layers;
+  out.layer_spacing = compressed.layer_spacing;
+  out.shared_slabs = compressed.shared_slabs;
+  out.box = compressed.box;
   const Box& box = compressed.box;
   const Particles& in = compressed.particles;
   const double lx = box.length(0), ly = box.length(1);
   out.box.hi[0] = box.lo[0] + copies * lx;
   out.box.hi[1] = box.lo[1] + copies * ly;
-  out.particles = Particles{};
-  if (!in.has_rotations()) out.particles.drop_rotations();
   out.particles.reserve(in.size() * static_cast<std::size_t>(copies) * static_cast<std::size_t>(copies));
   for (int cy = 0; cy < copies; ++cy)
     for (int cx = 0; cx < copies; ++cx)

@@ -121,7 +121,7 @@ void list_histories(const System& s, const std::uint32_t* gid, Destination&& des
     for (std::uint32_t k = 0; k < nl.count(a); ++k) {
       const std::size_t e = k * nl.stride() + a;
       const Vec3 t = tangential ? s.tangential_history[e] : Vec3{}, r = rolling ? s.rolling_history[e] : Vec3{};
-      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
+      if (is_positive_zero(t) && is_positive_zero(r)) continue;
       const std::uint32_t b = nl.indices()[e];
       out->insert(out->end(), {static_cast<double>(gid ? gid[a] : a), static_cast<double>(gid ? gid[b] : b)});
       put(*out, t);
@@ -210,6 +210,7 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   }
   const double max_radius = total_ ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
   const double skin = full.neighbours.skin();
+  uniform_radius_ = full.neighbours.uniform_radius();
   reach_ = 2.0 * max_radius + skin;
   for (int r = 1; r + 1 < ranks; ++r) {
     if (bounds[r + 1] - bounds[r] <= reach_ + skin) {
@@ -242,8 +243,16 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   histories_.clear();
   list_histories(full, nullptr, [&](std::uint32_t i) { return mine(i) ? &histories_ : nullptr; });
   choose_ghosts();
-  local_.rebuild_neighbours();
+  rebuild_lists();
   restore_histories(local_, histories_);
+  std::vector<double>().swap(histories_);  // (64 B a spring: not kept between rebuilds)
+}
+
+void SlabDomain::rebuild_lists() {
+  local_.rebuild_neighbours();
+  // a kernel may take a shortcut for equal radii (the effective radius r / 2): only where the
+  // whole packing has them, as in one process, not where this slab and its ghosts happen to
+  if (!uniform_radius_) local_.neighbours.forget_uniform_radius();
 }
 
 void SlabDomain::migrate() {
@@ -384,7 +393,7 @@ void SlabDomain::share_ghost_springs() {
       const std::uint32_t b = nl.indices()[e];
       if (b < owned || s.global_id[b] < s.global_id[a]) continue;
       const Vec3 t = tangential ? s.tangential_history[e] : Vec3{}, r = rolling ? s.rolling_history[e] : Vec3{};
-      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
+      if (is_positive_zero(t) && is_positive_zero(r)) continue;
       std::vector<double>& out = b < owned + from_down_ ? out_down_ : out_up_;
       out.insert(out.end(), {static_cast<double>(s.global_id[a]), static_cast<double>(s.global_id[b])});
       put(out, t);
@@ -408,8 +417,9 @@ void SlabDomain::rebuild() {
   migrate();
   choose_ghosts();
   local_.cache.block_start.clear();
-  local_.rebuild_neighbours();
+  rebuild_lists();
   restore_histories(local_, histories_);
+  std::vector<double>().swap(histories_);  // (64 B a spring: not kept between rebuilds)
 }
 
 bool SlabDomain::step(double dt, ForceSample* sample, bool stop, bool next_step_follows) {

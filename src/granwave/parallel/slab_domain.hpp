@@ -78,6 +78,7 @@ class SlabDomain {
  private:
   void rebuild();           // migrate, choose ghosts, rebuild the lists
   void migrate();
+  void rebuild_lists();  // the neighbour lists, with the whole packing's uniform-radius flag
   void choose_ghosts();
   void refresh_ghosts();
   void share_ghost_springs();  // (with the velocities) into system.ghost_springs, for a contact snapshot
@@ -88,6 +89,7 @@ class SlabDomain {
   std::size_t total_ = 0;
   double z_lo_ = 0.0, z_hi_ = 0.0, reach_ = 0.0;
   bool send_velocities_ = false;
+  bool uniform_radius_ = false;  // every sphere of the whole packing has one radius
   bool rotations_ = false;   // the particles carry a rotational state (migrants take it along)
   bool send_spins_ = false;  // the law reads the spins: ghosts get them with each refresh
   std::vector<double> histories_;  // spring histories between the migration and the rebuild

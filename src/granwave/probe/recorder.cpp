@@ -53,7 +53,8 @@ void LayerSums::fill(const System& system, const ForceSample& forces, int layers
   const std::size_t L = static_cast<std::size_t>(layers);
   const Particles& p = system.particles;
   // (a law without torques leaves every spin as it was: nothing to record)
-  const bool spins = system.law.makes_torques() && !p.angular_velocity.empty();
+  // (has_rotations: true for a rank that holds no particle, so that every rank sums as many values)
+  const bool spins = system.law.makes_torques() && p.has_rotations();
   const bool shared = forces.geometry.slab_thickness > 0.0;
   const std::size_t S = stress_values(forces.geometry);
   values.assign(S + motion_values(layers) + (L + 2) + L + (spins ? 3 * L : 0), 0.0);

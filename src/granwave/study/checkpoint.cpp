@@ -32,7 +32,7 @@ void gather_histories(const System& system, Checkpoint& c) {
     for (std::uint32_t s = 0; s < nl.count(a); ++s) {
       const std::size_t e = s * nl.stride() + a;
       const Vec3 t = tangential ? system.tangential_history[e] : Vec3{}, r = rolling ? system.rolling_history[e] : Vec3{};
-      if (norm2(t) == 0.0 && norm2(r) == 0.0) continue;
+      if (is_positive_zero(t) && is_positive_zero(r)) continue;
       c.first.push_back(a);
       c.second.push_back(nl.indices()[e]);
       c.history.push_back(t);

@@ -107,8 +107,10 @@ class WaveStepping {
         drive_(wave_pulse(config), config.wave.excited_layer, source_axis(config), config.wave.time_step, source_spins(config)),
         // Checkpoints fall on sampling steps, right after the blow-up check: a checkpoint is a good state.
         checkpoint_every_(options.checkpoint_every > 0 ? ((options.checkpoint_every + every_ - 1) / every_) * every_ : 0),
-        // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny)
-        vtk_(options.vtk, dt_, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny),
+        // VTK frames: per-particle stress with each particle's share of its layer, Lx Ly d / (nx ny),
+        // a random packing's box tiled copies x copies times across
+        vtk_(options.vtk, dt_, geometry.volume / (static_cast<double>(config.packing.nx) * config.packing.ny *
+                                                  config.packing.copies * config.packing.copies),
              options.comm),
         comm_(options.comm ? *options.comm : single_process_) {
     if (comm_.distributed()) {
