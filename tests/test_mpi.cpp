@@ -61,10 +61,11 @@ fs::path random_case() {
                               "target_pressure = 1e4\nseed = 2\n[wave]\nduration = 2e-4\n");
 }
 
-// Friction and rolling resistance on the relaxed lattice, an S wave (the source slab moves along
-// x): tangential and rolling springs, spins in the ghosts.
+// Friction and rolling resistance on the monodisperse lattice (at rest as built: the relaxation
+// of a polydisperse one with friction costs minutes under the sanitizers), an S wave (the source
+// slab moves along x): tangential and rolling springs, spins in the ghosts.
 fs::path frictional_case() {
-  return write_case("frictional", "[packing]\nlayers = 24\npolydispersity = 1.0\nseed = 5\n[contact]\n"
+  return write_case("frictional", "[packing]\nlayers = 24\n[contact]\n"
                                   "tangential_stiffness = 5e4\nfriction = 0.3\nrolling_stiffness = 2e4\n"
                                   "rolling_friction = 0.1\n[wave]\nmode = \"s\"\nduration = 2e-4\n");
 }
