@@ -105,29 +105,28 @@ void sort_by_global_id(System& s) {
   select(s, order);
 }
 
-// The non-zero spring histories of the rows `s` lists, as records (kHistory doubles each:
-// global ids of the owner and its neighbour, then the tangential and rolling springs), each
-// into the buffer `destination(row)` names (nullptr: dropped). gid: the global ids (nullptr: the
-// indices are).
+// The spring histories of the pairs `s` lists that are not exactly zero, as records (kHistory
+// doubles each: global ids of the owner and its neighbour, then the tangential and rolling
+// springs), each into the buffer `destination(row, neighbour)` names (nullptr: dropped). gid:
+// the global ids (nullptr: the indices are).
 template <class Destination>
 void list_histories(const System& s, const std::uint32_t* gid, Destination&& destination) {
   const bool tangential = s.law.has_tangential(), rolling = s.law.has_rolling();
   const NeighbourList& nl = s.neighbours;
   const std::size_t entries = nl.entries();
   if ((tangential && s.tangential_history.size() != entries) || (rolling && s.rolling_history.size() != entries)) return;
-  for (std::uint32_t a = 0; a < nl.rows(); ++a) {
-    std::vector<double>* out = destination(a);
-    if (!out) continue;
+  for (std::uint32_t a = 0; a < nl.rows(); ++a)
     for (std::uint32_t k = 0; k < nl.count(a); ++k) {
       const std::size_t e = k * nl.stride() + a;
+      const std::uint32_t b = nl.indices()[e];
+      std::vector<double>* out = destination(a, b);
+      if (!out) continue;
       const Vec3 t = tangential ? s.tangential_history[e] : Vec3{}, r = rolling ? s.rolling_history[e] : Vec3{};
       if (is_positive_zero(t) && is_positive_zero(r)) continue;
-      const std::uint32_t b = nl.indices()[e];
       out->insert(out->end(), {static_cast<double>(gid ? gid[a] : a), static_cast<double>(gid ? gid[b] : b)});
       put(*out, t);
       put(*out, r);
     }
-  }
 }
 
 // Sorts history records by (owner, neighbour).
@@ -241,11 +240,9 @@ SlabDomain::SlabDomain(const Communicator& comm, const System& full) : comm_(com
   }
   // the springs of the whole system's pairs (a resumed run's), for this slab's rows
   histories_.clear();
-  list_histories(full, nullptr, [&](std::uint32_t i) { return mine(i) ? &histories_ : nullptr; });
+  list_histories(full, nullptr, [&](std::uint32_t i, std::uint32_t) { return mine(i) ? &histories_ : nullptr; });
   choose_ghosts();
   rebuild_lists();
-  restore_histories(local_, histories_);
-  std::vector<double>().swap(histories_);  // (64 B a spring: not kept between rebuilds)
 }
 
 void SlabDomain::rebuild_lists() {
@@ -253,6 +250,8 @@ void SlabDomain::rebuild_lists() {
   // a kernel may take a shortcut for equal radii (the effective radius r / 2): only where the
   // whole packing has them, as in one process, not where this slab and its ghosts happen to
   if (!uniform_radius_) local_.neighbours.forget_uniform_radius();
+  restore_histories(local_, histories_);
+  std::vector<double>().swap(histories_);  // (64 B a spring: not kept between rebuilds)
 }
 
 void SlabDomain::migrate() {
@@ -271,7 +270,7 @@ void SlabDomain::migrate() {
   // the spring histories of the owned rows: kept, or sent along with their particle
   histories_.clear();
   std::vector<double> histories_down, histories_up;
-  list_histories(s, s.global_id.data(), [&](std::uint32_t i) {
+  list_histories(s, s.global_id.data(), [&](std::uint32_t i, std::uint32_t) {
     const double z = p.position[i].z;
     return z < z_lo_ ? &histories_down : z >= z_hi_ ? &histories_up : &histories_;
   });
@@ -380,25 +379,15 @@ void SlabDomain::share_ghost_velocities() {
 void SlabDomain::share_ghost_springs() {
   System& s = local_;
   s.ghost_springs.clear();
-  const bool tangential = s.law.has_tangential(), rolling = s.law.has_rolling();
-  if (!tangential && !rolling) return;
+  if (!s.law.has_tangential() && !s.law.has_rolling()) return;
   // the non-zero springs of the owned rows' pairs with a ghost of a higher id (the contact
   // snapshot of the ghost's rank sees them from the ghost's end), to the rank the ghost came from
-  const NeighbourList& nl = s.neighbours;
   const std::size_t owned = s.owned();
   out_down_.clear(), out_up_.clear();
-  for (std::uint32_t a = 0; a < nl.rows(); ++a)
-    for (std::uint32_t slot = 0; slot < nl.count(a); ++slot) {
-      const std::size_t e = slot * nl.stride() + a;
-      const std::uint32_t b = nl.indices()[e];
-      if (b < owned || s.global_id[b] < s.global_id[a]) continue;
-      const Vec3 t = tangential ? s.tangential_history[e] : Vec3{}, r = rolling ? s.rolling_history[e] : Vec3{};
-      if (is_positive_zero(t) && is_positive_zero(r)) continue;
-      std::vector<double>& out = b < owned + from_down_ ? out_down_ : out_up_;
-      out.insert(out.end(), {static_cast<double>(s.global_id[a]), static_cast<double>(s.global_id[b])});
-      put(out, t);
-      put(out, r);
-    }
+  list_histories(s, s.global_id.data(), [&](std::uint32_t a, std::uint32_t b) -> std::vector<double>* {
+    if (b < owned || s.global_id[b] < s.global_id[a]) return nullptr;
+    return b < owned + from_down_ ? &out_down_ : &out_up_;
+  });
   comm_.exchange(out_down_, out_up_, in_down_, in_up_);
   for (const std::vector<double>* in : {&in_down_, &in_up_})
     for (std::size_t k = 0; k + kHistory <= in->size(); k += kHistory) {
@@ -418,8 +407,6 @@ void SlabDomain::rebuild() {
   choose_ghosts();
   local_.cache.block_start.clear();
   rebuild_lists();
-  restore_histories(local_, histories_);
-  std::vector<double>().swap(histories_);  // (64 B a spring: not kept between rebuilds)
 }
 
 bool SlabDomain::step(double dt, ForceSample* sample, bool stop, bool next_step_follows) {
@@ -459,7 +446,7 @@ SlabDomain::State SlabDomain::gather() const {
   }
   const std::vector<double> all = comm_.gather(mine);
   std::vector<double> springs;
-  list_histories(local_, local_.global_id.data(), [&](std::uint32_t) { return &springs; });
+  list_histories(local_, local_.global_id.data(), [&](std::uint32_t, std::uint32_t) { return &springs; });
   const std::vector<double> all_springs = comm_.gather(springs);
   State s;
   if (!comm_.root()) return s;

@@ -78,7 +78,7 @@ class SlabDomain {
  private:
   void rebuild();           // migrate, choose ghosts, rebuild the lists
   void migrate();
-  void rebuild_lists();  // the neighbour lists, with the whole packing's uniform-radius flag
+  void rebuild_lists();  // the neighbour lists (with the whole packing's uniform-radius flag) and their springs
   void choose_ghosts();
   void refresh_ghosts();
   void share_ghost_springs();  // (with the velocities) into system.ghost_springs, for a contact snapshot
