@@ -4,10 +4,12 @@
 
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <sstream>
 
 #include "granwave/io/hdf5_util.hpp"
@@ -300,6 +302,34 @@ TEST(Cli, AQuietPaperPrintsItsTableAndNoLineOfTheFigureScripts) {
   EXPECT_EQ(o.output.find("[granwave]"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("| da/delta |"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("table -> "), std::string::npos) << o.output;
+}
+
+// A random packing's summary counts its spheres from packing.h5 (not nx ny layers, which are
+// lengths in diameters there), and a box tiled 2 x 2 holds four times the spheres of one box.
+TEST(Cli, SummaryOfARandomPackingCountsItsSpheresAndItsCopies) {
+  std::map<int, std::pair<long, long>> counted;  // copies -> mobile, frozen
+  for (const int copies : {1, 2}) {
+    const fs::path config = workdir() / fmt::format("summary-random-{}.toml", copies);
+    std::ofstream(config) << "name = \"sand\"\n[packing]\nkind = \"random\"\nnx = 4\nny = 4\nlayers = 6\nradius_spread = 0.2\n"
+                          << "target_pressure = 1e4\nseed = 5\ncopies = " << copies << "\n";
+    const fs::path dir = workdir() / fmt::format("summary-random-{}", copies);
+    ASSERT_EQ(run_granwave("relax " + config.string() + " --out " + dir.string() + " --force --quiet --threads 1").code, 0);
+    const Outcome o = run_granwave("summary " + dir.string());
+    ASSERT_EQ(o.code, 0) << o.output;
+    const std::string head = copies > 1 ? "packing: random, 4 x 4 diameters x 6 slabs, tiled 2 x 2 across x and y: "
+                                        : "packing: random, 4 x 4 diameters x 6 slabs: ";
+    const std::size_t at = o.output.find(head);
+    ASSERT_NE(at, std::string::npos) << o.output;
+    long mobile = 0, frozen = 0;
+    ASSERT_EQ(std::sscanf(o.output.c_str() + at + head.size(), "%ld mobile particles (+ %ld in the frozen slabs)", &mobile, &frozen), 2)
+        << o.output;
+    H5::H5File p = h5::open_checked((dir / "packing.h5").string(), "granwave-packing");
+    EXPECT_EQ(mobile + frozen, static_cast<long>(h5::read_doubles(p, "radius", "packing.h5").data.size())) << o.output;
+    EXPECT_GT(frozen, 0) << "frozen slabs at both ends";
+    counted[copies] = {mobile, frozen};
+  }
+  EXPECT_EQ(counted[2].first, 4 * counted[1].first);
+  EXPECT_EQ(counted[2].second, 4 * counted[1].second);
 }
 
 TEST(Cli, SummaryGivesACasesHeadlineNumbersAndSaysHowToGetTheSpeeds) {

@@ -260,7 +260,12 @@ TEST(Mpi, CheckpointOfTwoRanksResumesOnThreeAndThenOnOneWithItsVtkFrames) {
   ASSERT_EQ(run(0, {"run", c.string(), "--out", out.string(), "--quiet", "--resume", "--vtk-every", "2.5e-4"}, log), 0)
       << read_text(log);
   expect_identical(one_process(c), out / "results.h5");
-  EXPECT_FALSE(fs::exists(out / ".granwave-partial")) << "every frame and piece was moved into place";
+  std::string left;  // what the staging folder still holds, if anything
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(out / ".granwave-partial", ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
+    left += " " + fs::relative(it->path(), out, ec).string();
+  EXPECT_FALSE(fs::exists(out / ".granwave-partial")) << "every frame and piece was moved into place; left:" << left;
   const std::string pvd = read_text(out / "vtk" / "particles.pvd");
   std::size_t frames = 0;
   for (std::size_t at = pvd.find("file=\""); at != std::string::npos; at = pvd.find("file=\"", at + 1), ++frames) {

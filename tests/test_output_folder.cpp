@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -240,6 +241,31 @@ TEST(OutputFolder, TemporariesOfDeadProcessesAreRemovedAndThoseOfLiveOnesKept) {
   EXPECT_FALSE(fs::exists(s / "out" / dead));
   EXPECT_TRUE(fs::exists(s / "out" / live));
   EXPECT_FALSE(fs::exists(s / "out" / kPartialFolder));
+}
+
+// A writer killed mid-file whose parent has not reaped it yet (an MPI rank killed by its
+// launcher, under an init that does not reap) is a zombie: dead, though kill(pid, 0) succeeds.
+// Its temporary is removed like a dead one's.
+TEST(OutputFolder, TheTemporaryOfAKilledWriterNotYetReapedIsRemoved) {
+  const fs::path s = sandbox("zombie");
+  write_file(s / "small.toml", kSmall);
+  const pid_t zombie = ::fork();
+  if (zombie == 0) ::_exit(0);
+  const auto zombie_state = [&] {
+    std::ifstream in(fmt::format("/proc/{}/stat", zombie));
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t close = stat.rfind(')');
+    return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] == 'Z';
+  };
+  for (int i = 0; i < 2000 && !zombie_state(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(zombie_state()) << "the child did not become a zombie";
+  ASSERT_EQ(::kill(zombie, 0), 0) << "a zombie still answers kill(pid, 0)";
+  const std::string name = fmt::format("particles_0003_r2.vtu.tmp-{}", zombie);
+  write_file(s / "out" / kPartialFolder / "run" / "vtk" / name, "half a piece");
+  const Outcome o = run_cli({"run", "small.toml", "--out", "out", "--quiet"}, s);
+  ::waitpid(zombie, nullptr, 0);
+  ASSERT_EQ(o.code, 0) << o.log;
+  EXPECT_FALSE(fs::exists(s / "out" / kPartialFolder)) << "the zombie's temporary is kept";
 }
 
 TEST(OutputFolder, AnInterruptedRunIsNotDiscardedWithoutForce) {

@@ -67,9 +67,15 @@ pid_t temporary_owner(const std::string& name) {
   return static_cast<pid_t>(std::stol(pid));
 }
 
+// Whether `pid` is a running process. A zombie (dead, not yet reaped: an MPI rank killed while
+// it wrote, whose launcher is gone, under an init that does not reap) is not one.
 bool process_alive(pid_t pid) {
   if (pid == ::getpid()) return true;
-  return ::kill(pid, 0) == 0 || errno == EPERM;
+  if (::kill(pid, 0) != 0 && errno != EPERM) return false;
+  const std::string stat = first_bytes(fmt::format("/proc/{}/stat", pid), 1024);  // "PID (COMM) STATE ..."
+  const std::size_t close = stat.rfind(')');
+  if (close != std::string::npos && close + 2 < stat.size() && (stat[close + 2] == 'Z' || stat[close + 2] == 'X')) return false;
+  return true;
 }
 
 // This process's command line, for the lock file ("granwave run case.toml --out out").
@@ -328,6 +334,8 @@ void OutputFolder::commit() {
   }
   if (!settings_.checkpoint.empty()) fs::remove(partial() / settings_.checkpoint, ec);  // the results are complete
   committed_ = true;
+  // temporaries of a resumed run's interrupted writers that were still dying when it started
+  remove_dead_temporaries();
   for (const auto& dir : {partial() / "vtk", partial() / "figures", partial(), folder_ / kPartialFolder}) remove_if_empty(dir);
 }
 

@@ -23,8 +23,14 @@ void take_case(CaseSummary& s, const std::string& config_toml, const std::string
   s.nx = c.packing.nx;
   s.ny = c.packing.ny;
   s.layers = c.packing.layers;
-  s.mobile_particles = static_cast<std::int64_t>(c.packing.nx) * c.packing.ny * c.packing.layers;
-  s.frozen_particles = c.packing.boundary_z == "frozen_layers" ? 2 * static_cast<std::int64_t>(c.packing.nx) * c.packing.ny : 0;
+  s.random = c.packing.random();
+  s.copies = c.packing.copies;
+  if (s.random) {
+    s.mobile_particles = s.frozen_particles = -1;  // until a file counts them
+  } else {
+    s.mobile_particles = static_cast<std::int64_t>(c.packing.nx) * c.packing.ny * c.packing.layers;
+    s.frozen_particles = c.packing.boundary_z == "frozen_layers" ? 2 * static_cast<std::int64_t>(c.packing.nx) * c.packing.ny : 0;
+  }
   s.polydispersity = c.packing.polydispersity;
   s.seed = c.packing.seed;
   s.contact_law = contact_law(c).describe();
@@ -101,6 +107,14 @@ void read_analysis(CaseSummary& s, const fs::path& path, const std::string& resu
   }
 }
 
+// The mobile and frozen particles of a file's per-particle `frozen` flags.
+void count_particles(CaseSummary& s, const H5::Group& group, const std::string& file) {
+  const auto frozen = h5::read_bytes(group, "frozen", file);
+  s.frozen_particles = 0;
+  for (const std::uint8_t f : frozen.data) s.frozen_particles += f != 0 ? 1 : 0;
+  s.mobile_particles = static_cast<std::int64_t>(frozen.data.size()) - s.frozen_particles;
+}
+
 // "3" for 3.0, "0.5" for 0.5: the polydispersity as the case file writes it.
 std::string number(double v) { return fmt::format("{}", v); }
 
@@ -141,6 +155,7 @@ CaseSummary read_case_summary(const fs::path& folder) {
     const std::string file = packing.string();
     const H5::H5File p = h5::open_checked(file, "granwave-packing");
     if (!s.has_results) take_case(s, h5::read_string_attribute(p, "config", file), file + " (config attribute)");
+    count_particles(s, p, file);  // (the results' case, read after, keeps these counts)
     s.relaxation_steps = h5::read_int_attribute(p, "relaxation_steps", file);
     s.residual_ratio = h5::read_double_attribute(p, "residual_ratio", file);
     s.coordination_number = h5::read_double_attribute(p, "coordination_number", file);
@@ -164,6 +179,8 @@ CaseSummary read_case_summary(const fs::path& folder) {
     s.sample_interval = h5::read_double_attribute(r, "sample_interval", file);
     s.velocity = h5::read_double_attribute(r, "velocity", file);
     s.samples = static_cast<std::int64_t>(h5::read_doubles(r, "time", file).data.size());
+    if (!s.has_packing && r.nameExists("contacts") && r.openGroup("contacts").nameExists("frozen"))
+      count_particles(s, r.openGroup("contacts"), file);
     if (h5::has_attribute(r, "checksum")) checksum = h5::read_string_attribute(r, "checksum", file);
     if (fs::exists(analysis, ec)) read_analysis(s, analysis, checksum);
   }
@@ -172,9 +189,19 @@ CaseSummary read_case_summary(const fs::path& folder) {
 
 std::string format_case_summary(const CaseSummary& s) {
   std::string out = fmt::format("case {} ({})\n", s.name, s.folder.string());
-  out += fmt::format("  packing: {} x {} x {} layers: {} mobile particles{}, da/delta = {}, seed {}\n", s.nx, s.ny, s.layers,
-                     s.mobile_particles, s.frozen_particles > 0 ? fmt::format(" (+ {} in the frozen layers)", s.frozen_particles) : "",
-                     number(s.polydispersity), s.seed);
+  const std::string counts =
+      s.mobile_particles < 0 ? std::string("particles counted in the packing it ran from")
+                             : fmt::format("{} mobile particles{}", s.mobile_particles,
+                                           s.frozen_particles > 0 ? fmt::format(" (+ {} in the frozen {})", s.frozen_particles,
+                                                                                s.random ? "slabs" : "layers")
+                                                                  : "");
+  if (s.random) {
+    out += fmt::format("  packing: random, {} x {} diameters x {} slabs{}: {}, seed {}\n", s.nx, s.ny, s.layers,
+                       s.copies > 1 ? fmt::format(", tiled {} x {} across x and y", s.copies, s.copies) : "", counts, s.seed);
+  } else {
+    out += fmt::format("  packing: {} x {} x {} layers: {}, da/delta = {}, seed {}\n", s.nx, s.ny, s.layers, counts,
+                       number(s.polydispersity), s.seed);
+  }
   out += fmt::format("  contact law: {}\n", s.contact_law);
   if (s.has_packing) {
     out += fmt::format("  relaxation: {} FIRE steps, residual {:.3g} x mean contact force\n", s.relaxation_steps, s.residual_ratio);

@@ -25,6 +25,10 @@ struct CaseSummary {
   std::string name;
   // the case (config attribute of results.h5, or of packing.h5 without results)
   int nx = 0, ny = 0, layers = 0;
+  bool random = false;  // packing.kind = "random": nx, ny in mean diameters, layers = slabs
+  int copies = 1;       // a random box tiled copies x copies across x and y
+  // counted from packing.h5 (or results.h5's contact network); for a lattice without either,
+  // from the case; -1: not known (a random packing's count is the compression's)
   std::int64_t mobile_particles = 0, frozen_particles = 0;
   double polydispersity = 0.0;  // da/delta
   std::int64_t seed = 0;
