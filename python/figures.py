@@ -346,13 +346,24 @@ def fig_freq_space(case, out, fmax, norm):
     return save_atomically(fig, os.path.join(out, f"freq_space_{case.tag}.png"))
 
 
+def dispersion_lines(case, cols):
+    """The analytic lines of the dispersion map, as (label, frequency [Hz] per q of cols): the
+    monodisperse lattice's relation, for a lattice only. A random packing has no such relation
+    (its slabs are no lattice layers), so none is drawn over its map."""
+    if case.res.packing_kind == "random":
+        return []
+    label = ("monodisperse lattice: f = (1/\u03c0)\u221a(2k/m) |sin(qd/2)|"
+             + (", k = (k$_n$ + k$_t$)/2 (S)" if case.ana.mode != "p" else ""))
+    return [(label, case.ana.dispersion_analytic[cols])]
+
+
 def fig_dispersion(case, out, fmax, decades, negative_q=False):
     ana = case.ana
     q, f = ana.dispersion_wavenumber, ana.dispersion_frequency
     cols = np.ones(q.size, bool) if negative_q else (q >= 0)
     sel = f <= fmax
     a = np.abs(ana.dispersion_amplitude[sel][:, cols])    # [nfd][nq]
-    analytic = ana.dispersion_analytic[cols]
+    lines = dispersion_lines(case, cols)
     ridge = ana.ridge_frequency[cols]
     branches = ana.lattice_frequency[cols] if ana.lattice_frequency is not None else None
     kinds = ana.lattice_kind[cols] if ana.lattice_kind is not None else None
@@ -362,9 +373,8 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
     norm = log_norm([a], decades)
     m = ax.pcolormesh(q / 1e3, f[sel] / 1e3, np.clip(a, norm.vmin, None), norm=norm, cmap="magma",
                       shading="nearest", rasterized=True)
-    ax.plot(q / 1e3, analytic / 1e3, color="cyan", ls="--", lw=1.3,
-            label="monodisperse lattice: f = (1/\u03c0)\u221a(2k/m) |sin(qd/2)|"
-                  + (", k = (k$_n$ + k$_t$)/2 (S)" if case.ana.mode != "p" else ""))
+    for label, line in lines:
+        ax.plot(q / 1e3, line / 1e3, color="cyan", ls="--", lw=1.3, label=label)
     if branches is not None:
         # the lattice's six branches with spins (tangential and rolling springs): P, S and the
         # rotational ones with their gap, as points coloured by what each mode mostly is
@@ -387,8 +397,8 @@ def fig_dispersion(case, out, fmax, decades, negative_q=False):
         mean_dev = rs.get("mean_abs_deviation", float("nan"))
         max_dev = rs.get("max_abs_deviation", float("nan"))
         ax.plot(q[inside] / 1e3, ridge[inside] / 1e3, "o", ms=3, mfc="none", mec="lime", mew=0.8,
-                label=f"ridge (maximum over f per q, qd/\u03c0 \u2264 {rs.get('q_max', np.nan) * d / math.pi:.2f}): "
-                      f"|ridge/lattice \u2212 1| mean {mean_dev:.2%}, max {max_dev:.2%}")
+                label=f"ridge (maximum over f per q, qd/\u03c0 \u2264 {rs.get('q_max', np.nan) * d / math.pi:.2f})"
+                      + (f": |ridge/lattice \u2212 1| mean {mean_dev:.2%}, max {max_dev:.2%}" if lines else ""))
     ax.set_xlim(float(np.min(q)) / 1e3, float(np.max(q)) / 1e3)
     ax.set_ylim(0, fmax / 1e3)
     ax.set_xlabel("wavenumber q [rad/mm]" + ("  (q > 0: towards +z)" if negative_q else ""))

@@ -89,6 +89,7 @@ class Results:
     tangential_stiffness: float = 0.0   # k_t of the lattice contact [N/m]
     sigma_xz: Optional[np.ndarray] = None   # [nt][nl] Pa, the S wave's component (mode "s" only)
     layer_spin: Optional[np.ndarray] = None  # [nt][nl][3] rad/s, mean spin per layer (laws with torques only)
+    packing_kind: str = "fcc"    # packing.kind: "fcc" (a lattice) or "random"; earlier builds: "fcc"
 
     @property
     def signal_stress(self):
@@ -113,6 +114,8 @@ class Results:
 
     @property
     def label(self):
+        if self.packing_kind == "random":  # da/delta is a lattice's polydispersity
+            return f"{self.name} (random packing)"
         return f"{self.name} (da/\u03b4 = {self.polydispersity:g})"
 
 
@@ -153,6 +156,7 @@ def read_results(path_or_dir):
             sigma_xz=(np.asarray(_need(f, path, "stress")[:, :, 0, 2], dtype=float)
                       if _str(a.get("mode", "p")) == "s" else None),
             layer_spin=np.asarray(f["layer_spin"][()], dtype=float) if "layer_spin" in f else None,
+            packing_kind=_str(a.get("packing_kind", "fcc")),
         )
 
 

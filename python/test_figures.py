@@ -108,6 +108,23 @@ def check_versions(folder):
               "version 2: granwave_h5.units reads the datasets' units")
 
 
+def check_dispersion_lines(folder):
+    """The dispersion map's analytic line is the monodisperse lattice's: drawn over a lattice's map
+    (results.h5 packing_kind "fcc"), not over a random packing's, whose slabs are no layers."""
+    sys.path.insert(0, HERE)
+    import dataclasses
+    import figures
+    import numpy as np
+    case = figures.Case(folder)
+    cols = case.ana.dispersion_wavenumber >= 0
+    lines = figures.dispersion_lines(case, cols)
+    check(case.res.packing_kind == "fcc" and len(lines) == 1 and "monodisperse lattice" in lines[0][0]
+          and np.array_equal(lines[0][1], case.ana.dispersion_analytic[cols]),
+          "a lattice's dispersion map carries the monodisperse lattice's relation", repr(lines)[:200])
+    case.res = dataclasses.replace(case.res, packing_kind="random")
+    check(figures.dispersion_lines(case, cols) == [], "a random packing's dispersion map carries no lattice relation")
+
+
 def check_png(figdir, png):
     path = os.path.join(figdir, png)
     if not check(os.path.isfile(path), f"{png} exists"):
@@ -230,6 +247,7 @@ def main():
                 folders.append(folder)
         if folders:
             check_versions(folders[0])
+            check_dispersion_lines(folders[0])
         if len(folders) == len(CASES):
             figdir = os.path.join(tmp, "figs")
             # as `granwave paper` calls it, --require-analysis included

@@ -428,6 +428,9 @@ TEST(ContactConfig, HertzKeysBuildTheirLawAndMeaninglessCombinationsAreRefused) 
            {"[contact]\ntangential = \"mindlin\"\n", "contact.model = \"hertz\""},
            {"[contact]\ntangential = \"none\"\ntangential_stiffness = 1e4\n", "contact.tangential = \"linear\""},
            {"[contact]\ntangential = \"linear\"\n", "contact.tangential_stiffness > 0"},
+           // a tangential spring without friction: its Coulomb limit mu F_n is 0, it never pushes
+           {"[contact]\ntangential_stiffness = 5e4\n", "contact.friction > 0"},
+           {"[contact]\nmodel = \"hertz\"\nyoungs_modulus = 7e10\ntangential = \"mindlin\"\nfriction = 0\n", "contact.friction > 0"},
            {"[contact]\ndamping = 0.01\nrestitution = 0.5\n", "keep one"},
            {"[contact]\nrolling_stiffness = 1e3\n", "contact.rolling_friction"},
            {"[contact]\nmodel = \"hertz\"\nyoungs_modulus = 7e10\npoisson_ratio = 0.7\n", "contact.poisson_ratio"},

@@ -898,6 +898,12 @@ void validate_contact_law(const Config& c) {
                             "stiffness 8 G* sqrt(R* delta) follows from youngs_modulus and poisson_ratio; remove "
                             "tangential_stiffness (or set it to 0), or use tangential = \"linear\"", k.tangential_stiffness));
   }
+  if ((k.tangential == "linear" || k.tangential == "mindlin") && !(k.friction > 0.0)) {
+    throw Error(fmt::format("contact.tangential = \"{}\" with contact.friction = 0: the spring's Coulomb limit mu F_n is then 0, "
+                            "so it never carries a force (while the theory would count its stiffness); set "
+                            "contact.friction > 0 (e.g. 0.5), or contact.tangential = \"none\"{}",
+                            k.tangential, k.tangential == "linear" ? " and tangential_stiffness = 0" : ""));
+  }
   if (!hertz && k.youngs_modulus > 0.0 && k.tangential != "mindlin") {
     throw Error(fmt::format("contact.youngs_modulus = {:.4g} Pa is not used by contact.model = \"linear\" (its stiffness is "
                             "contact.stiffness): set contact.model = \"hertz\", or remove youngs_modulus", k.youngs_modulus));
