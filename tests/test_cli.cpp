@@ -306,27 +306,43 @@ TEST(Cli, AQuietPaperPrintsItsTableAndNoLineOfTheFigureScripts) {
 
 // A random packing's summary counts its spheres from packing.h5 (not nx ny layers, which are
 // lengths in diameters there), and a box tiled 2 x 2 holds four times the spheres of one box.
+// The same counts come from a folder with the packing and the results, and from one with the
+// results alone (a run from --packing: its contact network's flags).
 TEST(Cli, SummaryOfARandomPackingCountsItsSpheresAndItsCopies) {
+  // "mobile particles (+ frozen)" of the summary of dir, after its packing line `head`
+  auto summary_counts = [](const fs::path& dir, const std::string& head) -> std::pair<long, long> {
+    const Outcome o = run_granwave("summary " + dir.string());
+    EXPECT_EQ(o.code, 0) << o.output;
+    const std::size_t at = o.output.find(head);
+    long mobile = -1, frozen = -1;
+    if (at == std::string::npos ||
+        std::sscanf(o.output.c_str() + at + head.size(), "%ld mobile particles (+ %ld in the frozen slabs)", &mobile, &frozen) != 2)
+      ADD_FAILURE() << dir << ": no counts after '" << head << "'\n" << o.output;
+    return {mobile, frozen};
+  };
   std::map<int, std::pair<long, long>> counted;  // copies -> mobile, frozen
   for (const int copies : {1, 2}) {
     const fs::path config = workdir() / fmt::format("summary-random-{}.toml", copies);
     std::ofstream(config) << "name = \"sand\"\n[packing]\nkind = \"random\"\nnx = 4\nny = 4\nlayers = 6\nradius_spread = 0.2\n"
-                          << "target_pressure = 1e4\nseed = 5\ncopies = " << copies << "\n";
+                          << "target_pressure = 1e4\nseed = 5\ncopies = " << copies << "\n[wave]\nduration = 2e-5\n";
     const fs::path dir = workdir() / fmt::format("summary-random-{}", copies);
     ASSERT_EQ(run_granwave("relax " + config.string() + " --out " + dir.string() + " --force --quiet --threads 1").code, 0);
-    const Outcome o = run_granwave("summary " + dir.string());
-    ASSERT_EQ(o.code, 0) << o.output;
     const std::string head = copies > 1 ? "packing: random, 4 x 4 diameters x 6 slabs, tiled 2 x 2 across x and y: "
                                         : "packing: random, 4 x 4 diameters x 6 slabs: ";
-    const std::size_t at = o.output.find(head);
-    ASSERT_NE(at, std::string::npos) << o.output;
-    long mobile = 0, frozen = 0;
-    ASSERT_EQ(std::sscanf(o.output.c_str() + at + head.size(), "%ld mobile particles (+ %ld in the frozen slabs)", &mobile, &frozen), 2)
-        << o.output;
+    counted[copies] = summary_counts(dir, head);
+    const auto [mobile, frozen] = counted[copies];
     H5::H5File p = h5::open_checked((dir / "packing.h5").string(), "granwave-packing");
-    EXPECT_EQ(mobile + frozen, static_cast<long>(h5::read_doubles(p, "radius", "packing.h5").data.size())) << o.output;
+    EXPECT_EQ(mobile + frozen, static_cast<long>(h5::read_doubles(p, "radius", "packing.h5").data.size()));
     EXPECT_GT(frozen, 0) << "frozen slabs at both ends";
-    counted[copies] = {mobile, frozen};
+    // the wave run beside its packing, and a run from --packing elsewhere (results.h5 alone)
+    ASSERT_EQ(run_granwave("run " + config.string() + " --packing " + (dir / "packing.h5").string() + " --out " + dir.string() +
+                           " --force --quiet --threads 1").code, 0);
+    EXPECT_EQ(summary_counts(dir, head), counted[copies]) << "packing.h5 and results.h5";
+    const fs::path alone = workdir() / fmt::format("summary-random-{}-results", copies);
+    ASSERT_EQ(run_granwave("run " + config.string() + " --packing " + (dir / "packing.h5").string() + " --out " + alone.string() +
+                           " --force --quiet --threads 1").code, 0);
+    ASSERT_FALSE(fs::exists(alone / "packing.h5"));
+    EXPECT_EQ(summary_counts(alone, head), counted[copies]) << "results.h5 alone";
   }
   EXPECT_EQ(counted[2].first, 4 * counted[1].first);
   EXPECT_EQ(counted[2].second, 4 * counted[1].second);

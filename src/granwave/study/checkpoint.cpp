@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <fmt/format.h>
-#include <functional>
 #include <tuple>
 
 #include "granwave/core/error.hpp"
@@ -127,25 +126,14 @@ void write_vec3(H5::Group& g, const std::string& name, const Vec3* data, hsize_t
   h5::write(g, name, n ? &data->x : nullptr, static_cast<std::size_t>(3 * n), {n, 3});
 }
 
-// The spring histories as pairs. `release`, when given, frees them once they are written: the
-// file is made in memory (h5::write_file_atomically) and its image copied out at the end, so
-// springs gathered for this file alone need not be held through that copy (for a large
-// frictional run they are about as large as the image).
-struct SpringsView {
-  const std::vector<std::uint32_t>& first;
-  const std::vector<std::uint32_t>& second;
-  const std::vector<Vec3>& history;
-  const std::vector<Vec3>& rolling_history;
-  std::function<void()> release;
-};
-
-void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const SpringsView& springs,
+// `springs`: the spring histories as pairs (first, second, history, rolling_history of a
+// Checkpoint). `owned`, when given (springs itself), has them freed once written: the file is
+// made in memory (h5::write_file_atomically) and its image copied out at the end, so springs
+// gathered for this file alone need not be held through that copy (for a large frictional run
+// they are about as large as the image).
+void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const Checkpoint& springs, Checkpoint* owned,
                            const Recording& rec, std::int64_t step, const std::string& config_toml,
                            const std::string& packing_file) {
-  const auto& first = springs.first;
-  const auto& second = springs.second;
-  const auto& history = springs.history;
-  const auto& rolling_history = springs.rolling_history;
   h5::write_file_atomically(path, "granwave-checkpoint", [&](H5::H5File& file) {
     h5::attribute(file, "config", config_toml);
     h5::attribute(file, "packing_file", packing_file);
@@ -158,17 +146,22 @@ void write_checkpoint_file(const std::filesystem::path& path, const StateView& s
     write_vec3(file, "torque", s.torque, s.torque ? s.n : 0);
     {
       H5::Group t = file.createGroup("tangential");
-      const hsize_t m = history.size();
+      const hsize_t m = springs.history.size();
       {
-        std::vector<std::int32_t> pair(first.begin(), first.end());
+        std::vector<std::int32_t> pair(springs.first.begin(), springs.first.end());
         h5::write(t, "first", pair, {m});
-        pair.assign(second.begin(), second.end());
+        pair.assign(springs.second.begin(), springs.second.end());
         h5::write(t, "second", pair, {m});
       }
-      write_vec3(t, "history", history.data(), m);
-      if (!rolling_history.empty()) write_vec3(t, "rolling_history", rolling_history.data(), m);
+      write_vec3(t, "history", springs.history.data(), m);
+      if (!springs.rolling_history.empty()) write_vec3(t, "rolling_history", springs.rolling_history.data(), m);
     }
-    if (springs.release) springs.release();
+    if (owned) {
+      std::vector<std::uint32_t>().swap(owned->first);
+      std::vector<std::uint32_t>().swap(owned->second);
+      std::vector<Vec3>().swap(owned->history);
+      std::vector<Vec3>().swap(owned->rolling_history);
+    }
     H5::Group r = file.createGroup("recording");
     const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);
     h5::attribute(r, "layers", static_cast<std::int64_t>(rec.layers));
@@ -189,8 +182,7 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
                         {c.position.size(), c.position.data(), c.velocity.data(),
                          c.angular_velocity.empty() ? nullptr : c.angular_velocity.data(), c.force.data(),
                          c.torque.empty() ? nullptr : c.torque.data()},
-                        {c.first, c.second, c.history, c.rolling_history, {}}, c.recording, c.step, c.config_toml,
-                        c.packing_file);
+                        c, nullptr, c.recording, c.step, c.config_toml, c.packing_file);
 }
 
 void save_checkpoint(const std::filesystem::path& path, const System& system, const Recording& recording,
@@ -203,14 +195,7 @@ void save_checkpoint(const std::filesystem::path& path, const System& system, co
                         {p.size(), p.position.data(), p.velocity.data(),
                          p.has_rotations() ? p.angular_velocity.data() : nullptr, p.force.data(),
                          p.has_rotations() ? p.torque.data() : nullptr},
-                        {histories.first, histories.second, histories.history, histories.rolling_history,
-                         [&histories] {
-                           std::vector<std::uint32_t>().swap(histories.first);
-                           std::vector<std::uint32_t>().swap(histories.second);
-                           std::vector<Vec3>().swap(histories.history);
-                           std::vector<Vec3>().swap(histories.rolling_history);
-                         }},
-                        recording, step, config_toml, packing_file);
+                        histories, &histories, recording, step, config_toml, packing_file);
 }
 
 Checkpoint load_checkpoint(const std::filesystem::path& path) {

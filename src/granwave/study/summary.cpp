@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <optional>
 #include <system_error>
 
 #include "granwave/core/error.hpp"
@@ -107,12 +108,17 @@ void read_analysis(CaseSummary& s, const fs::path& path, const std::string& resu
   }
 }
 
+struct ParticleCounts {
+  std::int64_t mobile = 0, frozen = 0;
+};
+
 // The mobile and frozen particles of a file's per-particle `frozen` flags.
-void count_particles(CaseSummary& s, const H5::Group& group, const std::string& file) {
-  const auto frozen = h5::read_bytes(group, "frozen", file);
-  s.frozen_particles = 0;
-  for (const std::uint8_t f : frozen.data) s.frozen_particles += f != 0 ? 1 : 0;
-  s.mobile_particles = static_cast<std::int64_t>(frozen.data.size()) - s.frozen_particles;
+ParticleCounts count_particles(const H5::Group& group, const std::string& file) {
+  const auto flags = h5::read_bytes(group, "frozen", file);
+  ParticleCounts n;
+  for (const std::uint8_t f : flags.data) n.frozen += f != 0 ? 1 : 0;
+  n.mobile = static_cast<std::int64_t>(flags.data.size()) - n.frozen;
+  return n;
 }
 
 // "3" for 3.0, "0.5" for 0.5: the polydispersity as the case file writes it.
@@ -151,11 +157,12 @@ CaseSummary read_case_summary(const fs::path& folder) {
     throw Error(fmt::format("{}: no results.h5 or packing.h5 there; run `granwave run CASE --out {}` first{}", folder.string(),
                             folder.string(), hint));
   }
+  std::optional<ParticleCounts> counted;  // from the files; else the case's own count (take_case)
   if (s.has_packing) {
     const std::string file = packing.string();
     const H5::H5File p = h5::open_checked(file, "granwave-packing");
     if (!s.has_results) take_case(s, h5::read_string_attribute(p, "config", file), file + " (config attribute)");
-    count_particles(s, p, file);  // (the results' case, read after, keeps these counts)
+    counted = count_particles(p, file);
     s.relaxation_steps = h5::read_int_attribute(p, "relaxation_steps", file);
     s.residual_ratio = h5::read_double_attribute(p, "residual_ratio", file);
     s.coordination_number = h5::read_double_attribute(p, "coordination_number", file);
@@ -179,11 +186,12 @@ CaseSummary read_case_summary(const fs::path& folder) {
     s.sample_interval = h5::read_double_attribute(r, "sample_interval", file);
     s.velocity = h5::read_double_attribute(r, "velocity", file);
     s.samples = static_cast<std::int64_t>(h5::read_doubles(r, "time", file).data.size());
-    if (!s.has_packing && r.nameExists("contacts") && r.openGroup("contacts").nameExists("frozen"))
-      count_particles(s, r.openGroup("contacts"), file);
+    if (!counted && r.nameExists("contacts") && r.openGroup("contacts").nameExists("frozen"))
+      counted = count_particles(r.openGroup("contacts"), file);
     if (h5::has_attribute(r, "checksum")) checksum = h5::read_string_attribute(r, "checksum", file);
     if (fs::exists(analysis, ec)) read_analysis(s, analysis, checksum);
   }
+  if (counted) s.mobile_particles = counted->mobile, s.frozen_particles = counted->frozen;
   return s;
 }
 
