@@ -268,6 +268,30 @@ TEST(OutputFolder, TheTemporaryOfAKilledWriterNotYetReapedIsRemoved) {
   EXPECT_FALSE(fs::exists(s / "out" / kPartialFolder)) << "the zombie's temporary is kept";
 }
 
+// A writer still alive when a command starts, dead before it ends (a killed rank still dying):
+// its temporary is kept at the start and removed when the command commits its outputs.
+TEST(OutputFolder, TheTemporaryOfAWriterThatDiesDuringTheCommandIsRemovedAtItsEnd) {
+  const fs::path s = sandbox("dies-during");
+  write_file(s / "long.toml", kLong);
+  const pid_t writer = ::fork();
+  if (writer == 0) {
+    ::pause();  // alive until killed
+    ::_exit(0);
+  }
+  const fs::path temporary = s / "out" / kPartialFolder / "run" / fmt::format("results.h5.tmp-{}", writer);
+  write_file(temporary, "half a file");
+  const pid_t pid = start({"run", "long.toml", "--out", "out", "--quiet", "--threads", "1"}, s, s / "run.log");
+  // past the start: its first checkpoint is written, and the live writer's temporary was kept
+  const bool started = wait_until([&] { return fs::exists(s / "out" / kPartialFolder / "run" / "checkpoint.h5"); });
+  const bool kept = fs::exists(temporary);
+  ::kill(writer, SIGKILL);
+  ::waitpid(writer, nullptr, 0);
+  ASSERT_TRUE(started) << read_file(s / "run.log");
+  EXPECT_TRUE(kept) << "a live writer's temporary is not removed";
+  ASSERT_EQ(wait_for(pid), 0) << read_file(s / "run.log");
+  EXPECT_FALSE(fs::exists(s / "out" / kPartialFolder)) << "the dead writer's temporary is kept";
+}
+
 TEST(OutputFolder, AnInterruptedRunIsNotDiscardedWithoutForce) {
   const fs::path s = sandbox("interrupted");
   write_file(s / "long.toml", kLong);
