@@ -24,6 +24,7 @@
 #include "granwave/engine/relaxation.hpp"
 #include "granwave/core/layers.hpp"
 #include "granwave/packing/packing_file.hpp"
+#include "granwave/probe/layer_probes.hpp"
 #include "granwave/probe/particle_stress.hpp"
 #include "granwave/io/config.hpp"
 #include "granwave/study/case_setup.hpp"
@@ -207,6 +208,56 @@ TEST(RandomPacking, SlabsHoldTheCentresInThemAndTheFrozenEndsAreTwoLargestDiamet
   EXPECT_GT(top, packing.box.hi.z - d_max);
 }
 
+TEST(RandomPacking, TheSpheresOfASlabAreStoredInRowsOneSlabWideAcrossYEachRowByX) {
+  // (so that spheres near in space are near in memory: the force pass's blocks are patches)
+  const Config c = parse(random_case("copies = 2\n"));
+  const Packing packing = build_packing(c);
+  const auto& p = packing.particles;
+  const double t = packing.layer_spacing, y0 = packing.box.lo.y;
+  auto row = [&](std::size_t i) { return std::floor((p.position[i].y - y0) / t); };
+  std::size_t rows_started = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    if (p.layer[i] != p.layer[i - 1]) continue;
+    ASSERT_LE(row(i - 1), row(i)) << "sphere " << i << " of slab " << p.layer[i];
+    if (row(i) == row(i - 1)) EXPECT_LE(p.position[i - 1].x, p.position[i].x) << "sphere " << i;
+    else ++rows_started;
+  }
+  // 10 x 10 diameters across: about 10 rows in each of the 6 slabs and the two frozen ends
+  EXPECT_GT(rows_started, 6u * 8u);
+}
+
+TEST(RandomPacking, ARelaxedPackingListsEachRowsSpheresWithMostNeighboursFirstAndKeepsItsState) {
+  // (the force pass takes eight spheres at a time through as many neighbours as the eight's
+  // largest count: like counts side by side waste fewer lanes)
+  const Config c = parse(random_case("copies = 2\n"));
+  Progress quiet(true);
+  const RelaxedCase relaxed = relax_case(c, quiet);
+  const Packing& packing = relaxed.packing;
+  System s = make_system(packing, c);
+  prepare_forces(s, relaxation_time_step(c), nullptr, false);
+  const auto& p = s.particles;
+  const double t = packing.layer_spacing, y0 = packing.box.lo.y;
+  auto row = [&](std::size_t i) { return std::floor((p.position[i].y - y0) / t); };
+  std::size_t unlike = 0;  // neighbours in a row where the count changes
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    ASSERT_LE(p.layer[i - 1], p.layer[i]) << "ordered by layer";
+    if (p.layer[i] != p.layer[i - 1]) continue;
+    ASSERT_LE(row(i - 1), row(i)) << "sphere " << i;
+    if (row(i) != row(i - 1)) continue;
+    const std::uint32_t before = s.neighbours.count(i - 1), here = s.neighbours.count(i);
+    ASSERT_GE(before, here) << "sphere " << i << " of slab " << p.layer[i];
+    if (before == here) EXPECT_LE(p.position[i - 1].x, p.position[i].x) << "sphere " << i;
+    else ++unlike;
+  }
+  EXPECT_GT(unlike, 0u) << "a random packing's spheres have unlike counts";
+  // the reordered packing is the relaxed one: its stress is the one relax_case measured
+  ForceSample sample;
+  sample.geometry = layer_geometry(packing);
+  prepare_forces(s, relaxation_time_step(c), &sample, false);
+  const auto stress = mean_layer_stress(sample);
+  for (int k = 0; k < 9; ++k) EXPECT_NEAR(stress[k], relaxed.stress[k], 1e-9 * std::abs(relaxed.stress[8])) << k;
+}
+
 TEST(SlabShares, ASphereGivesEachSlabTheFractionOfItsVolumeInsideIt) {
   const double t = 1.0;
   double w[kShareSlots];
@@ -336,27 +387,27 @@ TEST(RandomPacking, CopiesTileTheCompressedBoxAcrossXAndYAndEachSphereFeelsTheFo
   prepare_forces(sa, relaxation_time_step(one), nullptr, false);
   prepare_forces(sb, relaxation_time_step(four), nullptr, false);
   const double scale = mean_contact_force(sa);
-  // the same spheres in each slab, four times (cut_into_slabs orders by layer, each copy in turn)
-  std::map<std::int32_t, std::vector<std::size_t>> in_a, in_b;
-  for (std::size_t i = 0; i < a.particles.size(); ++i) in_a[a.particles.layer[i]].push_back(i);
-  for (std::size_t i = 0; i < b.particles.size(); ++i) in_b[b.particles.layer[i]].push_back(i);
+  // the same spheres in each slab, four times: each sphere of the tiling sits at exactly one
+  // original's place plus whole box lengths (cut_into_slabs orders a slab by rows across, so the
+  // copies are interleaved, not one after the other)
+  std::vector<int> copies(a.particles.size(), 0);
   double worst = 0.0, largest = 0.0;
-  std::size_t shifted = 0;
-  for (const auto& [layer, originals] : in_a) {
-    const auto& tiles = in_b[layer];
-    ASSERT_EQ(tiles.size(), 4 * originals.size()) << "slab " << layer;
-    for (std::size_t copy = 0; copy < 4; ++copy)
-      for (std::size_t k = 0; k < originals.size(); ++k) {
-        const std::size_t i = originals[k], j = tiles[copy * originals.size() + k];
-        EXPECT_EQ(b.particles.radius[j], a.particles.radius[i]);
-        const Vec3 d = b.particles.position[j] - a.particles.position[i];
-        const double sx = d.x / a.box.length(0), sy = d.y / a.box.length(1);
-        shifted += std::abs(sx - std::round(sx)) < 1e-9 && std::abs(sy - std::round(sy)) < 1e-9 && d.z == 0.0;
-        worst = std::max(worst, norm(sb.particles.force[j] - sa.particles.force[i]));
-        largest = std::max(largest, norm(sa.particles.force[i]));
-      }
+  for (std::size_t j = 0; j < b.particles.size(); ++j) {
+    std::vector<std::size_t> originals;
+    for (std::size_t i = 0; i < a.particles.size(); ++i) {
+      if (a.particles.layer[i] != b.particles.layer[j]) continue;
+      const Vec3 d = b.particles.position[j] - a.particles.position[i];
+      const double sx = d.x / a.box.length(0), sy = d.y / a.box.length(1);
+      if (std::abs(sx - std::round(sx)) < 1e-9 && std::abs(sy - std::round(sy)) < 1e-9 && d.z == 0.0) originals.push_back(i);
+    }
+    ASSERT_EQ(originals.size(), 1u) << "sphere " << j << " of the tiling is not at one original's place plus whole box lengths";
+    const std::size_t i = originals.front();
+    ++copies[i];
+    EXPECT_EQ(b.particles.radius[j], a.particles.radius[i]);
+    worst = std::max(worst, norm(sb.particles.force[j] - sa.particles.force[i]));
+    largest = std::max(largest, norm(sa.particles.force[i]));
   }
-  EXPECT_EQ(shifted, b.particles.size()) << "spheres not at their original's place plus whole box lengths";
+  for (std::size_t i = 0; i < a.particles.size(); ++i) EXPECT_EQ(copies[i], 4) << "sphere " << i;
   EXPECT_LE(worst, 1e-9 * scale) << "the largest net force of the box is " << largest;
 }
 

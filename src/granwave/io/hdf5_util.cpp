@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <span>
 #include <fmt/format.h>
 #include <fstream>
 
@@ -632,6 +633,29 @@ void write_conventions(H5::H5File& file, const std::string& format) {
 
 }  // namespace
 
+namespace {
+
+// The image of a file open on the core driver, flushed: its first H5Fget_file_image(id, 0, 0)
+// bytes (the file's end of allocation) in the driver's own buffer, which H5Fget_vfd_handle gives
+// for that driver (a pointer to the buffer's pointer). What H5Fget_file_image would copy out, for
+// files of superblock version below 3 (granwave's are 0 to 2: it changes the status flags of
+// later ones); checked, as is the HDF5 signature at its start.
+std::span<const unsigned char> core_image(hid_t id) {
+  const ssize_t size = H5Fget_file_image(id, nullptr, 0);
+  if (size < 0) throw H5::FileIException("H5Fget_file_image", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(id, H5P_DEFAULT, &handle) < 0 || handle == nullptr)
+    throw H5::FileIException("H5Fget_vfd_handle", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
+  const unsigned char* mem = *static_cast<unsigned char* const*>(handle);
+  static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (size < 9 || mem == nullptr || std::memcmp(mem, kSignature, 8) != 0 || mem[8] >= 3)
+    throw Error("internal: the in-memory HDF5 file does not start with a superblock of version 0 to 2; the core "
+                "driver's buffer cannot be written as the file (report this with the HDF5 version)");
+  return {mem, static_cast<std::size_t>(size)};
+}
+
+}  // namespace
+
 void set_deflate_level(int level) { g_deflate_level = std::clamp(level, 0, 9); }
 int deflate_level() { return g_deflate_level; }
 
@@ -644,6 +668,9 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   // an HDF5 close fail: a failed close leaves the file half-destroyed inside libhdf5, where any
   // later call on it crashes, H5close's at exit included (the crash this replaces). The id is
   // closed exactly once; H5F_CLOSE_STRONG closes whatever dataset or group the body left open.
+  // The image is written from the driver's own buffer (core_image), not from a copy of it: a
+  // checkpoint's image is a few hundred bytes per particle, and a copy doubled the peak memory
+  // of the run that writes it.
   const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_fclose_degree(access, H5F_CLOSE_STRONG);
   H5Pset_fapl_core(access, std::size_t{16} << 20, 0);
@@ -658,7 +685,6 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   H5Pclose(create);
   if (id < 0) throw Error(fmt::format("{}: cannot make the file ({}); is memory short?", path.string(), hdf5_error_detail()));
   std::string failure;
-  std::vector<char> image;
   try {
     {
       struct Writing {  // the schema's deflate flags for this file's datasets
@@ -674,11 +700,8 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
       write_checksum(file);  // last: covers everything above
     }
     if (H5Fflush(id, H5F_SCOPE_LOCAL) < 0) throw H5::FileIException("H5Fflush", fmt::format("flushing failed: {}", hdf5_error_detail()));
-    const ssize_t size = H5Fget_file_image(id, nullptr, 0);
-    if (size < 0) throw H5::FileIException("H5Fflush", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
-    image.resize(static_cast<std::size_t>(size));
-    if (size > 0 && H5Fget_file_image(id, image.data(), image.size()) < 0)
-      throw H5::FileIException("H5Fflush", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
+    const std::span<const unsigned char> image = core_image(id);
+    failure = write_bytes(out.temporary(), image.data(), image.size());
   } catch (const H5::Exception& e) {
     failure = detail(e);
   } catch (...) {
@@ -688,10 +711,6 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   }
   if (H5Fclose(id) < 0 && failure.empty()) failure = fmt::format("closing failed: {}", hdf5_error_detail());
   H5Eclear2(H5E_DEFAULT);
-  if (failure.empty()) {
-    failure = write_bytes(out.temporary(), image.data(), image.size());
-    std::vector<char>().swap(image);
-  }
   if (!failure.empty()) {
     throw Error(fmt::format("{}: writing the {} failed ({}); is the disk full, or the folder not writable? Nothing was "
                             "written (no partial file is left)", path.string(), what_of(format), failure));

@@ -157,9 +157,19 @@ Packing cut_into_slabs(Packing compressed, const Config& config) {
     in.position[i] = x;
     layer[i] = x[2] < 0.0 ? -1 : std::min(layers, static_cast<int>(std::floor(x[2] / t)));
   }
+  // Slab by slab, and within a slab in rows one slab thickness wide along y, each by x: spheres
+  // near in space are near in memory (the force pass's neighbours stay in cache, and its blocks
+  // of consecutive spheres are patches of the slab: force_blocks.hpp).
+  std::vector<std::int64_t> row(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i)
+    row[i] = static_cast<std::int64_t>(std::floor((in.position[i][1] - box.lo[1]) / t));
   std::vector<std::size_t> order(in.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return layer[a] < layer[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (layer[a] != layer[b]) return layer[a] < layer[b];
+    if (row[a] != row[b]) return row[a] < row[b];
+    return in.position[a][0] < in.position[b][0];
+  });
 
   Packing out;
   out.density = compressed.density;

@@ -16,7 +16,7 @@
 //                   `layers`, both frozen. A contact reaches at most d_max, so no mobile sphere
 //                   touches anything across the cut z boundary: the mobile spheres stay in the
 //                   static equilibrium the compression left them in. The spheres are ordered by
-//                   layer, and in a layer as the gas made them.
+//                   layer, in a layer by rows of width t along y, in a row by x.
 //
 //   tile_across     (packing.copies > 1) the compressed box, periodic along x and y, repeated
 //                   copies x copies times across them: each copy's spheres touch the next copy's

@@ -128,9 +128,8 @@ void write_vec3(H5::Group& g, const std::string& name, const Vec3* data, hsize_t
 
 // `springs`: the spring histories as pairs (first, second, history, rolling_history of a
 // Checkpoint). `owned`, when given (springs itself), has them freed once written: the file is
-// made in memory (h5::write_file_atomically) and its image copied out at the end, so springs
-// gathered for this file alone need not be held through that copy (for a large frictional run
-// they are about as large as the image).
+// made in memory (h5::write_file_atomically) and written out at the end, so springs gathered for
+// this file alone need not be held while the rest of it is made.
 void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const Checkpoint& springs, Checkpoint* owned,
                            const Recording& rec, std::int64_t step, const std::string& config_toml,
                            const std::string& packing_file) {
