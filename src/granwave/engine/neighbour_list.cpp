@@ -240,12 +240,18 @@ void NeighbourList::mark_groups() {
   }
 }
 
-// The list packed group by group (see packed_indices()); left empty past 32-bit offsets.
+// The list packed group by group (see packed_indices()); left empty past 32-bit offsets, or when
+// not wanted (want_packed).
 void NeighbourList::pack_groups() {
   const std::size_t rows = stride_, slots = slots_;
   const std::size_t groups = consecutive_.size();
   packed_.clear();
   packed_start_.clear();
+  if (!packed_wanted_) {
+    packed_.shrink_to_fit();
+    packed_start_.shrink_to_fit();
+    return;
+  }
   std::size_t packed_entries = 0;
   for (std::size_t g = 0; g < groups; ++g)
     packed_entries += 8 * slots - 7 * static_cast<std::size_t>(std::popcount(consecutive_[g]));

@@ -87,7 +87,10 @@ class NeighbourList {
   // slot-major one: a sixth of the bytes for lattice order): group g's entries start at
   // packed_start()[g]; for each slot in order, a consecutive slot (above) holds its first
   // neighbour only, any other slot the eight slot-major entries of its group (padding
-  // included). Empty if the entries would not fit 32-bit offsets.
+  // included). Empty if the entries would not fit 32-bit offsets, or when not wanted.
+  // want_packed(false): the next builds make no packed copy (for force passes that do not read
+  // it: 4 B per listed entry saved).
+  void want_packed(bool wanted) { packed_wanted_ = wanted; }
   const std::vector<std::uint32_t>& packed_indices() const { return packed_; }
   const std::vector<std::uint32_t>& packed_start() const { return packed_start_; }
   std::size_t entries() const { return slots_ * stride_; }  // (indices() holds 24 more, as padding)
@@ -119,6 +122,7 @@ class NeighbourList {
   std::vector<std::uint64_t> consecutive_;
   std::vector<std::uint32_t> packed_, packed_start_;
   double drift_bound_ = 0.0;
+  bool packed_wanted_ = true;
   // scratch, kept to avoid allocation at each build
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
 };

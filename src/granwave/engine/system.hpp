@@ -80,6 +80,7 @@ struct System {
     std::size_t carried = 0;
     if (law.has_tangential()) histories[carried++] = &tangential_history;
     if (law.has_rolling()) histories[carried++] = &rolling_history;
+    neighbours.want_packed(law.is_normal_spring_only());  // only the normal-spring kernel reads it
     neighbours.build_carrying(particles, box, std::span<std::vector<Vec3>* const>(histories, carried), owned(),
                               global_id.empty() ? nullptr : global_id.data());
     if (cache.lanes.fits(particles.size())) cache.lanes.refresh(particles.position);  // the build wraps positions
