@@ -669,8 +669,8 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   // later call on it crashes, H5close's at exit included (the crash this replaces). The id is
   // closed exactly once; H5F_CLOSE_STRONG closes whatever dataset or group the body left open.
   // The image is written from the driver's own buffer (core_image), not from a copy of it: a
-  // checkpoint's image is a few hundred bytes per particle, and a copy doubled the peak memory
-  // of the run that writes it.
+  // checkpoint's image is a few hundred bytes per particle, and a copy held it twice at the end
+  // of each write.
   const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_fclose_degree(access, H5F_CLOSE_STRONG);
   H5Pset_fapl_core(access, std::size_t{16} << 20, 0);
