@@ -247,6 +247,23 @@ TEST(NeighbourList, ConsecutiveSlotsAreExactlyThoseOfEightConsecutiveNeighboursA
   EXPECT_LT(list.packed_indices().size(), list.rows() * list.slots() / 2) << "runs pack the list";
 }
 
+TEST(NeighbourList, OnlyALawOfTheNormalSpringKernelKeepsThePackedCopyOfTheList) {
+  // (the packed copy is read by the normal-spring kernel alone: 4 B per entry that a frictional
+  // law's run does not hold)
+  const System spring = listed_lattice(24);
+  EXPECT_FALSE(spring.neighbours.packed_indices().empty());
+  Config config = test::small_case(6);
+  config.packing.nx = config.packing.ny = 24;
+  config.contact.tangential = "linear";
+  config.contact.tangential_stiffness = 5e4;
+  config.contact.friction = 0.5;
+  System frictional = make_system(build_packing(config), config);
+  prepare_forces(frictional, 1e-7, nullptr, false);
+  EXPECT_TRUE(frictional.neighbours.packed_indices().empty());
+  EXPECT_TRUE(frictional.neighbours.packed_start().empty());
+  EXPECT_EQ(frictional.neighbours.entries(), spring.neighbours.entries()) << "the same list otherwise";
+}
+
 // Each vector path of the force pass (neighbour windows of the lane copy in small packings;
 // consecutive neighbours and eight single loads in large ones) against the pair formula summed
 // in long double. Positions jiggled by a fifth of the overlap so that the forces do not cancel,

@@ -150,26 +150,14 @@ Packing cut_into_slabs(Packing compressed, const Config& config) {
                             height, layers * t + 2.0 * frozen));
   const double z0 = box.lo[2] + frozen;  // the mobile region starts here
   Particles& in = compressed.particles;
-  std::vector<int> layer(in.size());
+  std::vector<std::int32_t> layer(in.size());
   for (std::size_t i = 0; i < in.size(); ++i) {
     Vec3 x = box.wrap(in.position[i]);
     x[2] -= z0;
     in.position[i] = x;
     layer[i] = x[2] < 0.0 ? -1 : std::min(layers, static_cast<int>(std::floor(x[2] / t)));
   }
-  // Slab by slab, and within a slab in rows one slab thickness wide along y, each by x: spheres
-  // near in space are near in memory (the force pass's neighbours stay in cache, and its blocks
-  // of consecutive spheres are patches of the slab: force_blocks.hpp).
-  std::vector<std::int64_t> row(in.size());
-  for (std::size_t i = 0; i < in.size(); ++i)
-    row[i] = static_cast<std::int64_t>(std::floor((in.position[i][1] - box.lo[1]) / t));
-  std::vector<std::size_t> order(in.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    if (layer[a] != layer[b]) return layer[a] < layer[b];
-    if (row[a] != row[b]) return row[a] < row[b];
-    return in.position[a][0] < in.position[b][0];
-  });
+  const std::vector<std::size_t> order = row_order(in.position, layer, box.lo[1], t);
 
   Packing out;
   out.density = compressed.density;
@@ -188,6 +176,22 @@ Packing cut_into_slabs(Packing compressed, const Config& config) {
     if (std::find(layer.begin(), layer.end(), k) == layer.end())
       throw Error(fmt::format("random packing: slab {} holds no sphere; use a thicker probe.slab_thickness (0: the mean diameter)", k));
   return out;
+}
+
+std::vector<std::size_t> row_order(std::span<const Vec3> position, std::span<const std::int32_t> layer, double y0, double t,
+                                   const std::uint32_t* count) {
+  const std::size_t n = position.size();
+  std::vector<std::int64_t> row(n);
+  for (std::size_t i = 0; i < n; ++i) row[i] = static_cast<std::int64_t>(std::floor((position[i][1] - y0) / t));
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (layer[a] != layer[b]) return layer[a] < layer[b];
+    if (row[a] != row[b]) return row[a] < row[b];
+    if (count && count[a] != count[b]) return count[a] > count[b];
+    return position[a][0] < position[b][0];
+  });
+  return order;
 }
 
 }  // namespace granwave

@@ -1,14 +1,12 @@
 #include "granwave/study/relax_case.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <fmt/format.h>
-#include <numeric>
 #include <vector>
 
 #include "granwave/core/error.hpp"
 #include "granwave/core/stop.hpp"
 #include "granwave/engine/force_pass.hpp"
+#include "granwave/packing/random_packing.hpp"
 #include "granwave/probe/contact_network.hpp"
 #include "granwave/probe/packing_state.hpp"
 #include "granwave/study/case_setup.hpp"
@@ -17,28 +15,16 @@ namespace granwave {
 
 namespace {
 
-// A random packing's spheres in the order of cut_into_slabs (by slab, in rows one slab wide
-// along y), and within a row by the number of neighbours the force pass lists for them, most
-// first, then by x: the pass takes eight spheres at a time, each lane through as many neighbours
-// as the eight's largest count, so eight of like counts waste fewer lanes (about a quarter of
-// them in a row by x alone). A row stays a strip a few neighbours wide, held in cache.
+// A relaxed random packing's spheres in row_order (packing/random_packing.hpp) with the neighbour
+// counts of the relaxation's list (the run's skin), so that the force pass's groups of eight
+// spheres have like counts.
 void order_by_rows_and_neighbours(Packing& packing, const NeighbourList& list) {
   const Particles& in = packing.particles;
-  const std::size_t n = in.size();
-  if (list.rows() != n) throw Error("internal: order_by_rows_and_neighbours: the list is not of this packing");
-  const double t = packing.layer_spacing, y0 = packing.box.lo.y;
-  std::vector<std::int64_t> row(n);
-  for (std::size_t i = 0; i < n; ++i) row[i] = static_cast<std::int64_t>(std::floor((in.position[i].y - y0) / t));
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    if (in.layer[a] != in.layer[b]) return in.layer[a] < in.layer[b];
-    if (row[a] != row[b]) return row[a] < row[b];
-    if (list.count(a) != list.count(b)) return list.count(a) > list.count(b);
-    return in.position[a].x < in.position[b].x;
-  });
+  if (list.rows() != in.size()) throw Error("internal: order_by_rows_and_neighbours: the list is not of this packing");
+  const std::vector<std::size_t> order =
+      row_order(in.position, in.layer, packing.box.lo.y, packing.layer_spacing, list.counts().data());
   Particles out;
-  out.reserve(n);
+  out.reserve(in.size());
   for (const std::size_t i : order) out.add(in.position[i], in.radius[i], packing.density, in.layer[i], in.frozen[i] != 0);
   if (!in.has_rotations()) out.drop_rotations();
   packing.particles = std::move(out);
