@@ -6,10 +6,13 @@
 #include <H5Cpp.h>
 #include <hdf5_hl.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <tuple>
 
 #include "granwave/core/error.hpp"
 #include "granwave/io/analysis_file.hpp"
@@ -398,4 +401,109 @@ TEST(AtomicOutput, UncommittedOutputLeavesTheOldFile) {
   std::getline(in, line);
   EXPECT_EQ(line, "old");
   EXPECT_FALSE(fs::exists(AtomicOutput(target).temporary()));
+}
+
+namespace {
+
+// The chunk shape and filters of a dataset.
+struct Storage {
+  std::vector<hsize_t> chunk;
+  std::vector<H5Z_filter_t> filters;
+};
+Storage storage_of(const H5::DataSet& set) {
+  const H5::DSetCreatPropList create = set.getCreatePlist();
+  Storage s;
+  s.chunk.resize(static_cast<std::size_t>(set.getSpace().getSimpleExtentNdims()));
+  create.getChunk(static_cast<int>(s.chunk.size()), s.chunk.data());
+  for (int k = 0; k < create.getNfilters(); ++k) {
+    unsigned flags = 0, config = 0;
+    std::size_t n = 0;
+    char name[64];
+    s.filters.push_back(create.getFilter(k, flags, n, nullptr, sizeof name, name, config));
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(IoFiles, ADatasetWrittenPieceByPieceIsStoredAndReadAsOneWrittenWhole) {
+  // 200,000 rows of 3 doubles (4.8 MB: chunks of 25,000 rows) and 300,000 int32 (1.2 MB: two
+  // chunks), written whole in one file and piece by piece in another
+  const hsize_t rows = 200000, ints = 300000;
+  std::vector<double> values(3 * rows);
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = std::sin(0.37 * static_cast<double>(i)) * 1e-3;
+  std::vector<std::int32_t> ids(ints);
+  for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<std::int32_t>((i * 2654435761u) % 1000003u);
+  const fs::path whole = scratch("whole.h5"), pieces = scratch("pieces.h5");
+  h5::write_file_atomically(whole, "granwave-checkpoint", [&](H5::H5File& f) {
+    h5::write(f, "position", values, {rows, 3});
+    H5::Group t = f.createGroup("tangential");
+    h5::write(t, "first", ids, {ints});
+  });
+  std::vector<std::pair<hsize_t, hsize_t>> asked, asked_ints;
+  h5::write_file_atomically(pieces, "granwave-checkpoint", [&](H5::H5File& f) {
+    h5::write_rows(f, "position", {rows, 3}, std::function<void(hsize_t, hsize_t, double*)>([&](hsize_t first, hsize_t count, double* out) {
+                     asked.emplace_back(first, count);
+                     std::memcpy(out, values.data() + 3 * first, 3 * count * sizeof(double));
+                   }));
+    H5::Group t = f.createGroup("tangential");
+    h5::write_rows(t, "first", {ints}, std::function<void(hsize_t, hsize_t, std::int32_t*)>([&](hsize_t first, hsize_t count, std::int32_t* out) {
+                     asked_ints.emplace_back(first, count);
+                     std::memcpy(out, ids.data() + first, count * sizeof(std::int32_t));
+                   }));
+  });
+  H5::H5File a = h5::open_checked(whole.string(), "granwave-checkpoint"), b = h5::open_checked(pieces.string(), "granwave-checkpoint");
+  // asked for consecutive pieces of one chunk each, from row 0 to the end
+  const Storage sa = storage_of(a.openDataSet("position")), sb = storage_of(b.openDataSet("position"));
+  ASSERT_EQ(sa.chunk.size(), 2u);
+  EXPECT_LT(sa.chunk[0], rows) << "the case must span several chunks";
+  EXPECT_EQ(sb.chunk, sa.chunk);
+  EXPECT_EQ(sb.filters, sa.filters);
+  for (const auto& [got, chunk_rows, total] : {std::tuple(&asked, sa.chunk[0], rows),
+                                                std::tuple(&asked_ints, storage_of(a.openDataSet("tangential/first")).chunk[0], ints)}) {
+    ASSERT_FALSE(got->empty());
+    hsize_t next = 0;
+    for (const auto& [first, count] : *got) {
+      EXPECT_EQ(first, next);
+      EXPECT_EQ(count, std::min(chunk_rows, total - first));
+      next = first + count;
+    }
+    EXPECT_EQ(next, total);
+  }
+  EXPECT_EQ(asked_ints.size(), 2u);
+  // the same numbers, bit for bit, and so the same checksum
+  const auto x = h5::read_doubles(b, "position", "pieces");
+  ASSERT_EQ(x.data.size(), values.size());
+  EXPECT_EQ(0, std::memcmp(x.data.data(), values.data(), values.size() * sizeof(double)));
+  EXPECT_EQ(h5::read_ints(b.openGroup("tangential"), "first", "pieces").data, ids);
+  EXPECT_EQ(h5::read_string_attribute(a, "checksum", "whole"), h5::read_string_attribute(b, "checksum", "pieces"));
+}
+
+TEST(IoFiles, TheChecksumCoversEveryPieceOfADatasetTooLargeToBeReadWhole) {
+  // 400,000 rows of 3 doubles (9.6 MB): the checksum reads it in pieces of about 4 MiB. A value
+  // changed in the first, a middle or the last row (through HDF5, so that the chunk's own
+  // fletcher32 still holds) is caught by the checksum.
+  const hsize_t rows = 400000;
+  std::vector<double> values(3 * rows);
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = 1.0 + 1e-6 * static_cast<double>(i % 977);
+  for (const hsize_t row : {hsize_t{0}, rows / 2 + 7, rows - 1}) {
+    const fs::path p = scratch("large.h5");
+    h5::write_file_atomically(p, "granwave-checkpoint", [&](H5::H5File& f) { h5::write(f, "position", values, {rows, 3}); });
+    EXPECT_NO_THROW(h5::open_checked(p.string(), "granwave-checkpoint").close());
+    {
+      H5::H5File f(p.string(), H5F_ACC_RDWR);
+      H5::DataSet set = f.openDataSet("position");
+      H5::DataSpace space = set.getSpace();
+      const hsize_t start[2] = {row, 2}, count[2] = {1, 1};
+      space.selectHyperslab(H5S_SELECT_SET, count, start);
+      const double changed = 2.5;
+      set.write(&changed, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, count), space);
+    }
+    try {
+      h5::open_checked(p.string(), "granwave-checkpoint");
+      ADD_FAILURE() << "a value changed in row " << row << " went unseen";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("does not match the checksum"), std::string::npos) << e.what();
+    }
+  }
 }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <cerrno>
 #include <cstring>
 #include <atomic>
@@ -51,16 +52,20 @@ std::vector<hsize_t> chunk_dims(const std::vector<hsize_t>& dims, std::size_t el
   return chunk;
 }
 
+// Creates dataset `name` of shape dims with granwave's storage: chunks of at most kChunkBytes
+// (their leading extent in *chunk_rows), fletcher32, and shuffle + deflate where the format's
+// schema and the size ask for it. Returns the open dataset (H5Dclose it).
 template <class T>
-void write_impl(H5::Group& group, const std::string& name, const T* data, std::size_t size,
-                const std::vector<hsize_t>& dims, const H5::PredType& type) {
+hid_t create_dataset(H5::Group& group, const std::string& name, const std::vector<hsize_t>& dims, const H5::PredType& type,
+                     hsize_t* chunk_rows) {
   hsize_t total = 1;
   for (auto d : dims) total *= d;
-  if (total != size) throw Error(fmt::format("internal: dataset '{}' of {} values written from {}", name, total, size));
   H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
   H5::DSetCreatPropList create;
+  *chunk_rows = dims.empty() ? 1 : dims[0];
   if (total != 0 && !dims.empty()) {
     const auto chunk = chunk_dims(dims, sizeof(T));
+    *chunk_rows = chunk[0];
     create.setChunk(static_cast<int>(chunk.size()), chunk.data());
     // Filters in the order they run on writing: byte shuffle and deflate (lossless: the values
     // read back are the bits written), then fletcher32 over the stored (compressed) chunk, so a
@@ -83,11 +88,65 @@ void write_impl(H5::Group& group, const std::string& name, const T* data, std::s
   access.setChunkCache(0, 0, 1.0);
   const hid_t set = H5Dcreate2(group.getId(), name.c_str(), type.getId(), space.getId(), H5P_DEFAULT, create.getId(), access.getId());
   if (set < 0) throw H5::DataSetIException("H5Dcreate2", fmt::format("creating dataset '{}' failed: {}", name, hdf5_error_detail()));
-  std::string failure;
-  if (total && H5Dwrite(set, type.getId(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) failure = hdf5_error_detail();
+  return set;
+}
+
+// Closes a dataset made by create_dataset, reporting the first failure (of `failure` or the close).
+void close_written(hid_t set, const std::string& name, std::string failure) {
   if (H5Dclose(set) < 0 && failure.empty()) failure = hdf5_error_detail();
   if (!failure.empty()) throw H5::DataSetIException("H5Dwrite", fmt::format("writing dataset '{}' failed: {}", name, failure));
 }
+
+template <class T>
+void write_impl(H5::Group& group, const std::string& name, const T* data, std::size_t size,
+                const std::vector<hsize_t>& dims, const H5::PredType& type) {
+  hsize_t total = 1;
+  for (auto d : dims) total *= d;
+  if (total != size) throw Error(fmt::format("internal: dataset '{}' of {} values written from {}", name, total, size));
+  hsize_t chunk_rows = 0;
+  const hid_t set = create_dataset<T>(group, name, dims, type, &chunk_rows);
+  std::string failure;
+  if (total && H5Dwrite(set, type.getId(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) failure = hdf5_error_detail();
+  close_written(set, name, failure);
+}
+
+// write_rows: the dataset in pieces of whole chunks (so that no chunk is written twice, nor read
+// back), each filled into one buffer of a chunk's size.
+template <class T>
+void write_rows_impl(H5::Group& group, const std::string& name, const std::vector<hsize_t>& dims, const H5::PredType& type,
+                     const std::function<void(hsize_t, hsize_t, T*)>& fill) {
+  if (dims.empty()) throw Error(fmt::format("internal: dataset '{}' written by rows has no rows", name));
+  hsize_t row_values = 1;
+  for (std::size_t d = 1; d < dims.size(); ++d) row_values *= dims[d];
+  hsize_t chunk_rows = 0;
+  const hid_t set = create_dataset<T>(group, name, dims, type, &chunk_rows);
+  std::string failure;
+  try {
+    std::vector<T> piece;
+    const hid_t file_space = H5Dget_space(set);
+    for (hsize_t first = 0; first < dims[0] && failure.empty(); first += chunk_rows) {
+      const hsize_t count = std::min(chunk_rows, dims[0] - first);
+      piece.assign(static_cast<std::size_t>(count * row_values), T{});
+      fill(first, count, piece.data());
+      std::vector<hsize_t> start(dims.size(), 0), extent = dims;
+      start[0] = first, extent[0] = count;
+      const hid_t memory = H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr);
+      if (H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr) < 0 ||
+          H5Dwrite(set, type.getId(), memory, file_space, H5P_DEFAULT, piece.data()) < 0)
+        failure = hdf5_error_detail();
+      H5Sclose(memory);
+    }
+    H5Sclose(file_space);
+  } catch (...) {
+    H5Dclose(set);
+    throw;
+  }
+  close_written(set, name, failure);
+}
+
+}  // namespace
+
+namespace {
 
 // The number of values of a shape, or 0 with `ok` false where the product overflows 64 bits
 // (a corrupted shape; HDF5 does not check it on reading).
@@ -321,28 +380,59 @@ void hash_attributes(Fnv& f, const H5::H5Object& o, const std::string& path, boo
   }
 }
 
+// The values are read in pieces of whole chunks along the first dimension (at most about 4 MiB,
+// or one chunk where a chunk is larger), hashed in order: the same bytes as one read of the whole
+// dataset, without holding it (a checkpoint's springs are tens of MB).
 void hash_dataset_values(Fnv& f, const H5::DataSet& set, const H5::DataType& dtype, hsize_t total, const std::string& where,
                          Digest digest) {
-  std::vector<unsigned char> buffer;
-  if (digest == Digest::Legacy) {
-    if (set.getTypeClass() == H5T_STRING || !total) return;
-    buffer.resize(static_cast<std::size_t>(total * dtype.getSize()));
-    try {
-      set.read(buffer.data(), dtype);
-    } catch (const H5::Exception&) {
-      if (fletcher32_failed()) throw Error(fletcher32_message(where));
-      throw;
-    }
-  } else {
-    if (!total) return;
-    const NativeType mem(dtype, "dataset '" + where + "'");
-    buffer.resize(static_cast<std::size_t>(total * mem.size()));
-    if (H5Dread(set.getId(), mem.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
-      if (fletcher32_failed()) throw Error(fletcher32_message(where));
-      throw H5::DataSetIException("H5Dread", "reading a dataset failed");
+  if (!total || (digest == Digest::Legacy && set.getTypeClass() == H5T_STRING)) return;
+  const std::optional<NativeType> native =
+      digest == Digest::Native ? std::optional<NativeType>(std::in_place, dtype, "dataset '" + where + "'") : std::nullopt;
+  const hid_t memory_type = native ? native->id : dtype.getId();
+  const std::size_t value_size = native ? native->size() : dtype.getSize();
+  H5::DataSpace space = set.getSpace();
+  const int rank = std::max(0, space.getSimpleExtentNdims());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) space.getSimpleExtentDims(dims.data());
+  hsize_t rows = rank > 0 ? dims[0] : 1, piece_rows = rows;
+  const hsize_t row_values = rank > 0 && rows > 0 ? total / rows : total;
+  const hid_t create = H5Dget_create_plist(set.getId());
+  if (rank > 0 && create >= 0 && H5Pget_layout(create) == H5D_CHUNKED) {
+    std::vector<hsize_t> chunk(static_cast<std::size_t>(rank));
+    if (H5Pget_chunk(create, rank, chunk.data()) == rank && chunk[0] > 0) {
+      constexpr hsize_t kPieceBytes = hsize_t{4} << 20;
+      const hsize_t chunk_bytes = chunk[0] * row_values * value_size;
+      piece_rows = std::min(rows, chunk[0] * std::max<hsize_t>(1, kPieceBytes / std::max<hsize_t>(1, chunk_bytes)));
     }
   }
-  f.bytes(buffer.data(), buffer.size());
+  if (create >= 0) H5Pclose(create);
+  auto failed = [&] {
+    if (fletcher32_failed()) throw Error(fletcher32_message(where));
+    throw H5::DataSetIException("H5Dread", "reading a dataset failed");
+  };
+  std::vector<unsigned char> buffer;
+  if (piece_rows >= rows) {
+    buffer.resize(static_cast<std::size_t>(total * value_size));
+    if (H5Dread(set.getId(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) failed();
+    f.bytes(buffer.data(), buffer.size());
+    return;
+  }
+  const hid_t file_space = H5Dget_space(set.getId());
+  for (hsize_t first = 0; first < rows; first += piece_rows) {
+    std::vector<hsize_t> start(dims.size(), 0), extent = dims;
+    start[0] = first, extent[0] = std::min(piece_rows, rows - first);
+    buffer.resize(static_cast<std::size_t>(extent[0] * row_values * value_size));
+    const hid_t memory = H5Screate_simple(rank, extent.data(), nullptr);
+    const bool ok = H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr) >= 0 &&
+                    H5Dread(set.getId(), memory_type, memory, file_space, H5P_DEFAULT, buffer.data()) >= 0;
+    H5Sclose(memory);
+    if (!ok) {
+      H5Sclose(file_space);
+      failed();
+    }
+    f.bytes(buffer.data(), buffer.size());
+  }
+  H5Sclose(file_space);
 }
 
 // The dimension scales attached to each dimension of `set` (version 2 files: the signals of
@@ -444,6 +534,14 @@ void write(H5::Group& g, const std::string& n, const std::vector<std::int32_t>& 
 }
 void write(H5::Group& g, const std::string& n, const std::vector<std::uint8_t>& d, const std::vector<hsize_t>& dims) {
   write_impl(g, n, d.data(), d.size(), dims, H5::PredType::NATIVE_UINT8);
+}
+void write_rows(H5::Group& g, const std::string& n, const std::vector<hsize_t>& dims,
+                const std::function<void(hsize_t, hsize_t, double*)>& fill) {
+  write_rows_impl<double>(g, n, dims, H5::PredType::NATIVE_DOUBLE, fill);
+}
+void write_rows(H5::Group& g, const std::string& n, const std::vector<hsize_t>& dims,
+                const std::function<void(hsize_t, hsize_t, std::int32_t*)>& fill) {
+  write_rows_impl<std::int32_t>(g, n, dims, H5::PredType::NATIVE_INT32, fill);
 }
 
 void attribute(H5::H5Object& o, const std::string& name, double value) {

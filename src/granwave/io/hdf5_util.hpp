@@ -32,6 +32,15 @@ void write(H5::Group& group, const std::string& name, const std::vector<double>&
 void write(H5::Group& group, const std::string& name, const double* data, std::size_t size, const std::vector<hsize_t>& dims);
 void write(H5::Group& group, const std::string& name, const std::vector<std::int32_t>& data, const std::vector<hsize_t>& dims);
 void write(H5::Group& group, const std::string& name, const std::vector<std::uint8_t>& data, const std::vector<hsize_t>& dims);
+// A dataset of shape dims made piece by piece, for data produced on the fly (a checkpoint's
+// springs, read off the neighbour list): fill(first, count, out) puts rows first .. first +
+// count - 1 (a row: the values of dims[1..]) into out. Called for consecutive pieces from row 0,
+// each a whole number of the dataset's chunks, so that only one chunk of the data is held. The
+// dataset is stored as write() of the whole array stores it (the same chunks and filters).
+void write_rows(H5::Group& group, const std::string& name, const std::vector<hsize_t>& dims,
+                const std::function<void(hsize_t first, hsize_t count, double* out)>& fill);
+void write_rows(H5::Group& group, const std::string& name, const std::vector<hsize_t>& dims,
+                const std::function<void(hsize_t first, hsize_t count, std::int32_t* out)>& fill);
 
 void attribute(H5::H5Object& object, const std::string& name, double value);
 void attribute(H5::H5Object& object, const std::string& name, std::int64_t value);

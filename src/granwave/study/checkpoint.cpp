@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fmt/format.h>
+#include <functional>
 #include <tuple>
 
 #include "granwave/core/error.hpp"
@@ -20,36 +21,55 @@ std::vector<Vec3> unflatten(const h5::Array<double>& a, std::size_t n, const std
   return out;
 }
 
-// The non-zero tangential spring histories of the neighbour list, as (first, second, history)
-// in (particle, slot) order, i.e. sorted by pair.
-// With rolling resistance also the rolling histories of the same pairs (a pair is kept where
-// either is non-zero).
-void gather_histories(const System& system, Checkpoint& c) {
-  const bool tangential = !system.tangential_history.empty(), rolling = !system.rolling_history.empty();
-  if (!tangential && !rolling) return;
-  const auto& nl = system.neighbours;
-  auto kept = [&](std::size_t e) {
-    return !is_positive_zero(tangential ? system.tangential_history[e] : Vec3{}) ||
-           !is_positive_zero(rolling ? system.rolling_history[e] : Vec3{});
-  };
-  std::size_t m = 0;  // counted first: the arrays are made at their size (no growth by doubling)
-  for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
-    for (std::uint32_t s = 0; s < nl.count(a); ++s) m += kept(s * nl.stride() + a) ? 1 : 0;
-  c.first.reserve(m);
-  c.second.reserve(m);
-  c.history.reserve(m);
-  if (rolling) c.rolling_history.reserve(m);
-  for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
-    for (std::uint32_t s = 0; s < nl.count(a); ++s) {
-      const std::size_t e = s * nl.stride() + a;
+// One spring of a checkpoint: the pair (first, second) of the neighbour list and its histories.
+struct SpringRow {
+  std::uint32_t first = 0, second = 0;
+  Vec3 history, rolling_history;
+};
+
+// The springs a checkpoint keeps, read off a system's neighbour list in (particle, slot) order,
+// i.e. sorted by pair: the entries whose tangential or (with rolling resistance) rolling history
+// is non-zero. Counted at construction; row(k) then gives them one by one, k = 0, 1, 2, ... (a
+// row 0 starts again from the first), so that a file can be written from the list without
+// holding a copy of them.
+class ListSprings {
+ public:
+  explicit ListSprings(const System& system)
+      : system_(system), tangential_(!system.tangential_history.empty()), rolling_(!system.rolling_history.empty()) {
+    if (!tangential_ && !rolling_) return;
+    const auto& nl = system.neighbours;
+    for (std::uint32_t a = 0; a < nl.counts().size(); ++a)
+      for (std::uint32_t s = 0; s < nl.count(a); ++s) size_ += kept(s * nl.stride() + a) ? 1 : 0;
+  }
+  std::size_t size() const { return size_; }
+  bool rolling() const { return rolling_; }
+  SpringRow row(std::size_t k) {
+    const auto& nl = system_.neighbours;
+    if (k == 0) a_ = 0, slot_ = 0, next_ = 0;
+    if (k != next_ || k >= size_) throw Error(fmt::format("internal: spring {} read out of order (next: {})", k, next_));
+    for (;; ++slot_) {
+      while (slot_ >= nl.count(a_)) ++a_, slot_ = 0;
+      const std::size_t e = slot_ * nl.stride() + a_;
       if (!kept(e)) continue;
-      const Vec3 t = tangential ? system.tangential_history[e] : Vec3{}, r = rolling ? system.rolling_history[e] : Vec3{};
-      c.first.push_back(a);
-      c.second.push_back(nl.indices()[e]);
-      c.history.push_back(t);
-      if (rolling) c.rolling_history.push_back(r);
+      ++next_;
+      SpringRow r{a_, nl.indices()[e], tangential_ ? system_.tangential_history[e] : Vec3{},
+                  rolling_ ? system_.rolling_history[e] : Vec3{}};
+      ++slot_;
+      return r;
     }
-}
+  }
+
+ private:
+  bool kept(std::size_t e) const {
+    return !is_positive_zero(tangential_ ? system_.tangential_history[e] : Vec3{}) ||
+           !is_positive_zero(rolling_ ? system_.rolling_history[e] : Vec3{});
+  }
+  const System& system_;
+  bool tangential_, rolling_;
+  std::size_t size_ = 0;
+  std::uint32_t a_ = 0, slot_ = 0;
+  std::size_t next_ = 0;
+};
 
 }  // namespace
 
@@ -68,7 +88,16 @@ Checkpoint capture_checkpoint(const System& system, const Recording& recording, 
   c.angular_velocity = p.angular_velocity;
   c.force = p.force;
   c.torque = p.torque;
-  gather_histories(system, c);
+  ListSprings springs(system);
+  c.first.resize(springs.size());
+  c.second.resize(springs.size());
+  c.history.resize(springs.size());
+  if (springs.rolling()) c.rolling_history.resize(springs.size());
+  for (std::size_t k = 0; k < springs.size(); ++k) {
+    const SpringRow r = springs.row(k);
+    c.first[k] = r.first, c.second[k] = r.second, c.history[k] = r.history;
+    if (springs.rolling()) c.rolling_history[k] = r.rolling_history;
+  }
   c.recording = recording;
   return c;
 }
@@ -126,11 +155,44 @@ void write_vec3(H5::Group& g, const std::string& name, const Vec3* data, hsize_t
   h5::write(g, name, n ? &data->x : nullptr, static_cast<std::size_t>(3 * n), {n, 3});
 }
 
-// `springs`: the spring histories as pairs (first, second, history, rolling_history of a
-// Checkpoint). `owned`, when given (springs itself), has them freed once written: the file is
-// made in memory (h5::write_file_atomically) and written out at the end, so springs gathered for
-// this file alone need not be held while the rest of it is made.
-void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const Checkpoint& springs, Checkpoint* owned,
+// The springs of a checkpoint as rows k = 0 .. count - 1 (sorted by pair), given one by one in
+// order by row(k) (k = 0 starts again): read off the neighbour list (ListSprings) or from a
+// Checkpoint's arrays.
+struct SpringRows {
+  std::size_t count = 0;
+  bool rolling = false;
+  std::function<SpringRow(std::size_t)> row;
+};
+
+void write_springs(H5::Group& t, const SpringRows& springs) {
+  const hsize_t m = springs.count;
+  auto ends = [&](bool second) {
+    return [&springs, second](hsize_t first, hsize_t count, std::int32_t* out) {
+      for (hsize_t k = 0; k < count; ++k) {
+        const SpringRow r = springs.row(static_cast<std::size_t>(first + k));
+        out[k] = static_cast<std::int32_t>(second ? r.second : r.first);
+      }
+    };
+  };
+  auto histories = [&](bool rolling) {
+    return [&springs, rolling](hsize_t first, hsize_t count, double* out) {
+      for (hsize_t k = 0; k < count; ++k) {
+        const SpringRow r = springs.row(static_cast<std::size_t>(first + k));
+        const Vec3& h = rolling ? r.rolling_history : r.history;
+        out[3 * k] = h.x, out[3 * k + 1] = h.y, out[3 * k + 2] = h.z;
+      }
+    };
+  };
+  h5::write_rows(t, "first", {m}, std::function<void(hsize_t, hsize_t, std::int32_t*)>(ends(false)));
+  h5::write_rows(t, "second", {m}, std::function<void(hsize_t, hsize_t, std::int32_t*)>(ends(true)));
+  h5::write_rows(t, "history", {m, 3}, std::function<void(hsize_t, hsize_t, double*)>(histories(false)));
+  if (springs.rolling)
+    h5::write_rows(t, "rolling_history", {m, 3}, std::function<void(hsize_t, hsize_t, double*)>(histories(true)));
+}
+
+// The common writer. The file is made in memory (h5::write_file_atomically) and written out at the
+// end; the springs go into it chunk by chunk, never gathered whole.
+void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const SpringRows& springs,
                            const Recording& rec, std::int64_t step, const std::string& config_toml,
                            const std::string& packing_file) {
   h5::write_file_atomically(path, "granwave-checkpoint", [&](H5::H5File& file) {
@@ -145,21 +207,7 @@ void write_checkpoint_file(const std::filesystem::path& path, const StateView& s
     write_vec3(file, "torque", s.torque, s.torque ? s.n : 0);
     {
       H5::Group t = file.createGroup("tangential");
-      const hsize_t m = springs.history.size();
-      {
-        std::vector<std::int32_t> pair(springs.first.begin(), springs.first.end());
-        h5::write(t, "first", pair, {m});
-        pair.assign(springs.second.begin(), springs.second.end());
-        h5::write(t, "second", pair, {m});
-      }
-      write_vec3(t, "history", springs.history.data(), m);
-      if (!springs.rolling_history.empty()) write_vec3(t, "rolling_history", springs.rolling_history.data(), m);
-    }
-    if (owned) {
-      std::vector<std::uint32_t>().swap(owned->first);
-      std::vector<std::uint32_t>().swap(owned->second);
-      std::vector<Vec3>().swap(owned->history);
-      std::vector<Vec3>().swap(owned->rolling_history);
+      write_springs(t, springs);
     }
     H5::Group r = file.createGroup("recording");
     const hsize_t nt = rec.samples(), nl = static_cast<hsize_t>(rec.layers);
@@ -181,20 +229,25 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
                         {c.position.size(), c.position.data(), c.velocity.data(),
                          c.angular_velocity.empty() ? nullptr : c.angular_velocity.data(), c.force.data(),
                          c.torque.empty() ? nullptr : c.torque.data()},
-                        c, nullptr, c.recording, c.step, c.config_toml, c.packing_file);
+                        SpringRows{c.history.size(), !c.rolling_history.empty(),
+                                   [&c](std::size_t k) {
+                                     return SpringRow{c.first[k], c.second[k], c.history[k],
+                                                      c.rolling_history.empty() ? Vec3{} : c.rolling_history[k]};
+                                   }},
+                        c.recording, c.step, c.config_toml, c.packing_file);
 }
 
 void save_checkpoint(const std::filesystem::path& path, const System& system, const Recording& recording,
                      std::int64_t step, const std::string& config_toml, const std::string& packing_file) {
-  // Only the (usually empty) tangential histories are gathered; the particle arrays are written as they are.
-  Checkpoint histories;
-  gather_histories(system, histories);
+  // Straight from the system: the particle arrays as they are, the springs off the neighbour list.
+  ListSprings springs(system);
   const auto& p = system.particles;
   write_checkpoint_file(path,
                         {p.size(), p.position.data(), p.velocity.data(),
                          p.has_rotations() ? p.angular_velocity.data() : nullptr, p.force.data(),
                          p.has_rotations() ? p.torque.data() : nullptr},
-                        histories, &histories, recording, step, config_toml, packing_file);
+                        SpringRows{springs.size(), springs.rolling(), [&springs](std::size_t k) { return springs.row(k); }},
+                        recording, step, config_toml, packing_file);
 }
 
 Checkpoint load_checkpoint(const std::filesystem::path& path) {
