@@ -57,7 +57,8 @@ struct MindlinBlock {
   double friction;                      // mu
   double dt;
   double lx, ilx, ly, ily, lz, ilz;  // periodic lengths and their inverses (0 along bounded axes)
-  double *fx, *fy, *fz, *tx, *ty, *tz;
+  double* __restrict F;  // all forces, x y z interleaved (the block's are written)
+  double* __restrict T;  // all torques
   double* const* stress;  // 9 rows, row-major arm f_a n_b
   double* el;
   double* zc;             // touching neighbours
@@ -209,12 +210,9 @@ template <bool Sampling, bool UniformRadius, bool Image>
       contacts = _mm512_mask_add_pd(contacts, touching, contacts, one);
     }
   }
-  _mm512_mask_storeu_pd(in.fx + t, lanes, fx);
-  _mm512_mask_storeu_pd(in.fy + t, lanes, fy);
-  _mm512_mask_storeu_pd(in.fz + t, lanes, fz);
-  _mm512_mask_storeu_pd(in.tx + t, lanes, tx);
-  _mm512_mask_storeu_pd(in.ty + t, lanes, ty);
-  _mm512_mask_storeu_pd(in.tz + t, lanes, tz);
+  // straight into the interleaved arrays (no copy from block buffers)
+  store_xyz(in.F + 3 * a, left, fx, fy, fz);
+  store_xyz(in.T + 3 * a, left, tx, ty, tz);
   if constexpr (Sampling) {
     for (int c = 0; c < 9; ++c) _mm512_mask_storeu_pd(in.stress[c] + t, lanes, s[c]);
     _mm512_mask_storeu_pd(in.el + t, lanes, energy);
@@ -243,8 +241,8 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
   const double* V = &p.velocity.data()->x;
   const double* W = &p.angular_velocity.data()->x;
   double* H = &s.tangential_history.data()->x;
-  Vec3* __restrict force = p.force.data();
-  Vec3* __restrict torque = p.torque.data();
+  double* F = &p.force.data()->x;
+  double* T = &p.torque.data()->x;
   const std::uint32_t* counts = s.neighbours.counts().data();
   const std::uint32_t* nbr = s.neighbours.indices().data();
   const std::size_t stride = s.neighbours.stride();
@@ -262,7 +260,6 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
   for (std::size_t g = 0; g < work; ++g) {
     const std::uint32_t a0 = block_start[groups[g]];
     const std::uint32_t m = block_start[groups[g + 1]] - a0;
-    alignas(64) double fx[kMaxBlock], fy[kMaxBlock], fz[kMaxBlock], tx[kMaxBlock], ty[kMaxBlock], tz[kMaxBlock];
     alignas(64) double st[Sampling ? 9 : 1][Sampling ? kMaxBlock : 1];
     alignas(64) double el[Sampling ? kMaxBlock : 1], zc[Sampling ? kMaxBlock : 1];
     double* stress[9];
@@ -274,18 +271,13 @@ void hertz_mindlin_pass(System& s, const HertzSpring& normal, const MindlinTange
                           (4.0 / 3.0) * normal.modulus, 8.0 * tangential.shear_modulus, tangential.friction,
                           dt,    lx,          ilx,
                           ly,    ily,         lz,
-                          ilz,   fx,          fy,
-                          fz,    tx,          ty,
-                          tz,    stress,      Sampling ? el : nullptr,
+                          ilz,   F,           T,
+                          stress,      Sampling ? el : nullptr,
                           Sampling ? zc : nullptr,
                           a0 % 8 == 0 ? s.neighbours.consecutive_slots().data() + a0 / 8 : nullptr,
                           s.neighbours.image_axes().data() + a0, periodic};
     if (uniform) mindlin_slots<Sampling, true>(in);
     else mindlin_slots<Sampling, false>(in);
-    for (std::uint32_t t = 0; t < m; ++t) {
-      force[a0 + t] = Vec3{fx[t], fy[t], fz[t]};
-      torque[a0 + t] = Vec3{tx[t], ty[t], tz[t]};
-    }
     if constexpr (Sampling) {
       // per layer block: the stress of its mobile particles of recorded layers, and the
       // elastic energy of its pairs, particle by particle
