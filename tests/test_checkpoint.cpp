@@ -7,13 +7,16 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 
+#include "granwave/core/error.hpp"
 #include "granwave/io/hdf5_util.hpp"
+#include "granwave/study/checkpoint.hpp"
 #include "test_process.hpp"
 
 namespace fs = std::filesystem;
@@ -187,4 +190,95 @@ TEST(Checkpoint, BlowUpStopsAtOnceSayingWhenWhereAndWhyAndKeepsTheLastGoodCheckp
   const auto kinetic = h5::read_doubles(r, "kinetic", options.checkpoint.string()).data;
   ASSERT_FALSE(kinetic.empty());
   for (double v : kinetic) ASSERT_TRUE(std::isfinite(v));
+}
+
+namespace {
+
+// A checkpoint of n particles with rotations and k springs with rolling histories, all values
+// distinct and of full precision (no two arrays alike).
+Checkpoint synthetic_checkpoint(std::size_t n, std::size_t k) {
+  Checkpoint c;
+  c.config_toml = "name = \"synthetic\"\n";
+  c.packing_file = "packing.h5";
+  c.step = 1234;
+  double x = 0.1;
+  auto next = [&] { return x = std::fmod(x * 3.7 + 0.3183098861837907, 1.0) - 0.5; };
+  for (auto* v : {&c.position, &c.velocity, &c.angular_velocity, &c.force, &c.torque}) {
+    v->resize(n);
+    for (auto& e : *v) e = Vec3{next(), next(), next()};
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    c.first.push_back(static_cast<std::uint32_t>(i / 3));
+    c.second.push_back(static_cast<std::uint32_t>(i / 3 + 1 + i % 3));
+    c.history.push_back(Vec3{next(), next(), next()});
+    c.rolling_history.push_back(Vec3{next(), next(), next()});
+  }
+  c.recording.layers = 2;
+  c.recording.time = {0.0, 1e-6};
+  c.recording.stress.assign(2 * 2 * 9, 0.25);
+  c.recording.layer_velocity.assign(2 * 2 * 3, -0.5);
+  c.recording.layer_spin.assign(2 * 2 * 3, 0.125);
+  c.recording.kinetic = {1.0, 2.0};
+  c.recording.elastic = {3.0, 4.0};
+  c.recording.contacts.assign(2 * 2, 12.0);
+  return c;
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
+}
+
+}  // namespace
+
+TEST(Checkpoint, ACheckpointFileGivesBackEveryArrayBitForBit) {
+  // more springs than one chunk of the file holds (43,690 rows of 3 doubles): written in pieces
+  const Checkpoint c = synthetic_checkpoint(20000, 100000);
+  const fs::path p = workdir() / "synthetic.h5";
+  save_checkpoint(p, c);
+  const Checkpoint r = load_checkpoint(p);
+  EXPECT_EQ(r.config_toml, c.config_toml);
+  EXPECT_EQ(r.packing_file, c.packing_file);
+  EXPECT_EQ(r.step, c.step);
+  EXPECT_TRUE(same_bits(r.position, c.position));
+  EXPECT_TRUE(same_bits(r.velocity, c.velocity));
+  EXPECT_TRUE(same_bits(r.angular_velocity, c.angular_velocity));
+  EXPECT_TRUE(same_bits(r.force, c.force));
+  EXPECT_TRUE(same_bits(r.torque, c.torque));
+  EXPECT_EQ(r.first, c.first);
+  EXPECT_EQ(r.second, c.second);
+  EXPECT_TRUE(same_bits(r.history, c.history));
+  EXPECT_TRUE(same_bits(r.rolling_history, c.rolling_history));
+  EXPECT_EQ(r.recording.stress, c.recording.stress);
+  EXPECT_EQ(r.recording.layer_spin, c.recording.layer_spin);
+  EXPECT_EQ(r.recording.contacts, c.recording.contacts);
+}
+
+TEST(Checkpoint, ACheckpointWhoseArraysDisagreeInLengthIsRefusedAsCorrupted) {
+  // the velocities of one particle fewer than the positions, or the spring histories of one
+  // spring fewer than the pairs, rewritten into a good checkpoint with its checksum made anew (as
+  // a careless edit would): refused, naming the dataset
+  for (const std::string what : {"velocity", "tangential/history"}) {
+    const fs::path p = workdir() / "uneven.h5";
+    save_checkpoint(p, synthetic_checkpoint(50, 30));
+    {
+      H5::H5File f(p.string(), H5F_ACC_RDWR);
+      const auto slash = what.find('/');
+      H5::Group g = slash == std::string::npos ? f.openGroup("/") : f.openGroup(what.substr(0, slash));
+      const std::string name = slash == std::string::npos ? what : what.substr(slash + 1);
+      std::vector<double> values = h5::read_doubles(g, name, p.string()).data;
+      values.resize(values.size() - 3);
+      g.unlink(name);
+      h5::write(g, name, values, {values.size() / 3, 3});
+      f.removeAttr("checksum");
+      h5::write_checksum(f);
+    }
+    try {
+      load_checkpoint(p);
+      ADD_FAILURE() << what << " of the wrong length was read";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("'" + what + "' has the wrong size"), std::string::npos) << m;
+      EXPECT_NE(m.find("corrupted"), std::string::npos) << m;
+    }
+  }
 }

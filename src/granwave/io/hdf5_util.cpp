@@ -121,9 +121,9 @@ void write_rows_impl(H5::Group& group, const std::string& name, const std::vecto
   hsize_t chunk_rows = 0;
   const hid_t set = create_dataset<T>(group, name, dims, type, &chunk_rows);
   std::string failure;
+  const hid_t file_space = H5Dget_space(set);
   try {
     std::vector<T> piece;
-    const hid_t file_space = H5Dget_space(set);
     for (hsize_t first = 0; first < dims[0] && failure.empty(); first += chunk_rows) {
       const hsize_t count = std::min(chunk_rows, dims[0] - first);
       piece.assign(static_cast<std::size_t>(count * row_values), T{});
@@ -136,11 +136,12 @@ void write_rows_impl(H5::Group& group, const std::string& name, const std::vecto
         failure = hdf5_error_detail();
       H5Sclose(memory);
     }
+  } catch (...) {  // (from fill)
     H5Sclose(file_space);
-  } catch (...) {
     H5Dclose(set);
     throw;
   }
+  H5Sclose(file_space);
   close_written(set, name, failure);
 }
 
@@ -223,9 +224,11 @@ std::string detail(const H5::Exception& e) {
   return inner.empty() ? e.getDetailMsg() : inner;
 }
 
+// Reads a dataset, after the checks, into the buffer allocate(dims, total) gives (total values);
+// returns its shape.
 template <class T>
-Array<T> read_impl(const H5::Group& group, const std::string& name, const std::string& file, const H5::PredType& type,
-                   schema::Type want) {
+std::vector<hsize_t> read_into(const H5::Group& group, const std::string& name, const std::string& file, const H5::PredType& type,
+                               schema::Type want, const std::function<T*(const std::vector<hsize_t>&, hsize_t)>& allocate) {
   try {
     if (!group.nameExists(name)) {
       throw Error(fmt::format("{}: dataset '{}' is missing; the file is incomplete or not a granwave file of this version", file, name));
@@ -241,13 +244,13 @@ Array<T> read_impl(const H5::Group& group, const std::string& name, const std::s
     if (space.getSimpleExtentType() != H5S_SIMPLE) {
       throw Error(fmt::format("{}: dataset '{}' has no array shape; the file is corrupted", file, name));
     }
-    Array<T> out;
+    std::vector<hsize_t> dims;
     const int rank = space.getSimpleExtentNdims();
     if (rank < 0 || rank > 32) throw Error(fmt::format("{}: dataset '{}' has a malformed shape; the file is corrupted", file, name));
-    out.dims.resize(static_cast<std::size_t>(rank));
-    space.getSimpleExtentDims(out.dims.data());
+    dims.resize(static_cast<std::size_t>(rank));
+    space.getSimpleExtentDims(dims.data());
     bool counted = false;
-    const hsize_t total = value_count(out.dims, counted);
+    const hsize_t total = value_count(dims, counted);
     if (!counted) throw Error(fmt::format("{}: dataset '{}' has a shape too large to exist; the file is corrupted", file, name));
     // A corrupted shape must not make us allocate more than the file holds.
     const std::size_t element = set.getDataType().getSize();
@@ -255,13 +258,24 @@ Array<T> read_impl(const H5::Group& group, const std::string& name, const std::s
       throw Error(fmt::format("{}: dataset '{}' claims {} values but the file stores only {} bytes of it; the file is "
                               "truncated or corrupted", file, name, total, set.getStorageSize()));
     }
-    out.data.resize(total);
-    if (total) set.read(out.data.data(), type);
-    return out;
+    T* out = allocate(dims, total);
+    if (total) set.read(out, type);
+    return dims;
   } catch (const H5::Exception& e) {
     if (fletcher32_failed()) throw Error(fmt::format("{}: {}; the file was damaged after granwave wrote it", file, fletcher32_message(name)));
     throw Error(fmt::format("{}: dataset '{}' cannot be read ({}); the file may be truncated or corrupted", file, name, detail(e)));
   }
+}
+
+template <class T>
+Array<T> read_impl(const H5::Group& group, const std::string& name, const std::string& file, const H5::PredType& type,
+                   schema::Type want) {
+  Array<T> out;
+  out.dims = read_into<T>(group, name, file, type, want, [&](const std::vector<hsize_t>&, hsize_t total) {
+    out.data.resize(total);
+    return out.data.data();
+  });
+  return out;
 }
 
 H5::Attribute open_attribute(const H5::H5Object& o, const std::string& name, const std::string& file) {
@@ -564,6 +578,14 @@ Array<std::int32_t> read_ints(const H5::Group& g, const std::string& n, const st
 }
 Array<std::uint8_t> read_bytes(const H5::Group& g, const std::string& n, const std::string& f) {
   return read_impl<std::uint8_t>(g, n, f, H5::PredType::NATIVE_UINT8, schema::Type::UInt8);
+}
+std::vector<hsize_t> read_doubles_into(const H5::Group& g, const std::string& n, const std::string& f,
+                                       const std::function<double*(const std::vector<hsize_t>&, hsize_t)>& allocate) {
+  return read_into<double>(g, n, f, H5::PredType::NATIVE_DOUBLE, schema::Type::Float64, allocate);
+}
+std::vector<hsize_t> read_ints_into(const H5::Group& g, const std::string& n, const std::string& f,
+                                    const std::function<std::int32_t*(const std::vector<hsize_t>&, hsize_t)>& allocate) {
+  return read_into<std::int32_t>(g, n, f, H5::PredType::NATIVE_INT32, schema::Type::Int32, allocate);
 }
 
 bool has_attribute(const H5::H5Object& o, const std::string& name) {

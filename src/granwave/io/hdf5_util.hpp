@@ -58,6 +58,13 @@ struct Array {
 Array<double> read_doubles(const H5::Group& group, const std::string& name, const std::string& file);
 Array<std::int32_t> read_ints(const H5::Group& group, const std::string& name, const std::string& file);
 Array<std::uint8_t> read_bytes(const H5::Group& group, const std::string& name, const std::string& file);
+// The same, into the caller's storage: after the checks, allocate(dims, total) gives where the
+// total values go (it may throw Error, e.g. for a shape the caller does not take); returns the
+// shape. For large arrays read straight into their final place (a checkpoint's state).
+std::vector<hsize_t> read_doubles_into(const H5::Group& group, const std::string& name, const std::string& file,
+                                       const std::function<double*(const std::vector<hsize_t>& dims, hsize_t total)>& allocate);
+std::vector<hsize_t> read_ints_into(const H5::Group& group, const std::string& name, const std::string& file,
+                                    const std::function<std::int32_t*(const std::vector<hsize_t>& dims, hsize_t total)>& allocate);
 
 bool has_attribute(const H5::H5Object& object, const std::string& name);
 // Attribute readers: double needs a native double attribute, int an int64 one, string a string;

@@ -14,10 +14,33 @@ namespace granwave {
 
 namespace {
 
-std::vector<Vec3> unflatten(const h5::Array<double>& a, std::size_t n, const std::string& name, const std::string& file) {
-  if (a.data.size() != 3 * n) throw Error(fmt::format("{}: dataset '{}' has the wrong size; the file is corrupted", file, name));
-  std::vector<Vec3> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = {a.data[3 * i], a.data[3 * i + 1], a.data[3 * i + 2]};
+// Dataset `name` of shape [rows][3] (rows = n, or any number where n is npos) read straight into
+// a vector of Vec3 (no intermediate copy).
+constexpr std::size_t kAnyRows = static_cast<std::size_t>(-1);
+std::vector<Vec3> read_vec3(const H5::Group& g, const std::string& name, std::size_t n, const std::string& what,
+                            const std::string& file) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  std::vector<Vec3> out;
+  h5::read_doubles_into(g, name, file, [&](const std::vector<hsize_t>& dims, hsize_t total) {
+    const hsize_t rows = dims.empty() ? 0 : dims[0];
+    if (total != 3 * rows || (n != kAnyRows && rows != n) || (total != 0 && dims.size() != 2))
+      throw Error(fmt::format("{}: dataset '{}' has the wrong size; the file is corrupted", file, what));
+    out.resize(static_cast<std::size_t>(rows));
+    return out.empty() ? nullptr : &out.data()->x;
+  });
+  return out;
+}
+
+// Dataset `name` of n int32 (non-negative: particle indices) read straight into a vector of
+// uint32 of the same bits.
+std::vector<std::uint32_t> read_indices(const H5::Group& g, const std::string& name, const std::string& file) {
+  static_assert(sizeof(std::uint32_t) == sizeof(std::int32_t));
+  std::vector<std::uint32_t> out;
+  h5::read_ints_into(g, name, file, [&](const std::vector<hsize_t>& dims, hsize_t total) {
+    if (dims.size() != 1) throw Error(fmt::format("{}: dataset 'tangential/{}' has the wrong shape; the file is corrupted", file, name));
+    out.resize(static_cast<std::size_t>(total));
+    return reinterpret_cast<std::int32_t*>(out.data());
+  });
   return out;
 }
 
@@ -102,7 +125,7 @@ Checkpoint capture_checkpoint(const System& system, const Recording& recording, 
   return c;
 }
 
-void restore_checkpoint(const Checkpoint& c, System& system, const std::string& origin) {
+void restore_checkpoint(Checkpoint&& c, System& system, const std::string& origin) {
   auto& p = system.particles;
   if (c.position.size() != p.size()) {
     throw Error(fmt::format("{}: holds {} particles but the packing has {}; it belongs to another run", origin,
@@ -112,9 +135,9 @@ void restore_checkpoint(const Checkpoint& c, System& system, const std::string& 
     throw Error(fmt::format("{}: holds no rotational state but this run's contact law needs it; it belongs to "
                             "another run", origin));
   }
-  p.position = c.position;
-  p.velocity = c.velocity;
-  if (p.has_rotations()) p.angular_velocity = c.angular_velocity;
+  p.position = std::move(c.position);
+  p.velocity = std::move(c.velocity);
+  if (p.has_rotations()) p.angular_velocity = std::move(c.angular_velocity);
   const bool tangential = system.law.has_tangential(), rolling = system.law.has_rolling();
   if (rolling && c.rolling_history.size() != c.first.size()) {
     throw Error(fmt::format("{}: holds no rolling spring histories but this run's contact law has rolling resistance; it "
@@ -138,8 +161,8 @@ void restore_checkpoint(const Checkpoint& c, System& system, const std::string& 
       }
   }
   // The forces of the last step as they were (recomputing them would advance the histories).
-  p.force = c.force;
-  if (p.has_rotations()) p.torque = c.torque;
+  p.force = std::move(c.force);
+  if (p.has_rotations()) p.torque = std::move(c.torque);
 }
 
 namespace {
@@ -258,24 +281,24 @@ Checkpoint load_checkpoint(const std::filesystem::path& path) {
     c.config_toml = h5::read_string_attribute(file, "config", name);
     c.packing_file = h5::read_string_attribute(file, "packing_file", name);
     c.step = h5::read_int_attribute(file, "step", name);
-    const auto pos = h5::read_doubles(file, "position", name);
-    const std::size_t n = pos.dims.empty() ? 0 : pos.dims[0];
-    c.position = unflatten(pos, n, "position", name);
-    c.velocity = unflatten(h5::read_doubles(file, "velocity", name), n, "velocity", name);
+    c.position = read_vec3(file, "position", kAnyRows, "position", name);
+    const std::size_t n = c.position.size();
+    c.velocity = read_vec3(file, "velocity", n, "velocity", name);
+    // rotational state: n rows, or 0 rows for a run without rotations
     auto rotational = [&](const char* what) {
-      const auto data = h5::read_doubles(file, what, name);
-      return unflatten(data, data.dims.empty() || data.dims[0] == 0 ? 0 : n, what, name);
+      std::vector<Vec3> v = read_vec3(file, what, kAnyRows, what, name);
+      if (!v.empty() && v.size() != n) throw Error(fmt::format("{}: dataset '{}' has the wrong size; the file is corrupted", name, what));
+      return v;
     };
     c.angular_velocity = rotational("angular_velocity");
-    c.force = unflatten(h5::read_doubles(file, "force", name), n, "force", name);
+    c.force = read_vec3(file, "force", n, "force", name);
     c.torque = rotational("torque");
     H5::Group t = file.openGroup("tangential");
-    const auto first = h5::read_ints(t, "first", name), second = h5::read_ints(t, "second", name);
-    c.first.assign(first.data.begin(), first.data.end());
-    c.second.assign(second.data.begin(), second.data.end());
-    c.history = unflatten(h5::read_doubles(t, "history", name), c.first.size(), "tangential/history", name);
+    c.first = read_indices(t, "first", name);
+    c.second = read_indices(t, "second", name);
+    c.history = read_vec3(t, "history", c.first.size(), "tangential/history", name);
     if (t.nameExists("rolling_history"))
-      c.rolling_history = unflatten(h5::read_doubles(t, "rolling_history", name), c.first.size(), "tangential/rolling_history", name);
+      c.rolling_history = read_vec3(t, "rolling_history", c.first.size(), "tangential/rolling_history", name);
     H5::Group r = file.openGroup("recording");
     auto& rec = c.recording;
     rec.layers = static_cast<int>(h5::read_int_attribute(r, "layers", name));

@@ -31,8 +31,9 @@ struct Checkpoint {
 Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
                               const std::string& config_toml, const std::string& packing_file);
 // Puts a checkpoint's dynamic state back into `system` (same particles), rebuilding the
-// neighbour list and the tangential histories. Throws Error if it does not fit.
-void restore_checkpoint(const Checkpoint& checkpoint, System& system, const std::string& origin);
+// neighbour list and the tangential histories. Throws Error if it does not fit. The particle
+// arrays are moved out of the checkpoint, not copied (its step and recording are left as they are).
+void restore_checkpoint(Checkpoint&& checkpoint, System& system, const std::string& origin);
 
 void save_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
 // Writes the state of `system` after `step` steps straight from its arrays (no copy of the

@@ -67,7 +67,7 @@ std::int64_t resume_from_checkpoint(const std::filesystem::path& path, const Con
                                     const std::string& config_toml, std::int64_t steps, int layers, System& system,
                                     Recorder& recorder, Progress& progress) {
   const double dt = config.wave.time_step;
-  const Checkpoint checkpoint = load_checkpoint(path);
+  Checkpoint checkpoint = load_checkpoint(path);
   if (checkpoint.config_toml != config_toml) {
     throw Error(fmt::format("--resume: {} was written for another configuration; resume with the case it was made "
                             "from, or start afresh without --resume", path.string()));
@@ -76,11 +76,11 @@ std::int64_t resume_from_checkpoint(const std::filesystem::path& path, const Con
     throw Error(fmt::format("--resume: {} does not fit this run (step {} of {})", path.string(),
                             checkpoint.step, steps));
   }
-  restore_checkpoint(checkpoint, system, path.string());
+  const std::int64_t step = checkpoint.step;
   recorder.restore(checkpoint.recording);
-  progress.note(fmt::format("resuming {} at step {} of {} (t = {:.6g} s)", config.name, checkpoint.step, steps,
-                            checkpoint.step * dt));
-  return checkpoint.step + 1;
+  restore_checkpoint(std::move(checkpoint), system, path.string());  // (its arrays moved, not copied)
+  progress.note(fmt::format("resuming {} at step {} of {} (t = {:.6g} s)", config.name, step, steps, step * dt));
+  return step + 1;
 }
 
 // A blow-up: the total energy grows past what is there (at rest plus injected) by 1000x the
