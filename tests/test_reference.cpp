@@ -451,6 +451,26 @@ TEST_P(ForcePass, MatchesTheBruteForceReferenceOnEveryPath) {
             for (int c3 = 0; c3 < 3; ++c3) xi.add(3 * e + c3, history[e][c3], want[c3], bound);
           }
         expect_within(xi);
+        // the two ends of a pair compute their springs from exactly opposite separations and
+        // slips: their histories are exactly opposite (tangential) or equal (rolling), to the last
+        // bit (Newton's third law for the tangential force too)
+        std::size_t unequal = 0, first_unequal = 0;
+        for (std::uint32_t a = 0; a < s.neighbours.rows(); ++a)
+          for (std::uint32_t slot = 0; slot < s.neighbours.count(a); ++slot) {
+            const std::size_t e = slot * s.neighbours.stride() + a;
+            const std::uint32_t b = s.neighbours.indices()[e];
+            if (b <= a || b >= s.neighbours.rows()) continue;
+            for (std::uint32_t back = 0; back < s.neighbours.count(b); ++back) {
+              const std::size_t f = back * s.neighbours.stride() + b;
+              if (s.neighbours.indices()[f] != a) continue;
+              const Vec3 want = static_cast<double>(back_sign) * history[e];
+              // (equal as numbers: an open pair's zero may carry either sign)
+              const bool same = history[f].x == want.x && history[f].y == want.y && history[f].z == want.z;
+              if (!same && unequal++ == 0) first_unequal = e;
+            }
+          }
+        EXPECT_EQ(unequal, 0u) << what << ": pairs whose two ends disagree in the last bits, the first at list entry "
+                               << first_unequal;
       };
       if (law.tangential != ref::Law::Tangential::None)
         check_history("tangential history", s.tangential_history, expected.tangential, expected.max_history, -1);

@@ -40,13 +40,28 @@ inline double normal_force(const Normal& normal, const Damping& damping, const C
   }
 }
 
+// The spin part of the contact-point slip, arm_a w_a + arm_j w_j, rounded alike from both ends of
+// the pair, so that the two ends' slips, springs and tangential forces are exact opposites. Where
+// the compiler fuses a product into an FMA it fuses each end's own one (the ends would then round
+// differently); so on such targets the mean of the two fused forms is taken, which both ends
+// compute from the same two numbers. Elsewhere nothing is fused and the plain sum is the same from
+// both ends.
+inline Vec3 spin_slip(double arm_a, const Vec3& wa, double arm_j, const Vec3& wj) {
+#if defined(FP_FAST_FMA)
+  auto mean = [](double p, double u, double q, double v) { return 0.5 * (std::fma(p, u, q * v) + std::fma(q, v, p * u)); };
+  return {mean(arm_a, wa.x, arm_j, wj.x), mean(arm_a, wa.y, arm_j, wj.y), mean(arm_a, wa.z, arm_j, wj.z)};
+#else
+  return arm_a * wa + arm_j * wj;
+#endif
+}
+
 // f_t on a and the new history, from the contact-point slip dt v_t (arms to the contact point).
 template <class Tangential>
 inline SliderStep tangential_step(const Tangential& tangential, const ContactPair& c, const Vec3& vrel, const Vec3& n,
                                   const Vec3* omega, std::uint32_t a, std::uint32_t j, double arm_a, double arm_j,
                                   const Vec3* history, std::size_t e, double mask, double dt, double fn) {
   if constexpr (Tangential::active) {
-    const Vec3 vc = vrel - cross(arm_a * load(omega[a]) + arm_j * load(omega[j]), n);
+    const Vec3 vc = vrel - cross(spin_slip(arm_a, load(omega[a]), arm_j, load(omega[j])), n);
     const Vec3 vt = vc - dot(vc, n) * n;
     return tangential.update(mask * load(history[e]), n, dt * vt, fn, c);
   } else {

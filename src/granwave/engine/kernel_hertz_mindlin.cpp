@@ -7,7 +7,8 @@
 // spring_slider.hpp, in the generic kernel's order (kernel_generic.cpp), written for lanes:
 //   d = x_a - x_j (minimum image), 1/r = inverse_sqrt(r^2), overlap = r_a + r_j - r, n = d / r;
 //   a = sqrt(R* overlap), F_n = (4/3) E* a overlap, k_t = 8 G* a;
-//   v_t: the tangential part of v_a - v_j - (arm_a w_a + arm_j w_j) x n (arms to the contact point);
+//   v_t: the tangential part of v_a - v_j - (arm_a w_a + arm_j w_j) x n (arms to the contact point;
+//   the spin term rounded alike from both ends, so that their springs are exact opposites);
 //   xi: the history turned into the tangent plane, keeping its length, plus dt v_t;
 //   f_t = -k_t xi, capped at mu F_n (then xi = -f_t / k_t);
 //   force on a F_n n + f_t, torque -arm_a n x f_t; with Sampling the Love-Weber sums
@@ -143,9 +144,14 @@ template <bool Sampling, bool UniformRadius, bool Image>
     const __m512d kt = _mm512_mul_pd(mindlin, contact);
     // the arms to the contact point and the slip velocity there, its tangential part
     const __m512d arm_a = _mm512_fnmadd_pd(half, overlap, ra), arm_j = _mm512_fnmadd_pd(half, overlap, rj);
-    const __m512d ox = _mm512_fmadd_pd(arm_a, wax, _mm512_mul_pd(arm_j, wjx));
-    const __m512d oy = _mm512_fmadd_pd(arm_a, way, _mm512_mul_pd(arm_j, wjy));
-    const __m512d oz = _mm512_fmadd_pd(arm_a, waz, _mm512_mul_pd(arm_j, wjz));
+    // o = arm_a w_a + arm_j w_j: both products rounded, then added, so that both ends of the pair
+    // get the same bits (an FMA would round each end's own product less). The products with an
+    // explicit rounding mode: the compiler fuses a plain product into the add (measured: the ends
+    // then differ), not these.
+    constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+    const __m512d ox = _mm512_add_pd(_mm512_mul_round_pd(arm_a, wax, kNearest), _mm512_mul_round_pd(arm_j, wjx, kNearest));
+    const __m512d oy = _mm512_add_pd(_mm512_mul_round_pd(arm_a, way, kNearest), _mm512_mul_round_pd(arm_j, wjy, kNearest));
+    const __m512d oz = _mm512_add_pd(_mm512_mul_round_pd(arm_a, waz, kNearest), _mm512_mul_round_pd(arm_j, wjz, kNearest));
     // v_c = v_a - v_j - o x n
     const __m512d vcx = _mm512_fmadd_pd(oz, ny, _mm512_fnmadd_pd(oy, nz, _mm512_sub_pd(vax, vjx)));
     const __m512d vcy = _mm512_fmadd_pd(ox, nz, _mm512_fnmadd_pd(oz, nx, _mm512_sub_pd(vay, vjy)));

@@ -10,8 +10,9 @@
 //
 // A full list costs two evaluations per pair but lets every particle sum its own forces in a
 // canonical order (by neighbour index): the same numbers whatever the number of threads or
-// which pairs beyond contact happen to be listed, and Newton's third law holds bit for bit
-// (the two sides compute exactly negated forces).
+// which pairs beyond contact happen to be listed, and Newton's third law holds bit for bit (the
+// two sides compute exactly negated forces and tangential springs: the kernels round every term
+// alike from both sides, see spin_slip in kernel_generic.cpp).
 #include <cstddef>
 #include <climits>
 #include <cstdint>
