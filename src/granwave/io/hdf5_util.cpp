@@ -52,6 +52,15 @@ std::vector<hsize_t> chunk_dims(const std::vector<hsize_t>& dims, std::size_t el
   return chunk;
 }
 
+// Rows first .. first + count - 1 of a dataset of shape dims: selects them in file_space and
+// returns a memory space of their shape (H5Sclose it), or -1 where HDF5 refuses the selection.
+hid_t select_rows(hid_t file_space, const std::vector<hsize_t>& dims, hsize_t first, hsize_t count) {
+  std::vector<hsize_t> start(dims.size(), 0), extent = dims;
+  start[0] = first, extent[0] = count;
+  if (H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr) < 0) return -1;
+  return H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr);
+}
+
 // Creates dataset `name` of shape dims with granwave's storage: chunks of at most kChunkBytes
 // (their leading extent in *chunk_rows), fletcher32, and shuffle + deflate where the format's
 // schema and the size ask for it. Returns the open dataset (H5Dclose it).
@@ -128,13 +137,10 @@ void write_rows_impl(H5::Group& group, const std::string& name, const std::vecto
       const hsize_t count = std::min(chunk_rows, dims[0] - first);
       piece.assign(static_cast<std::size_t>(count * row_values), T{});
       fill(first, count, piece.data());
-      std::vector<hsize_t> start(dims.size(), 0), extent = dims;
-      start[0] = first, extent[0] = count;
-      const hid_t memory = H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr);
-      if (H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr) < 0 ||
-          H5Dwrite(set, type.getId(), memory, file_space, H5P_DEFAULT, piece.data()) < 0)
+      const hid_t memory = select_rows(file_space, dims, first, count);
+      if (memory < 0 || H5Dwrite(set, type.getId(), memory, file_space, H5P_DEFAULT, piece.data()) < 0)
         failure = hdf5_error_detail();
-      H5Sclose(memory);
+      if (memory >= 0) H5Sclose(memory);
     }
   } catch (...) {  // (from fill)
     H5Sclose(file_space);
@@ -433,13 +439,11 @@ void hash_dataset_values(Fnv& f, const H5::DataSet& set, const H5::DataType& dty
   }
   const hid_t file_space = H5Dget_space(set.getId());
   for (hsize_t first = 0; first < rows; first += piece_rows) {
-    std::vector<hsize_t> start(dims.size(), 0), extent = dims;
-    start[0] = first, extent[0] = std::min(piece_rows, rows - first);
-    buffer.resize(static_cast<std::size_t>(extent[0] * row_values * value_size));
-    const hid_t memory = H5Screate_simple(rank, extent.data(), nullptr);
-    const bool ok = H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr) >= 0 &&
-                    H5Dread(set.getId(), memory_type, memory, file_space, H5P_DEFAULT, buffer.data()) >= 0;
-    H5Sclose(memory);
+    const hsize_t count = std::min(piece_rows, rows - first);
+    buffer.resize(static_cast<std::size_t>(count * row_values * value_size));
+    const hid_t memory = select_rows(file_space, dims, first, count);
+    const bool ok = memory >= 0 && H5Dread(set.getId(), memory_type, memory, file_space, H5P_DEFAULT, buffer.data()) >= 0;
+    if (memory >= 0) H5Sclose(memory);
     if (!ok) {
       H5Sclose(file_space);
       failed();

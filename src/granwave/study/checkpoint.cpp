@@ -96,35 +96,6 @@ class ListSprings {
 
 }  // namespace
 
-Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
-                              const std::string& config_toml, const std::string& packing_file) {
-  if (system.stepping.opening_kick_done || system.stepping.closing_kick_pending) {
-    throw Error("internal: a checkpoint of a state between steps whose velocities are half a step off");
-  }
-  Checkpoint c;
-  c.config_toml = config_toml;
-  c.packing_file = packing_file;
-  c.step = step;
-  const auto& p = system.particles;
-  c.position = p.position;
-  c.velocity = p.velocity;
-  c.angular_velocity = p.angular_velocity;
-  c.force = p.force;
-  c.torque = p.torque;
-  ListSprings springs(system);
-  c.first.resize(springs.size());
-  c.second.resize(springs.size());
-  c.history.resize(springs.size());
-  if (springs.rolling()) c.rolling_history.resize(springs.size());
-  for (std::size_t k = 0; k < springs.size(); ++k) {
-    const SpringRow r = springs.row(k);
-    c.first[k] = r.first, c.second[k] = r.second, c.history[k] = r.history;
-    if (springs.rolling()) c.rolling_history[k] = r.rolling_history;
-  }
-  c.recording = recording;
-  return c;
-}
-
 void restore_checkpoint(Checkpoint&& c, System& system, const std::string& origin) {
   auto& p = system.particles;
   if (c.position.size() != p.size()) {

@@ -27,9 +27,6 @@ struct Checkpoint {
   Recording recording;
 };
 
-// Captures the state of `system` after `step` steps (a copy; save_checkpoint writes without one).
-Checkpoint capture_checkpoint(const System& system, const Recording& recording, std::int64_t step,
-                              const std::string& config_toml, const std::string& packing_file);
 // Puts a checkpoint's dynamic state back into `system` (same particles), rebuilding the
 // neighbour list and the tangential histories. Throws Error if it does not fit. The particle
 // arrays are moved out of the checkpoint, not copied (its step and recording are left as they are).
