@@ -19,6 +19,7 @@
 #include "granwave/io/atomic_file.hpp"
 #include "granwave/io/file_info.hpp"
 #include "granwave/io/file_schema.hpp"
+#include "granwave/io/hdf5_disk_driver.hpp"
 #include "granwave/io/hdf5_util.hpp"
 #include "granwave/io/results_file.hpp"
 #include "granwave/packing/packing_file.hpp"
@@ -425,6 +426,42 @@ Storage storage_of(const H5::DataSet& set) {
 }
 
 }  // namespace
+
+// The disk driver on a device that is always full (/dev/full: every write fails with ENOSPC,
+// reads give zeros): no call of libhdf5 fails, the data written read back as written (kept in
+// memory after the failure), the file closes cleanly, the failure is reported, and libhdf5 goes on
+// writing other files whole.
+TEST(IoFiles, AFileOnAFullDiskClosesCleanlyReportsTheFailureAndReadsBackWhatWasWritten) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  H5::Exception::dontPrint();
+  std::string failure;
+  const hid_t access = h5::disk_driver_access(&failure);
+  ASSERT_GE(access, 0);
+  const hid_t id = H5Fcreate("/dev/full", H5F_ACC_TRUNC, H5P_DEFAULT, access);
+  H5Pclose(access);
+  ASSERT_GE(id, 0) << failure;
+  std::vector<double> values(300000);  // 2.4 MB: written to the device, not only cached
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = std::cos(0.11 * static_cast<double>(i));
+  {
+    H5::H5File file(id);
+    h5::write(file, "values", values, {values.size()});
+    H5Fflush(id, H5F_SCOPE_LOCAL);
+    EXPECT_EQ(failure, std::strerror(ENOSPC));
+    std::vector<double> back(values.size());
+    file.openDataSet("values").read(back.data(), H5::PredType::NATIVE_DOUBLE);
+    EXPECT_EQ(back, values);
+    h5::attribute(file, "after", std::string("the failure"));  // still writable
+  }
+  EXPECT_GE(H5Fclose(id), 0);
+  EXPECT_EQ(failure, std::strerror(ENOSPC)) << "the first failure is the one kept";
+  // the next file is written and read whole
+  const fs::path next = scratch("after-full.h5");
+  h5::write_file_atomically(next, "granwave-checkpoint", [&](H5::H5File& f) { h5::write(f, "position", values, {values.size() / 3, 3}); });
+  H5::H5File f = h5::open_checked(next.string(), "granwave-checkpoint");
+  std::vector<double> back(values.size());
+  f.openDataSet("position").read(back.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(back, values);
+}
 
 TEST(IoFiles, ADatasetWrittenPieceByPieceIsStoredAndReadAsOneWrittenWhole) {
   // 200,000 rows of 3 doubles (4.8 MB: chunks of 25,000 rows) and 300,000 int32 (1.2 MB: two

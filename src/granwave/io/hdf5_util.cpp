@@ -21,6 +21,7 @@
 #include "granwave/core/version.hpp"
 #include "granwave/io/atomic_file.hpp"
 #include "granwave/io/file_schema.hpp"
+#include "granwave/io/hdf5_disk_driver.hpp"
 
 namespace granwave::h5 {
 
@@ -474,7 +475,7 @@ void hash_scales(Fnv& f, const H5::DataSet& set, std::size_t rank, const std::st
         },
         &scales);
     if (status < 0) throw Error(fmt::format("the dimension scales of dataset '{}' cannot be read", where));
-    f.text("S" + std::to_string(d));
+    f.text(fmt::format("S{}", d));
     for (const auto& s : scales) f.text(s);
   }
 }
@@ -694,26 +695,6 @@ std::string what_of(const std::string& format) {
 
 }  // namespace
 
-// Writes `size` bytes to `path` (created or truncated); "" or the reason it failed.
-std::string write_bytes(const std::filesystem::path& path, const void* data, std::size_t size) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) return fmt::format("cannot create {}: {}", path.string(), std::strerror(errno));
-  const auto* p = static_cast<const char*>(data);
-  std::string failure;
-  while (size > 0) {
-    const ssize_t n = ::write(fd, p, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      failure = std::strerror(n < 0 ? errno : ENOSPC);
-      break;
-    }
-    p += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  if (::close(fd) != 0 && failure.empty()) failure = std::strerror(errno);
-  return failure;
-}
-
 namespace {
 
 // Whether every component of an absolute `path` exists (H5Lexists fails on a missing parent).
@@ -757,29 +738,6 @@ void write_conventions(H5::H5File& file, const std::string& format) {
 
 }  // namespace
 
-namespace {
-
-// The image of a file open on the core driver, flushed: its first H5Fget_file_image(id, 0, 0)
-// bytes (the file's end of allocation) in the driver's own buffer, which H5Fget_vfd_handle gives
-// for that driver (a pointer to the buffer's pointer). What H5Fget_file_image would copy out, for
-// files of superblock version below 3 (granwave's are 0 to 2: it changes the status flags of
-// later ones); checked, as is the HDF5 signature at its start.
-std::span<const unsigned char> core_image(hid_t id) {
-  const ssize_t size = H5Fget_file_image(id, nullptr, 0);
-  if (size < 0) throw H5::FileIException("H5Fget_file_image", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
-  void* handle = nullptr;
-  if (H5Fget_vfd_handle(id, H5P_DEFAULT, &handle) < 0 || handle == nullptr)
-    throw H5::FileIException("H5Fget_vfd_handle", fmt::format("the file image cannot be read: {}", hdf5_error_detail()));
-  const unsigned char* mem = *static_cast<unsigned char* const*>(handle);
-  static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  if (size < 9 || mem == nullptr || std::memcmp(mem, kSignature, 8) != 0 || mem[8] >= 3)
-    throw Error("internal: the in-memory HDF5 file does not start with a superblock of version 0 to 2; the core "
-                "driver's buffer cannot be written as the file (report this with the HDF5 version)");
-  return {mem, static_cast<std::size_t>(size)};
-}
-
-}  // namespace
-
 void set_deflate_level(int level) { g_deflate_level = std::clamp(level, 0, 9); }
 int deflate_level() { return g_deflate_level; }
 
@@ -787,17 +745,15 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
                            const std::function<void(H5::H5File&)>& body) {
   H5::Exception::dontPrint();
   AtomicOutput out(path);
-  // The file is made in memory (HDF5's core driver, no backing store) and its image written to the
-  // temporary by plain write(2) calls. libhdf5 never touches the disk, so a full disk cannot make
-  // an HDF5 close fail: a failed close leaves the file half-destroyed inside libhdf5, where any
-  // later call on it crashes, H5close's at exit included (the crash this replaces). The id is
-  // closed exactly once; H5F_CLOSE_STRONG closes whatever dataset or group the body left open.
-  // The image is written from the driver's own buffer (core_image), not from a copy of it: a
-  // checkpoint's image is a few hundred bytes per particle, and a copy held it twice at the end
-  // of each write.
-  const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
+  // The file is written to the temporary through granwave's disk driver (hdf5_disk_driver.hpp):
+  // no call of libhdf5 into it fails, so a full disk cannot make an HDF5 close fail (a failed close
+  // leaves the file half-destroyed inside libhdf5, where any later call on it crashes, H5close's at
+  // exit included). The driver records the failure instead, and the file is dropped below. The id
+  // is closed exactly once; H5F_CLOSE_STRONG closes whatever dataset or group the body left open.
+  std::string failure;  // the driver's, or the body's
+  const hid_t access = disk_driver_access(&failure);
+  if (access < 0) throw Error(fmt::format("{}: cannot set up HDF5's file access ({})", path.string(), hdf5_error_detail()));
   H5Pset_fclose_degree(access, H5F_CLOSE_STRONG);
-  H5Pset_fapl_core(access, std::size_t{16} << 20, 0);
   // Small B-tree nodes (chunk index and groups): the default ones are mostly empty, slack in
   // which damage would go unseen by the checksum (granwave's datasets have few chunks, its groups
   // few members).
@@ -807,8 +763,10 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   const hid_t id = H5Fcreate(out.temporary().c_str(), H5F_ACC_TRUNC, create, access);
   H5Pclose(access);
   H5Pclose(create);
-  if (id < 0) throw Error(fmt::format("{}: cannot make the file ({}); is memory short?", path.string(), hdf5_error_detail()));
-  std::string failure;
+  if (id < 0) {
+    throw Error(fmt::format("{}: cannot make the file ({}); is the folder writable?", path.string(),
+                            failure.empty() ? hdf5_error_detail() : failure));
+  }
   try {
     {
       struct Writing {  // the schema's deflate flags for this file's datasets
@@ -823,11 +781,8 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
       write_conventions(file, format);
       write_checksum(file);  // last: covers everything above
     }
-    if (H5Fflush(id, H5F_SCOPE_LOCAL) < 0) throw H5::FileIException("H5Fflush", fmt::format("flushing failed: {}", hdf5_error_detail()));
-    const std::span<const unsigned char> image = core_image(id);
-    failure = write_bytes(out.temporary(), image.data(), image.size());
   } catch (const H5::Exception& e) {
-    failure = detail(e);
+    if (failure.empty()) failure = detail(e);
   } catch (...) {
     H5Fclose(id);
     H5Eclear2(H5E_DEFAULT);

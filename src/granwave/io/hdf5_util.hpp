@@ -100,7 +100,8 @@ void accept_files_without_checksum(bool accept);
 bool files_without_checksum_accepted();
 
 // Writes a granwave file of `format` atomically (AtomicOutput: a temporary beside `path`, renamed
-// over it when complete): creates the temporary with H5F_CLOSE_STRONG, writes the root attributes
+// over it when complete): creates the temporary (granwave's disk driver, hdf5_disk_driver.hpp:
+// written as it is made) with H5F_CLOSE_STRONG, writes the root attributes
 // format, format_version and granwave_version, calls `body`, writes the checksum, closes. On any
 // failure (an H5::Exception, e.g. a full disk, or an exception of `body`) every HDF5 handle of the
 // file is closed and the temporary removed; an HDF5 failure becomes an Error naming `path` and

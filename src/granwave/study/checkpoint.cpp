@@ -184,8 +184,8 @@ void write_springs(H5::Group& t, const SpringRows& springs) {
     h5::write_rows(t, "rolling_history", {m, 3}, std::function<void(hsize_t, hsize_t, double*)>(histories(true)));
 }
 
-// The common writer. The file is made in memory (h5::write_file_atomically) and written out at the
-// end; the springs go into it chunk by chunk, never gathered whole.
+// The common writer (h5::write_file_atomically: written to disk as it is made); the springs go into
+// it chunk by chunk, never gathered whole.
 void write_checkpoint_file(const std::filesystem::path& path, const StateView& s, const SpringRows& springs,
                            const Recording& rec, std::int64_t step, const std::string& config_toml,
                            const std::string& packing_file) {
