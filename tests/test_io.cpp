@@ -463,6 +463,33 @@ TEST(IoFiles, AFileOnAFullDiskClosesCleanlyReportsTheFailureAndReadsBackWhatWasW
   EXPECT_EQ(back, values);
 }
 
+// The disk driver makes the file as long as libhdf5 allocated it, also where the last bytes
+// allocated were never written (a dataset given its space at creation and no values): else the file
+// is refused as truncated when it is opened.
+TEST(IoFiles, AFileWrittenByTheDiskDriverIsAsLongAsLibhdf5AllocatedIt) {
+  H5::Exception::dontPrint();
+  const fs::path path = scratch("allocated.h5");
+  std::string failure;
+  const hid_t access = h5::disk_driver_access(&failure);
+  ASSERT_GE(access, 0);
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access);
+  H5Pclose(access);
+  ASSERT_GE(id, 0) << failure;
+  const hsize_t n = 1 << 18;  // 2 MB of doubles, allocated last and never written
+  const hid_t space = H5Screate_simple(1, &n, nullptr), create = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_alloc_time(create, H5D_ALLOC_TIME_EARLY);
+  H5Pset_fill_time(create, H5D_FILL_TIME_NEVER);
+  const hid_t set = H5Dcreate2(id, "unwritten", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, create, H5P_DEFAULT);
+  EXPECT_GE(set, 0);
+  H5Dclose(set), H5Pclose(create), H5Sclose(space);
+  EXPECT_GE(H5Fclose(id), 0);
+  EXPECT_EQ(failure, "");
+  EXPECT_GE(fs::file_size(path), n * sizeof(double));
+  const hid_t again = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(again, 0) << "refused: " << h5::hdf5_error_detail();
+  if (again >= 0) H5Fclose(again);
+}
+
 TEST(IoFiles, ADatasetWrittenPieceByPieceIsStoredAndReadAsOneWrittenWhole) {
   // 200,000 rows of 3 doubles (4.8 MB: chunks of 25,000 rows) and 300,000 int32 (1.2 MB: two
   // chunks), written whole in one file and piece by piece in another
