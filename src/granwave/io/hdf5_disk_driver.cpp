@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -59,7 +60,7 @@ H5FD_t* disk_open(const char* name, unsigned flags, hid_t access, haddr_t maxadd
   if (flags & H5F_ACC_EXCL) mode |= O_EXCL;
   const int fd = ::open(name, mode | O_CLOEXEC, 0666);
   if (fd < 0) {
-    record(sink, fmt::format("cannot create {}: {}", name, std::strerror(errno)));
+    record(sink, fmt::format("cannot open {}: {}", name, std::strerror(errno)));
     return nullptr;
   }
   struct stat st {};
@@ -162,7 +163,7 @@ H5FD_class_t make_class() {
   H5FD_class_t c{};
   c.name = "granwave-disk";
   c.maxaddr = (haddr_t{1} << 62) - 1;  // within off_t
-  c.fc_degree = H5F_CLOSE_WEAK;
+  c.fc_degree = H5F_CLOSE_STRONG;  // closed when H5Fclose returns: the failure sink is still there
   c.fapl_size = sizeof(DriverInfo);
   c.fapl_get = info_get;
   c.fapl_copy = info_copy;
@@ -182,9 +183,14 @@ H5FD_class_t make_class() {
   return c;
 }
 
+// Registered once, and again if libhdf5 was closed and reopened since (its ids are then gone) or
+// an earlier registration failed.
 hid_t driver_id() {
   static const H5FD_class_t cls = make_class();
-  static const hid_t id = H5FDregister(&cls);
+  static std::mutex guard;
+  static hid_t id = -1;
+  const std::lock_guard<std::mutex> lock(guard);
+  if (id < 0 || H5Iis_valid(id) <= 0) id = H5FDregister(&cls);
   return id;
 }
 
