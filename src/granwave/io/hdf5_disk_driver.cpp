@@ -159,38 +159,36 @@ herr_t disk_truncate(H5FD_t* f, hid_t, hbool_t) {
   return 0;
 }
 
-H5FD_class_t make_class() {
-  H5FD_class_t c{};
-  c.name = "granwave-disk";
-  c.maxaddr = (haddr_t{1} << 62) - 1;  // within off_t
-  c.fc_degree = H5F_CLOSE_STRONG;  // closed when H5Fclose returns: the failure sink is still there
-  c.fapl_size = sizeof(DriverInfo);
-  c.fapl_get = info_get;
-  c.fapl_copy = info_copy;
-  c.fapl_free = info_free;
-  c.open = disk_open;
-  c.close = disk_close;
-  c.query = disk_query;
-  c.get_eoa = disk_get_eoa;
-  c.set_eoa = disk_set_eoa;
-  c.get_eof = disk_get_eof;
-  c.get_handle = disk_get_handle;
-  c.read = disk_read;
-  c.write = disk_write;
-  c.truncate = disk_truncate;
-  const H5FD_mem_t map[H5FD_MEM_NTYPES] = H5FD_FLMAP_DICHOTOMY;
-  std::copy(std::begin(map), std::end(map), std::begin(c.fl_map));
-  return c;
-}
+// The driver, in H5FD_class_t's order; what it leaves out (superblock and transfer properties,
+// flush, locking, its own allocator) libhdf5 does without.
+const H5FD_class_t kDiskDriver{
+    .name = "granwave-disk",
+    .maxaddr = (haddr_t{1} << 62) - 1,  // within off_t
+    .fc_degree = H5F_CLOSE_STRONG,      // closed when H5Fclose returns: the failure sink is still there
+    .fapl_size = sizeof(DriverInfo),
+    .fapl_get = info_get,
+    .fapl_copy = info_copy,
+    .fapl_free = info_free,
+    .open = disk_open,
+    .close = disk_close,
+    .query = disk_query,
+    .get_eoa = disk_get_eoa,
+    .set_eoa = disk_set_eoa,
+    .get_eof = disk_get_eof,
+    .get_handle = disk_get_handle,
+    .read = disk_read,
+    .write = disk_write,
+    .truncate = disk_truncate,
+    .fl_map = H5FD_FLMAP_DICHOTOMY,
+};
 
 // Registered once, and again if libhdf5 was closed and reopened since (its ids are then gone) or
 // an earlier registration failed.
 hid_t driver_id() {
-  static const H5FD_class_t cls = make_class();
   static std::mutex guard;
   static hid_t id = -1;
   const std::lock_guard<std::mutex> lock(guard);
-  if (id < 0 || H5Iis_valid(id) <= 0) id = H5FDregister(&cls);
+  if (id < 0 || H5Iis_valid(id) <= 0) id = H5FDregister(&kDiskDriver);
   return id;
 }
 

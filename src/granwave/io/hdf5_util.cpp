@@ -2,8 +2,6 @@
 
 #include <H5Cpp.h>
 #include <hdf5_hl.h>  // H5DS: dimension scales (after hdf5.h)
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <limits>
@@ -13,7 +11,6 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
-#include <span>
 #include <fmt/format.h>
 #include <fstream>
 
